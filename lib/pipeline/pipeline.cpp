@@ -1,5 +1,7 @@
 #include "pipeline/pipeline.hpp"
 
+#include "sampler/nested.hpp"
+
 #include "core/error.hpp"
 
 namespace sublens::pipeline {
@@ -52,10 +54,26 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
     if (node.has("fresh")) search.fresh = strings(node.at("fresh"));
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
-      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls"});
+      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "method"});
       if (sampler.has("live_points")) search.sampling.live_points = static_cast<int>(sampler.at("live_points").integer());
       search.sampling.dlogz = sampler.number_or("dlogz", search.sampling.dlogz);
       if (sampler.has("max_calls")) search.sampling.max_calls = static_cast<int>(sampler.at("max_calls").integer());
+      if (sampler.has("slices")) {
+        search.sampling.slices = static_cast<int>(sampler.at("slices").integer());
+        if (search.sampling.slices < 0) {
+          throw DataError(sampler.at("slices").where(), "negative slice count",
+                          std::to_string(search.sampling.slices), "0 (sampler default) or more");
+        }
+      }
+      if (sampler.has("method")) {
+        search.sampling.method = sampler.at("method").string();
+        try {
+          sampler::parse_method(search.sampling.method);
+        } catch (const std::exception&) {
+          throw DataError(sampler.at("method").where(), "unknown sampler method", search.sampling.method,
+                          "auto, uniform or slice");
+        }
+      }
       if (search.sampling.live_points < 2) {
         throw DataError(sampler.at("live_points").where(), "too few live points",
                         std::to_string(search.sampling.live_points), "at least 2");

@@ -17,6 +17,11 @@ struct SearchSampling {
   int live_points = 50;
   double dlogz = 0.5;
   int max_calls = 0;  // 0: no limit
+  // Slice moves per new point (0: the sampler's default, max(5, 2d)) and the proposal
+  // method ("auto", "uniform", "slice"); the lens searches use a few slices, as the paper's
+  // software used dynesty with walks = slices = 5 (notes/pyautolens.md §7).
+  int slices = 0;
+  std::string method = "auto";
 };
 
 struct SearchSpec {

@@ -70,6 +70,8 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
     if (root.value("schema", "") == kResultSchema && root.contains("model") && root["model"] == model_json &&
         root.contains("dataset") && root["dataset"].value("sha256", "") == dataset.sha256 &&
         root["sampler"].value("live_points", 0) == live_points &&
+        root["sampler"].value("requested_method", std::string()) == sampling.method &&
+        root["sampler"].value("requested_slices", -1) == sampling.slices &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name)) {
       return root;
     }
@@ -100,6 +102,8 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.live_points = live_points;
   settings.dlogz = sampling.dlogz;
   settings.max_calls = sampling.max_calls;
+  settings.slices = sampling.slices;
+  settings.method = sampler::parse_method(sampling.method);
   settings.threads = options.threads;
   settings.seed = search_seed(options.seed, name);
   settings.quiet = options.quiet;
@@ -123,6 +127,8 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   result["parameters"] = names;
   const io::Json summary = run.summary_json(names);
   for (auto it = summary.begin(); it != summary.end(); ++it) result[it.key()] = it.value();
+  result["sampler"]["requested_method"] = sampling.method;
+  result["sampler"]["requested_slices"] = sampling.slices;
   // Each posterior entry also carries the maximum-likelihood value (prior passing's "fix").
   for (std::size_t p = 0; p < names.size(); ++p) result["posterior"][names[p]]["max_likelihood"] = run.max_likelihood[p];
   result["log_evidence"] = run.log_z;

@@ -49,7 +49,7 @@ double image_half_size(const DatasetRef& dataset) {
 io::Json run_baseline(const io::JsonNode& smooth, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
   check_smooth(smooth, dataset);
-  SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0};
+  SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0, settings.slices, settings.method};
   return run_search("baseline", macro_model(smooth, passing_of(smooth)), sampling,
                     smooth_likelihood(smooth, settings.likelihood), dataset, options, directory, provenance);
 }
@@ -62,7 +62,7 @@ io::Json run_cell(const io::JsonNode& smooth, int cell, const SubhaloSearchSetti
   const CellBounds bounds = cell_bounds(settings.grid, cell);
   const io::Json model = with_extra_mass(macro_model(smooth, passing_of(smooth)),
                                          subhalo_profile_for_cell(settings.grid, bounds));
-  SearchSampling sampling{settings.cell_live_points, settings.dlogz, 0};
+  SearchSampling sampling{settings.cell_live_points, settings.dlogz, 0, settings.slices, settings.method};
   return run_search(std::to_string(cell), model, sampling, smooth_likelihood(smooth, settings.likelihood), dataset,
                     options, (fs::path(directory) / "cells").string(), provenance);
 }
@@ -191,7 +191,7 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
                                          subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit));
   const model::LikelihoodSettings likelihood =
       model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
-  SearchSampling sampling{settings.refine_live_points, settings.dlogz, 0};
+  SearchSampling sampling{settings.refine_live_points, settings.dlogz, 0, settings.slices, settings.method};
   const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, options, directory, provenance);
 
   io::Json out = io::make_document("sublens/refine", 1);

@@ -20,6 +20,8 @@ struct SubhaloSearchSettings {
   int baseline_live_points = 100;   // the no-subhalo refit
   int refine_live_points = 100;
   double dlogz = 0.5;
+  int slices = 5;                // slice moves per new point (0: the sampler's max(5, 2d))
+  std::string method = "auto";   // sampler proposal method
   double refine_position_sigma = 0.5;  // arcsec (paper)
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };
