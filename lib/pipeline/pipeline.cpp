@@ -71,7 +71,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
           sampler::parse_method(search.sampling.method);
         } catch (const std::exception&) {
           throw DataError(sampler.at("method").where(), "unknown sampler method", search.sampling.method,
-                          "auto, uniform or slice");
+                          "auto, uniform, slice or walk");
         }
       }
       if (search.sampling.live_points < 2) {

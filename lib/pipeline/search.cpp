@@ -60,6 +60,8 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
                     const model::LikelihoodSettings& likelihood_settings, const DatasetRef& dataset,
                     const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance) {
+  // The folder of the outputs and the checkpoint (grid-search --cell K writes DIR/cells/).
+  fs::create_directories(directory);
   const fs::path result_path = fs::path(directory) / (name + ".json");
   const int live_points = std::max(options.min_live_points,
                                    static_cast<int>(std::lround(sampling.live_points * options.live_points_scale)));

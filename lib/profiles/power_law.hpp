@@ -29,6 +29,7 @@
 #include "core/numerics.hpp"
 #include "geometry/ellipse.hpp"
 #include "profiles/profile.hpp"
+#include "profiles/vector_math.hpp"
 
 namespace sublens::profiles {
 
@@ -56,82 +57,6 @@ inline constexpr std::size_t kRayBlock = 256;
 // Number of terms N of a series whose n-th term is bounded by ratio^n, so that the tail
 // ratio^N / (1 - ratio) <= tolerance (at least 1, at most max_terms).
 int series_terms(double ratio, double tolerance, int max_terms);
-
-// Branch-free natural log for finite x > 0 (normal numbers), a few ulp; vectorises.
-// x = m 2^e with m in [sqrt(1/2), sqrt(2)); log m = 2 atanh(s), s = (m-1)/(m+1), |s| <= 0.172.
-[[gnu::always_inline]] inline double vlog(double x) {
-  constexpr double kLn2Hi = 6.93147180369123816490e-01;
-  constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
-  std::int64_t exponent = static_cast<std::int64_t>(bits >> 52) - 1023;
-  double m = std::bit_cast<double>((bits & 0x000FFFFFFFFFFFFFull) | 0x3FF0000000000000ull);
-  const bool high = m > 1.41421356237309504880;
-  m = high ? 0.5 * m : m;
-  exponent += high ? 1 : 0;
-  const double s = (m - 1.0) / (m + 1.0);
-  const double s2 = s * s;
-  // 2 atanh(s) = 2 s sum_k s^{2k}/(2k+1); k <= 11 leaves < 1e-18 relative.
-  double p = 1.0 / 23.0;
-  p = p * s2 + 1.0 / 21.0;
-  p = p * s2 + 1.0 / 19.0;
-  p = p * s2 + 1.0 / 17.0;
-  p = p * s2 + 1.0 / 15.0;
-  p = p * s2 + 1.0 / 13.0;
-  p = p * s2 + 1.0 / 11.0;
-  p = p * s2 + 1.0 / 9.0;
-  p = p * s2 + 1.0 / 7.0;
-  p = p * s2 + 1.0 / 5.0;
-  p = p * s2 + 1.0 / 3.0;
-  const double e = static_cast<double>(exponent);
-  return e * kLn2Hi + (2.0 * s + (2.0 * s * s2 * p + e * kLn2Lo));
-}
-
-// Branch-free exp for |x| <= 700 (clamped outside), ~1-2 ulp; vectorises.
-// x = k ln2 + r (Cody-Waite split), |r| <= ln2/2, exp(r) by its Taylor polynomial of degree 14.
-[[gnu::always_inline]] inline double vexp(double x) {
-  constexpr double kLog2e = 1.44269504088896340736;
-  constexpr double kLn2Hi = 6.93147180369123816490e-01;
-  constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  constexpr double kShifter = 6755399441055744.0;  // 1.5 * 2^52: rounds to an integer
-  x = x < -700.0 ? -700.0 : (x > 700.0 ? 700.0 : x);
-  const double shifted = x * kLog2e + kShifter;
-  const double k = shifted - kShifter;
-  const std::int64_t ki =
-      std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kShifter);
-  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
-  double p = 1.0 / 87178291200.0;  // 1/14!
-  p = p * r + 1.0 / 6227020800.0;
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
-  return std::bit_cast<double>(std::bit_cast<std::int64_t>(p) + (ki << 52));
-}
-
-// Branch-free square root for finite x > 0 (normal numbers), ~1 ulp; vectorises. (std::sqrt
-// keeps a branch per call for errno under the project's flags, which stops vectorisation.)
-// A bit-trick guess of 1/sqrt(x) (error < 3.5%), four Newton steps (error squares each time),
-// then sqrt = x r with one Heron correction from the residual.
-[[gnu::always_inline]] inline double vsqrt(double x) {
-  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
-  double r = std::bit_cast<double>(0x5FE6EB50C7B537A9ull - (bits >> 1));
-  const double half_x = 0.5 * x;
-  r = r * (1.5 - half_x * r * r);
-  r = r * (1.5 - half_x * r * r);
-  r = r * (1.5 - half_x * r * r);
-  r = r * (1.5 - half_x * r * r);
-  const double s = x * r;
-  return s + 0.5 * r * (x - s * s);
-}
 
 // Moves points closer than radial_minimum (in R_ell = sqrt(x'^2 + y'^2/q^2)) out to it along
 // their direction; the centre (R_ell^2 < 1e-200, where vsqrt's guess would fail on subnormals)

@@ -1,9 +1,14 @@
+// The light loops vectorise only with these (the errno branch of std::exp and GCC 12's "very
+// cheap" -O2 cost model stop them), as in power_law.cpp.
+#pragma GCC optimize("no-math-errno", "vect-cost-model=dynamic")
+
 #include "profiles/sersic.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "geometry/ellipse.hpp"
+#include "profiles/vector_math.hpp"
 
 namespace sublens::profiles {
 
@@ -65,13 +70,57 @@ SersicLight::SersicLight(double centre_x, double centre_y, double q, double phi,
       cos_phi_(std::cos(phi * geometry::kDegree)), sin_phi_(std::sin(phi * geometry::kDegree)),
       q_(q), radial_(shape) {}
 
+void SersicRadial::add_values_from_squared(const double* __restrict radius2, std::size_t n,
+                                           double* __restrict out) const {
+  using detail::vexp;
+  using detail::vlog;
+  const double min2 = kSersicRadialMinimum * kSersicRadialMinimum;
+  const double half_inv_n = 0.5 * inv_n_, shift = inv_n_ * log_re_;
+  // Members as locals: the loops must not reload them through `this` after each store.
+  const double norm = norm_, b = b_, inv_n = inv_n_, log_re = log_re_, log_rb = log_rb_, alpha = alpha_,
+               gamma_over_alpha = gamma_over_alpha_, inv_alpha_n = inv_alpha_n_;
+  if (!cored_ || alpha == 2.0) {
+    // The plain Sersic is the r_b = 0 case of the alpha = 2 form (and its gamma is 0).
+    const double rb2 = cored_ ? std::exp(2.0 * log_rb) : 0.0;
+    if (gamma_over_alpha == 0.0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double r2 = radius2[i] > min2 ? radius2[i] : min2;
+        out[i] += norm * vexp(-b * vexp(half_inv_n * vlog(r2 + rb2) - shift));
+      }
+    } else {
+      // (1 + u)^(gamma/alpha) with u = r_b^2 / R^2.
+      for (std::size_t i = 0; i < n; ++i) {
+        const double r2 = radius2[i] > min2 ? radius2[i] : min2;
+        const double log_sum = vlog(r2 + rb2);
+        out[i] += norm * vexp(gamma_over_alpha * (log_sum - vlog(r2)) - b * vexp(half_inv_n * log_sum - shift));
+      }
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r2 = radius2[i] > min2 ? radius2[i] : min2;
+      const double log_r = 0.5 * vlog(r2);
+      const double log1pu = vlog(1.0 + vexp(alpha * (log_rb - log_r)));
+      out[i] += norm * vexp(gamma_over_alpha * log1pu -
+                             b * vexp(inv_n * (log_r - log_re) + inv_alpha_n * log1pu));
+    }
+  }
+}
+
 void SersicLight::add_intensity(const double* x, const double* y, std::size_t n,
                                 double* intensity) const {
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - centre_x_, dy = y[i] - centre_y_;
-    const double xp = cos_phi_ * dx + sin_phi_ * dy;
-    const double yp = -sin_phi_ * dx + cos_phi_ * dy;
-    intensity[i] += radial_.value(std::sqrt(q_ * xp * xp + yp * yp / q_));
+  // Blocks of rays: the circularised radius^2 sqrt(q x'^2 + y'^2/q)^2, then the profile.
+  constexpr std::size_t kBlock = 256;
+  double radius2[kBlock];
+  const double inv_q = 1.0 / q_;
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t m = std::min(kBlock, n - start);
+    for (std::size_t i = 0; i < m; ++i) {
+      const double dx = x[start + i] - centre_x_, dy = y[start + i] - centre_y_;
+      const double xp = cos_phi_ * dx + sin_phi_ * dy;
+      const double yp = -sin_phi_ * dx + cos_phi_ * dy;
+      radius2[i] = q_ * xp * xp + yp * yp * inv_q;
+    }
+    radial_.add_values_from_squared(radius2, m, intensity + start);
   }
 }
 

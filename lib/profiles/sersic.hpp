@@ -53,6 +53,10 @@ class SersicRadial final : public RadialProfile {
   explicit SersicRadial(const SersicShape& shape, double scale = 1.0);
   double value(double radius) const override;
   std::complex<double> value(std::complex<double> radius) const override;
+  // out[i] += I(sqrt(radius2[i])): the light profiles' hot loop, vectorised. From R^2 the
+  // plain and alpha = 2 cored forms need one log and two exps (no sqrt):
+  //   (R^alpha + r_b^alpha)^(1/(alpha n)) = exp(log(R^2 + r_b^2) / (2n)) for alpha = 2.
+  void add_values_from_squared(const double* radius2, std::size_t n, double* out) const;
 
  private:
   bool cored_;  // with a core (r_b > 0); a cored_sersic with r_b = 0 is plain in form

@@ -25,6 +25,8 @@ std::string method_name(Method method) {
       return "uniform";
     case Method::kSlice:
       return "slice";
+    case Method::kWalk:
+      return "walk";
   }
   return "auto";
 }
@@ -33,8 +35,9 @@ Method parse_method(const std::string& name) {
   if (name == "auto") return Method::kAuto;
   if (name == "uniform") return Method::kUniform;
   if (name == "slice") return Method::kSlice;
+  if (name == "walk") return Method::kWalk;
   throw core::InputError(core::Location{"", "method"}, "unknown sampling method",
-                         "\"" + name + "\"", "auto, uniform or slice");
+                         "\"" + name + "\"", "auto, uniform, slice or walk");
 }
 
 // Twice the dimension (at least 5): on 10-D Rosenbrock pairs with 400 live points, d slices
@@ -75,12 +78,13 @@ struct RunState {
   std::vector<Ellipsoid> uniform_bound;  // for uniform draws (bootstrap-expanded)
   bool use_uniform = false;              // the hybrid's choice for this bound period
   std::int64_t uniform_points = 0;
+  double walk_scale = 1.0;  // the walk method's adapted step scale
 };
 
 // ---- checkpoint file: a small binary format (exact doubles), magic + version + a
 // fingerprint of the configuration, then the state. Written with io::write_text_atomic.
 constexpr char kMagic[] = "sublens-nested-checkpoint";
-constexpr std::int64_t kCheckpointVersion = 1;
+constexpr std::int64_t kCheckpointVersion = 2;
 
 class Writer {
  public:
@@ -181,6 +185,7 @@ void write_checkpoint(const std::string& path, const Fingerprint& f, const RunSt
   }
   w.put(static_cast<std::int64_t>(s.use_uniform));
   w.put(s.uniform_points);
+  w.put(s.walk_scale);
   io::write_text_atomic(path, w.bytes());
 }
 
@@ -261,6 +266,7 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
   }
   s.use_uniform = r.get<std::int64_t>() != 0;
   s.uniform_points = r.get<std::int64_t>();
+  s.walk_scale = r.get<double>();
   if (!r.at_end()) throw core::DataError(core::Location{path, {}}, "checkpoint has trailing bytes");
   return s;
 }
@@ -301,6 +307,9 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   const Method method = settings.method;
   SliceSettings slice_settings = settings.slice;
   slice_settings.slices = settings.slices > 0 ? settings.slices : auto_slices(d);
+  WalkSettings walk_settings;
+  walk_settings.walks = settings.slices > 0 ? settings.slices : 5;
+  if (method == Method::kWalk) slice_settings.slices = walk_settings.walks;
   const int slices = method != Method::kUniform ? slice_settings.slices : 0;
   const std::int64_t bound_interval =
       settings.bound_update_iterations > 0 ? settings.bound_update_iterations : std::max(1, K / 10);
@@ -499,9 +508,17 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
           std::size_t start;
           do start = random.below(static_cast<std::uint64_t>(K));
           while (!(state.live_log_likelihood[start] > threshold));
-          results[static_cast<std::size_t>(c)] =
-              propose_slice(bound, state.live_unit[start], state.live_log_likelihood[start],
-                            threshold, unit_log_likelihood, random, slice_settings);
+          if (method == Method::kWalk) {
+            WalkSettings walk = walk_settings;
+            walk.scale = state.walk_scale;
+            results[static_cast<std::size_t>(c)] =
+                propose_walk(bound, state.live_unit[start], state.live_log_likelihood[start], threshold,
+                             unit_log_likelihood, random, walk);
+          } else {
+            results[static_cast<std::size_t>(c)] =
+                propose_slice(bound, state.live_unit[start], state.live_log_likelihood[start],
+                              threshold, unit_log_likelihood, random, slice_settings);
+          }
         }
       } catch (...) {
         errors[static_cast<std::size_t>(c)] = std::current_exception();
@@ -521,6 +538,15 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
 
     // ---- take the results in chain order
     bool stopped = false;
+    std::int64_t walk_accepted = 0, walk_rejected = 0;
+    for (const auto& result : results) {
+      walk_accepted += result.accepted;
+      walk_rejected += result.rejected;
+    }
+    if (method == Method::kWalk) {
+      state.walk_scale = adapt_walk_scale(state.walk_scale, walk_accepted, walk_rejected,
+                                          settings.walk_acceptance, d);
+    }
     for (auto& result : results) {
       state.calls += result.calls;
       if (!result.moved) {

@@ -29,9 +29,9 @@
 namespace sublens::sampler {
 
 // kAuto is the hybrid described at Settings::hybrid_uniform_calls_per_slice.
-enum class Method { kAuto, kUniform, kSlice };
+enum class Method { kAuto, kUniform, kSlice, kWalk };
 std::string method_name(Method method);
-Method parse_method(const std::string& name);  // "auto", "uniform", "slice"
+Method parse_method(const std::string& name);  // "auto", "uniform", "slice", "walk"
 
 struct Settings {
   int live_points = 50;  // K
@@ -49,8 +49,11 @@ struct Settings {
   // stopped covering thin contours (20-D shells: +0.65, +0.81, +0.00 nats over three seeds
   // with uniform draws allowed, +0.24, +0.20 slicing only).
   int hybrid_uniform_max_dim = 12;
-  // Slice moves per new point; 0 = auto (see auto_slices()).
+  // Slice moves per new point; 0 = auto (see auto_slices()). For the walk method: the random
+  // walk's steps per new point (0 = 5, as the paper's software).
   int slices = 0;
+  // The walk method's target acceptance fraction (dynesty's facc; the paper's software 0.2).
+  double walk_acceptance = 0.2;
   // Bound used by slice chains: every ellipsoid's volume times this (axes by its 1/d power).
   double slice_enlarge = 1.25;
   // Bootstrap resamples for the uniform method's expansion factor (dynesty 'unif': 5).

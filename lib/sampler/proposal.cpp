@@ -147,4 +147,48 @@ ChainResult propose_slice(const Bound& bound, const Vector& start, double start_
   return result;
 }
 
+ChainResult propose_walk(const Bound& bound, const Vector& start, double start_log_likelihood,
+                         double threshold, const UnitLogLikelihood& log_likelihood, Random& random,
+                         const WalkSettings& settings) {
+  ChainResult result;
+  const int dim = static_cast<int>(start.size());
+  const Ellipsoid& ellipsoid = bound.ellipsoids()[choose_ellipsoid(bound, start, random)];
+  Vector current = start;
+  double current_log_likelihood = start_log_likelihood;
+  const std::int64_t max_steps = static_cast<std::int64_t>(settings.walks) * settings.max_steps_factor;
+  std::int64_t steps = 0;
+  Vector ball(dim);
+  while ((steps < settings.walks || result.accepted == 0) && steps < max_steps) {
+    // A uniform point in the unit ball: a normal direction, radius u^(1/d).
+    for (int i = 0; i < dim; ++i) ball[i] = random.normal();
+    ball *= std::pow(random.uniform(), 1.0 / dim) / ball.norm();
+    const Vector trial = current + settings.scale * (ellipsoid.axes() * ball);
+    ++steps;
+    // Outside the cube the prior is zero: a rejected step without a likelihood call.
+    const double value = inside_unit_cube(trial) ? log_likelihood(trial, result.calls) : -kInfinity;
+    if (value > threshold) {
+      current = trial;
+      current_log_likelihood = value;
+      ++result.accepted;
+    } else {
+      ++result.rejected;
+    }
+  }
+  result.moved = result.accepted > 0;
+  if (result.moved) {
+    result.unit = current;
+    result.log_likelihood = current_log_likelihood;
+  }
+  return result;
+}
+
+double adapt_walk_scale(double scale, std::int64_t accepted, std::int64_t rejected, double target,
+                        int dim) {
+  const std::int64_t total = accepted + rejected;
+  if (total == 0) return scale;
+  const double fraction = static_cast<double>(accepted) / static_cast<double>(total);
+  const double norm = std::max(target, 1.0 - target) * dim;
+  return std::min(scale * std::exp((fraction - target) / norm), std::sqrt(static_cast<double>(dim)));
+}
+
 }  // namespace sublens::sampler

@@ -14,6 +14,12 @@
 //   Rosenbrock bananas: +1.2 nats at K=400, -6.6 at K=100.) Points outside the cube are
 //   rejected without a likelihood call. A chain that never moved is reported as such, so the
 //   caller never receives an unmoved point.
+// * walk: a random walk at the threshold (dynesty's "rwalk", which the paper's software used
+//   with walks = 5 for 10-20 parameters; notes/pyautolens.md §7): from a live point, `walks`
+//   steps x' = x + scale A b (A the axes of the ellipsoid holding x, b uniform in the unit
+//   ball), each accepted when ln L(x') > threshold, continued until at least one step was
+//   accepted. Far cheaper per new point than slicing (walks calls), at the price of more
+//   correlated live points; the caller adapts `scale` to an acceptance fraction.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +40,13 @@ struct ChainResult {
   double log_likelihood = -kInfinity;
   std::int64_t calls = 0;
   bool moved = false;  // false: no acceptable point was found; the result must be dropped
+  std::int64_t accepted = 0, rejected = 0;  // random-walk steps (for the scale adaptation)
+};
+
+struct WalkSettings {
+  int walks = 5;            // steps per new point (at least; more until one is accepted)
+  double scale = 1.0;       // step length in units of the ellipsoid's axes
+  int max_steps_factor = 50;  // give up after walks * this steps without an acceptance
 };
 
 struct SliceSettings {
@@ -54,6 +67,16 @@ ChainResult propose_uniform(const Bound& bound, double threshold,
 ChainResult propose_slice(const Bound& bound, const Vector& start, double start_log_likelihood,
                           double threshold, const UnitLogLikelihood& log_likelihood,
                           Random& random, const SliceSettings& settings);
+
+ChainResult propose_walk(const Bound& bound, const Vector& start, double start_log_likelihood,
+                         double threshold, const UnitLogLikelihood& log_likelihood, Random& random,
+                         const WalkSettings& settings);
+
+// The walk's new scale after a batch with `accepted` of `accepted + rejected` steps taken:
+// multiplicative, toward the target acceptance fraction (dynesty's rwalk rule in spirit:
+// scale *= exp((f - target) / (d max(target, 1 - target)))), capped at sqrt(d).
+double adapt_walk_scale(double scale, std::int64_t accepted, std::int64_t rejected, double target,
+                        int dim);
 
 bool inside_unit_cube(const Vector& unit);
 

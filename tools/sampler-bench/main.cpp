@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--method", method, "auto, uniform or slice")
-      ->check(CLI::IsMember({"auto", "uniform", "slice"}))
+      ->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))
       ->capture_default_str();
   app.add_option("--slices", slices, "slice moves per new point (0 = auto)")
       ->check(CLI::NonNegativeNumber)

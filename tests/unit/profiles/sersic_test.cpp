@@ -209,3 +209,36 @@ TEST(SersicRegistry, MassAndLightForms) {
 
 }  // namespace
 }  // namespace sublens::profiles
+
+// The vectorised loop (one log, two exps from R^2 for alpha = 2) against the scalar
+// SersicRadial::value at sqrt(R^2), for every branch: plain, cored alpha = 2 with and without
+// gamma, and a general alpha.
+TEST(SersicRadialFastPath, MatchesScalarProfileEverywhere) {
+  struct Case {
+    sublens::profiles::SersicShape shape;
+    const char* label;
+  };
+  const Case cases[] = {
+      {{false, 1.3, 0.4, 4.0, 0.0, 0.0, 2.0}, "sersic n=4"},
+      {{false, 0.2, 0.11, 0.6, 0.0, 0.0, 2.0}, "sersic n=0.6"},
+      {{true, 2.0, 0.11, 2.0, 0.01, 0.0, 2.0}, "cored Table 1"},
+      {{true, 2.0, 0.3, 1.5, 0.05, 0.4, 2.0}, "cored gamma"},
+      {{true, 2.0, 0.3, 3.0, 0.05, 0.2, 3.5}, "cored alpha 3.5"},
+  };
+  std::vector<double> radius2, fast;
+  for (int k = -300; k <= 300; ++k) radius2.push_back(std::pow(10.0, k / 60.0) * 1e-4);  // 1e-9 .. 1e6 arcsec^2
+  radius2.push_back(0.0);
+  for (const auto& c : cases) {
+    const sublens::profiles::SersicRadial radial(c.shape);
+    fast.assign(radius2.size(), 0.0);
+    radial.add_values_from_squared(radius2.data(), radius2.size(), fast.data());
+    for (std::size_t i = 0; i < radius2.size(); ++i) {
+      const double exact = radial.value(std::sqrt(radius2[i]));
+      if (exact < 1e-250) {
+        EXPECT_LT(fast[i], 1e-250) << c.label << " R^2 " << radius2[i];
+        continue;
+      }
+      EXPECT_NEAR(fast[i] / exact, 1.0, 1e-12) << c.label << " R^2 " << radius2[i];
+    }
+  }
+}

@@ -1,0 +1,166 @@
+// Parametric-source imaging likelihood on a Table 1 dataset (issue 6 item 6): one JSON object
+// per line with the median seconds of one evaluation on one core, and its breakdown.
+//   likelihood/ebpl_shear_cored_sersic        broken_power_law + shear, cored Sersic source
+//   likelihood/decomposed_cored_sersic        3 cored-Sersic stars (cached at Psi = 1, scaled)
+//                                             + elliptical nfw + shear, cored Sersic source
+//   likelihood/part/*                          the stages on the same rays: deflections of the
+//                                             lens, the source light, the PSF blurring
+// Dataset: simulate's Table 1 settings (0.05" pixels, 9x9 PSF of sigma 0.05", S/N 80) with the
+// image grown to hold the 3" mask; likelihood mask radius 3", 2x2 sub-grid.
+// Goals (issue 6): eBPL <= 1 ms, decomposed <= 2 ms; anchor PyAutoLens ~10 ms per parametric
+// likelihood.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "imaging/convolver.hpp"
+#include "imaging/simulation.hpp"
+#include "io/json.hpp"
+#include "lensing/grid.hpp"
+#include "lensing/lens_model.hpp"
+#include "model/imaging_likelihood.hpp"
+#include "profiles/registry.hpp"
+
+namespace {
+
+using namespace sublens;
+using Clock = std::chrono::steady_clock;
+
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Median wall and CPU seconds per call (the machine is shared: the CPU time is the steadier).
+struct Timing {
+  double wall = 0, cpu = 0;
+};
+
+Timing median_seconds(int repeats, int iterations, const std::function<void()>& body) {
+  std::vector<double> wall, cpu;
+  body();  // warm caches and lazily built tables
+  for (int r = 0; r < repeats; ++r) {
+    const auto start = Clock::now();
+    const double cpu_start = thread_cpu_seconds();
+    for (int i = 0; i < iterations; ++i) body();
+    cpu.push_back((thread_cpu_seconds() - cpu_start) / iterations);
+    wall.push_back(std::chrono::duration<double>(Clock::now() - start).count() / iterations);
+  }
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  return {median(wall), median(cpu)};
+}
+
+void report(const std::string& name, Timing t, const std::string& extra) {
+  std::printf("{\"name\": \"%s\", \"median_s\": %.6g, \"median_cpu_s\": %.6g%s}\n", name.c_str(), t.wall, t.cpu,
+              extra.c_str());
+  std::fflush(stdout);
+}
+
+std::string field(const std::string& key, double value) {
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, ", \"%s\": %.6g", key.c_str(), value);
+  return buffer;
+}
+
+std::vector<profiles::ProfileSpec> specs(const io::Json& array, profiles::ProfileRole role) {
+  std::vector<profiles::ProfileSpec> out;
+  for (std::size_t i = 0; i < array.size(); ++i) {
+    out.push_back(profiles::parse_profile_spec(io::JsonNode(array[i], "bench", "profile"), role));
+  }
+  return out;
+}
+
+}  // namespace
+
+int main() {
+  const io::Json ebpl = io::Json::array(
+      {{{"type", "broken_power_law"}, {"centre", {0.01, -0.02}}, {"q", 0.8}, {"phi", 40.0}, {"einstein_radius", 0.85},
+        {"inner_slope", 0.3}, {"outer_slope", 1.1}, {"break_radius", 0.2}},
+       {{"type", "shear"}, {"gamma1", 0.02}, {"gamma2", -0.01}}});
+  io::Json decomposed = io::Json::array();
+  const double stellar_sigma[3][3] = {{0.05, 0.9, 1.2}, {0.3, 0.85, 0.4}, {1.2, 0.8, 0.1}};  // r_e, q, I
+  for (const auto& s : stellar_sigma) {
+    decomposed.push_back({{"type", "cored_sersic"}, {"centre", {0.0, 0.0}}, {"q", s[1]}, {"phi", 30.0},
+                          {"intensity", s[2]}, {"effective_radius", s[0]}, {"sersic_index", 1.5},
+                          {"radius_break", 0.02}, {"mass_to_light", 1.0}});
+  }
+  decomposed.push_back({{"type", "nfw"}, {"centre", {0.0, 0.0}}, {"q", 0.85}, {"phi", 30.0}, {"kappa_s", 0.1},
+                        {"scale_radius", 20.0}});
+  decomposed.push_back({{"type", "shear"}, {"gamma1", 0.02}, {"gamma2", -0.01}});
+  const io::Json source = io::Json::array({{{"type", "cored_sersic"}, {"centre", {0.08, -0.03}}, {"q", 0.55},
+                                            {"phi", 30.0}, {"intensity", 2.0}, {"effective_radius", 0.11},
+                                            {"sersic_index", 2.0}, {"radius_break", 0.01}}});
+
+  profiles::ProfileContext context;  // z 0.2 and 2.5, Planck15 (the paper's)
+  const auto mass_ebpl = specs(ebpl, profiles::ProfileRole::kMass);
+  const auto mass_decomposed = specs(decomposed, profiles::ProfileRole::kMass);
+  const auto light = specs(source, profiles::ProfileRole::kLight);
+
+  io::Json lens_json = {{"schema", "sublens/model"}, {"version", 1}, {"redshifts", {{"lens", 0.2}, {"source", 2.5}}}, {"mass", ebpl}, {"source", source[0]}};
+  const auto lens = lensing::LensModel::from_json(io::JsonNode(lens_json, "bench", ""));
+  imaging::SimulationSettings simulation;
+  simulation.size = 130;  // 6.5" wide: the 3" mask plus the PSF's blurring ring
+  const imaging::Simulation mock = imaging::simulate(lens, simulation, 7);
+
+  model::LikelihoodSettings settings;  // mask radius 3", 2x2 sub-grid
+  const model::ImagingLikelihood likelihood(mock.dataset, settings);
+  const std::string sizes = field("mask_pixels", static_cast<double>(likelihood.pixel_count())) +
+                            field("rays", static_cast<double>(likelihood.ray_count()));
+
+  double sink = 0;
+  const Timing t_ebpl = median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_ebpl, light); });
+  report("likelihood/ebpl_shear_cored_sersic", t_ebpl,
+         sizes + field("goal_s", 1e-3) + field("speedup_vs_pyautolens", 10e-3 / t_ebpl.cpu));
+  const Timing t_dec =
+      median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_decomposed, light); });
+  report("likelihood/decomposed_cored_sersic", t_dec,
+         sizes + field("goal_s", 2e-3) + field("speedup_vs_pyautolens", 10e-3 / t_dec.cpu));
+
+  // The stages on the same number of rays (the mask sub-grid and the blurring ring).
+  const lensing::ImageGrid grid = lensing::ImageGrid::masked(
+      lensing::ImageShape{mock.dataset.ny(), mock.dataset.nx(), mock.dataset.pixel_scale}, likelihood.mask(), 2);
+  const std::size_t n = grid.ray_count();
+  std::vector<double> ax(n), ay(n), intensity(n);
+  for (const auto& [name, mass] : {std::pair{std::string("ebpl_shear"), &mass_ebpl},
+                                   std::pair{std::string("nfw_shear"), &mass_decomposed}}) {
+    std::vector<profiles::MassProfilePtr> profiles;
+    for (const auto& spec : *mass) {
+      if (name == "nfw_shear" && spec.type == "cored_sersic") continue;  // cached in the likelihood
+      profiles.push_back(profiles::make_mass_profile(spec, context));
+    }
+    const Timing t = median_seconds(15, 10, [&] {
+      std::fill(ax.begin(), ax.end(), 0.0);
+      std::fill(ay.begin(), ay.end(), 0.0);
+      for (const auto& p : profiles) p->add_deflections(grid.x(), grid.y(), n, ax.data(), ay.data());
+      sink += ax[n / 2];
+    });
+    report("likelihood/part/deflections_" + name, t, field("rays", static_cast<double>(n)));
+  }
+  const auto source_profile = profiles::make_light_profile(light[0], context);
+  const Timing t_source = median_seconds(15, 10, [&] {
+    std::fill(intensity.begin(), intensity.end(), 0.0);
+    source_profile->add_intensity(grid.x(), grid.y(), n, intensity.data());
+    sink += intensity[n / 3];
+  });
+  report("likelihood/part/source_cored_sersic", t_source, field("rays", static_cast<double>(n)));
+  const imaging::Convolver convolver(likelihood.mask(), mock.dataset.psf);
+  std::vector<double> inside(convolver.mask_pixels().size(), 1.0), ring(convolver.blurring_pixels().size(), 0.5),
+      blurred(inside.size());
+  const Timing t_blur = median_seconds(15, 20, [&] {
+    convolver.convolve(inside.data(), ring.data(), blurred.data());
+    sink += blurred[0];
+  });
+  report("likelihood/part/psf_blurring", t_blur,
+         field("mask_pixels", static_cast<double>(inside.size())) +
+             field("blurring_pixels", static_cast<double>(ring.size())));
+  return sink == 12345.0 ? 1 : 0;
+}
