@@ -59,6 +59,9 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
   ray_y_.assign(mask_grid_.y(), mask_grid_.y() + mask_grid_.ray_count());
   ray_x_.insert(ray_x_.end(), blurring_grid_.x(), blurring_grid_.x() + blurring_grid_.ray_count());
   ray_y_.insert(ray_y_.end(), blurring_grid_.y(), blurring_grid_.y() + blurring_grid_.ray_count());
+  for (std::size_t k = 0; k < ray_x_.size(); ++k) {
+    ray_radius_max_ = std::max(ray_radius_max_, std::hypot(ray_x_[k], ray_y_[k]));
+  }
   for (int index : convolver_->mask_pixels()) {
     const double value = dataset.data.data()[index];
     const double sigma = dataset.noise.data()[index];
@@ -68,9 +71,12 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
   }
 }
 
-void ImagingLikelihood::deflections(const profiles::ProfileContext& context,
+void ImagingLikelihood::deflections(const profiles::ProfileContext& model_context,
                                     const std::vector<profiles::ProfileSpec>& mass, double* alpha_x,
                                     double* alpha_y) const {
+  // Deflections are only ever asked at these rays: decompositions may be fitted inside them.
+  profiles::ProfileContext context = model_context;
+  context.deflection_window = ray_radius_max_;
   const std::size_t n = ray_x_.size();
   std::fill(alpha_x, alpha_x + n, 0.0);
   std::fill(alpha_y, alpha_y + n, 0.0);

@@ -77,6 +77,7 @@ class ImagingLikelihood {
   std::unique_ptr<imaging::Convolver> convolver_;
   lensing::ImageGrid mask_grid_, blurring_grid_;
   std::vector<double> ray_x_, ray_y_;  // mask rays then blurring rays
+  double ray_radius_max_ = 0;          // the farthest ray from the origin (the deflection window)
   std::vector<double> data_, inverse_variance_;
   double log_normalisation_ = 0;  // -1/2 sum ln 2 pi sigma^2
 

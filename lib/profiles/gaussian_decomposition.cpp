@@ -120,6 +120,18 @@ DecompositionSettings DecompositionSettings::nfw(const core::Numerics& numerics,
   return s;
 }
 
+DecompositionSettings DecompositionSettings::nfw_window(const core::Numerics& numerics, double scale_radius,
+                                                        double window) {
+  DecompositionSettings s = nfw(numerics, scale_radius);
+  const double sigma_max = std::min(s.sigma_max, window_sigma_factor * window);
+  if (!(window > 0.0) || sigma_max <= s.sigma_min || sigma_max >= s.sigma_max) return s;
+  s.gaussians = std::max(minimum_window_gaussians,
+                         static_cast<int>(std::ceil(window_gaussians_per_decade * std::log10(sigma_max / s.sigma_min))));
+  s.sigma_max = sigma_max;
+  s.least_squares_only = true;
+  return s;
+}
+
 std::string to_string(DecompositionMethod method) {
   return method == DecompositionMethod::kEuler ? "euler" : "least_squares";
 }
@@ -255,6 +267,11 @@ GaussianDecomposition decompose_least_squares(const RadialProfile& profile,
 GaussianDecomposition decompose(const RadialProfile& profile, const DecompositionSettings& s) {
   check_settings(s);
   const ProfileTable table = tabulate(profile, s);
+  if (s.least_squares_only) {
+    GaussianDecomposition fitted = least_squares_amplitudes(table, s);
+    fitted.check_error = check_error(table, fitted, s);
+    return fitted;
+  }
   GaussianDecomposition euler = euler_amplitudes(profile, s);
   euler.check_error = check_error(table, euler, s);
   euler.euler_check_error = euler.check_error;

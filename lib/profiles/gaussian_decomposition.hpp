@@ -70,6 +70,17 @@ struct DecompositionSettings {
   // The paper's settings for the NFW: sigma in [decomposition_sigma_min_rs,
   // decomposition_sigma_max_rs] * scale_radius.
   static DecompositionSettings nfw(const core::Numerics& numerics, double scale_radius);
+  // The NFW needed only inside `window` arcsec of its centre (ProfileContext::deflection_window):
+  // sigma in [sigma_min, min(paper's sigma_max, window_sigma_factor * window)], 4 Gaussians per
+  // decade (at least minimum_window_gaussians; the paper's are 6.2), least squares on those radii
+  // (the Euler sum needs the whole sigma range). A 4" window keeps 12-15 of the 30 Gaussians
+  // for Table 2's r_s of 10-50", with deflection errors inside it of 5e-4 to 3e-3 (the paper's
+  // 30: 3e-4 to 2e-3; tests/unit/profiles/nfw_test.cpp).
+  static DecompositionSettings nfw_window(const core::Numerics& numerics, double scale_radius, double window);
+  static constexpr double window_sigma_factor = 4.0;
+  static constexpr int minimum_window_gaussians = 10;
+  static constexpr double window_gaussians_per_decade = 4.0;
+  bool least_squares_only = false;
 };
 
 enum class DecompositionMethod { kEuler, kLeastSquares };

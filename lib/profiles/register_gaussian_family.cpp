@@ -144,9 +144,13 @@ void register_gaussian_family(Registry& registry) {
                     required("scale_radius", kPositive, kInfinity, "arcsec", "r_s")};
     t.make_mass = [](const ProfileSpec& spec, const ProfileContext& context) -> MassProfilePtr {
       const auto& v = spec.values;
-      return make_nfw(get(v, "centre_x"), get(v, "centre_y"), get(v, "q"), get(v, "phi"),
-                      get(v, "kappa_s"), get(v, "scale_radius"),
-                      DecompositionSettings::nfw(context.numerics, get(v, "scale_radius")));
+      const double cx = get(v, "centre_x"), cy = get(v, "centre_y"), rs = get(v, "scale_radius");
+      // The window is about the origin; the decomposition's is about the profile's centre.
+      const DecompositionSettings settings =
+          context.deflection_window > 0.0
+              ? DecompositionSettings::nfw_window(context.numerics, rs, context.deflection_window + std::hypot(cx, cy))
+              : DecompositionSettings::nfw(context.numerics, rs);
+      return make_nfw(cx, cy, get(v, "q"), get(v, "phi"), get(v, "kappa_s"), rs, settings);
     };
     registry.add(std::move(t));
   }

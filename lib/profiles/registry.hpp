@@ -44,6 +44,11 @@ struct ProfileContext {
   double z_source = 2.5;
   std::string cosmology = "planck15";
   core::Numerics numerics;
+  // Radius (arcsec, about the origin) inside which every deflection will be asked; 0 = anywhere.
+  // Profiles decomposed into similar concentric elliptical Gaussians (the elliptical NFW) may
+  // then be fitted only inside it: the homoeoids outside a point exert no force on it (Newton's
+  // shell theorem for ellipsoidal shells), so the deflection there depends only on kappa inside.
+  double deflection_window = 0.0;
 };
 
 struct ParameterInfo {

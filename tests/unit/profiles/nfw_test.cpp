@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -171,6 +172,68 @@ TEST(NfwRegistry, SphericalAndElliptical) {
   io::Json bad = round;
   bad["scale_radius"] = 0.0;
   EXPECT_THROW(parse_profile_spec(io::JsonNode(bad, "m.json")), core::DataError);
+}
+
+}  // namespace
+}  // namespace sublens::profiles
+
+namespace sublens::profiles {
+namespace {
+
+// The windowed decomposition (ProfileContext::deflection_window): fitted only inside the rays'
+// radius, it must be about as accurate there as the paper's 30 Gaussians over the whole range
+// (within 3x), with half the Gaussians. Table 2's scale radii (10-50"), a 4" window.
+double worst_elliptical_inside(double q, double rs, double window, const DecompositionSettings& settings) {
+  const double cx = -0.05, cy = 0.04, phi = 30.0, kappa_s = 0.05;
+  const NfwElliptical nfw(cx, cy, q, phi, kappa_s, rs, settings);
+  const NfwRadial radial(kappa_s, rs);
+  auto kappa_xi = [&](double xi) { return radial.value(xi); };
+  double worst = 0;
+  const double golden = 2.39996322972865332;
+  for (int i = 0; i < 40; ++i) {
+    // From 0.05" (inside it the central image, whose noise simulate inflates) to the window.
+    const double r = 0.05 * std::pow(window / 0.05, i / 39.0);
+    const double x = cx + r * std::cos(golden * i), y = cy + r * std::sin(golden * i);
+    const auto [ox, oy] = testing::keeton_deflection(kappa_xi, cx, cy, q, phi, x, y, 1e-12);
+    double ax = 0, ay = 0;
+    nfw.add_deflections(&x, &y, 1, &ax, &ay);
+    worst = std::max(worst, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+  }
+  return worst;
+}
+
+TEST(NfwElliptical, WindowedDecompositionInsideTheRays) {
+  const core::Numerics numerics;
+  const double window = 4.0;
+  for (double q : {0.85, 0.5}) {
+    for (double rs : {10.0, 20.0, 50.0}) {
+      const DecompositionSettings full = DecompositionSettings::nfw(numerics, rs);
+      const DecompositionSettings windowed = DecompositionSettings::nfw_window(numerics, rs, window);
+      EXPECT_TRUE(windowed.least_squares_only);
+      EXPECT_LE(windowed.gaussians, 16) << rs;
+      EXPECT_LE(windowed.sigma_max, DecompositionSettings::window_sigma_factor * window);
+      const double full_error = worst_elliptical_inside(q, rs, window, full);
+      const double windowed_error = worst_elliptical_inside(q, rs, window, windowed);
+      // Measured 5e-4 - 2.9e-3 against the paper's 3e-4 - 2.3e-3 (30 Gaussians), both from
+      // sigma_min = 0.0005 r_s, which limits the inner radii.
+      EXPECT_LT(windowed_error, std::min(3.0 * full_error, 3e-3)) << q << " " << rs << " full " << full_error;
+      std::cout << "q " << q << " rs " << rs << ": " << windowed.gaussians << " Gaussians " << windowed_error
+                << " (30: " << full_error << ")\n";
+    }
+  }
+  // Through the registry: the window comes from the context.
+  profiles::ProfileContext context;
+  context.deflection_window = window;
+  const auto spec = parse_profile_spec(io::JsonNode(io::parse_json(R"({"type": "nfw", "centre": [0.0, 0.0],
+      "q": 0.7, "phi": 10, "kappa_s": 0.05, "scale_radius": 20})", "nfw.json")));
+  profiles::ProfileContext whole;
+  const auto near = make_mass_profile(spec, context), everywhere = make_mass_profile(spec, whole);
+  const double x = 1.3, y = -0.4;
+  double a[2] = {0, 0}, b[2] = {0, 0};
+  near->add_deflections(&x, &y, 1, &a[0], &a[1]);
+  everywhere->add_deflections(&x, &y, 1, &b[0], &b[1]);
+  EXPECT_NEAR(a[0], b[0], 3e-3 * std::hypot(b[0], b[1]));
+  EXPECT_NEAR(a[1], b[1], 3e-3 * std::hypot(b[0], b[1]));
 }
 
 }  // namespace
