@@ -44,7 +44,7 @@ bool PixelisedSourceSpec::is_pixelised(const io::Json& source) {
 
 PixelisedSourceSpec PixelisedSourceSpec::from_json(const io::JsonNode& source) {
   source.reject_unknown_keys({"type", "name", "mesh", "mesh_shape", "pixels", "weight_floor", "weight_power",
-                              "kmeans_seed", "regularisation"});
+                              "kmeans_seed", "regularisation", "interpolation"});
   PixelisedSourceSpec out;
   const std::string mesh = source.at("mesh").string();
   if (mesh == "magnification") {
@@ -69,6 +69,18 @@ PixelisedSourceSpec PixelisedSourceSpec::from_json(const io::JsonNode& source) {
     }
   } else {
     throw core::DataError(source.at("mesh").where(), "unknown mesh", mesh, "magnification or brightness");
+  }
+
+  if (source.has("interpolation")) {
+    const std::string interpolation = source.at("interpolation").string();
+    if (interpolation == "nearest_cell") {
+      out.interpolation = inversion::Interpolation::kNearestCell;
+    } else if (interpolation == "delaunay") {
+      out.interpolation = inversion::Interpolation::kDelaunay;
+    } else {
+      throw core::DataError(source.at("interpolation").where(), "unknown interpolation", interpolation,
+                            "nearest_cell or delaunay");
+    }
   }
 
   const io::JsonNode regularisation = source.at("regularisation");
@@ -97,6 +109,14 @@ PixelisedSourceSpec PixelisedSourceSpec::from_json(const io::JsonNode& source) {
       out.free_parameters.push_back(FreeParameter{"source.regularisation." + key, value.raw(), value.where()});
     }
     out.slots.push_back(slot);
+  }
+  return out;
+}
+
+io::Json PixelisedSourceSpec::instance_json(const io::Json& source, const double* theta_extra) const {
+  io::Json out = source;
+  for (const auto& slot : slots) {
+    if (slot.theta_offset >= 0) out["regularisation"][slot.key] = theta_extra[slot.theta_offset];
   }
   return out;
 }
@@ -134,7 +154,9 @@ PixelisedLikelihood::PixelisedLikelihood(const imaging::Dataset& dataset, const 
   image.psf_ny = static_cast<int>(kernel.rows());
   image.psf_nx = static_cast<int>(kernel.cols());
   image.psf.assign(kernel.data(), kernel.data() + kernel.size());  // row-major, row 0 at the bottom
-  problem_ = std::make_unique<inversion::InversionProblem>(std::move(image), inversion);
+  inversion::InversionSettings inversion_settings = inversion;
+  if (source_.interpolation) inversion_settings.interpolation = *source_.interpolation;
+  problem_ = std::make_unique<inversion::InversionProblem>(std::move(image), inversion_settings);
 
   if (source_.mesh == PixelisedSourceSpec::Mesh::kMagnification) {
     centres_ = inversion::magnification_grid(*problem_, source_.grid_ny, source_.grid_nx);
@@ -165,6 +187,11 @@ const inversion::Points& PixelisedLikelihood::image_plane_centres() const {
                            "an adapt image from a previous search (set_adapt_image)");
   }
   return centres_;
+}
+
+PixelisedLikelihood::Rejections PixelisedLikelihood::rejections() const {
+  std::lock_guard<std::mutex> lock(rejections_mutex_);
+  return rejections_;
 }
 
 std::vector<FreeParameter> PixelisedLikelihood::free_parameters(const ModelParameterisation& model) const {
@@ -257,8 +284,15 @@ double PixelisedLikelihood::log_likelihood(const ModelParameterisation& model, c
   try {
     const double log_evidence = invert(context_of(model), mass, extra).log_evidence;
     return std::isfinite(log_evidence) ? log_evidence : kMinusInfinity;
-  } catch (const core::NumericalError&) {
-    return kMinusInfinity;  // a degenerate inversion: the sampler rejects the point
+  } catch (const core::NumericalError& error) {
+    // A degenerate inversion: the sampler rejects the point; the first reason is kept for
+    // the search's result (a run that rejects everything then says why).
+    std::lock_guard<std::mutex> lock(rejections_mutex_);
+    if (rejections_.count++ == 0) {
+      rejections_.first_message = error.what();
+      rejections_.first_theta.assign(theta, theta + model_parameters_ + source_.free_parameters.size());
+    }
+    return kMinusInfinity;
   }
 }
 

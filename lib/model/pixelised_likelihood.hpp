@@ -7,6 +7,8 @@
 // profiles) reads
 //   {"type": "pixelised", "mesh": "magnification", "mesh_shape": [ny, nx]}      or
 //   {"type": "pixelised", "mesh": "brightness", "pixels": N}   (+ "weight_floor", "weight_power")
+// (+ optional "interpolation": "nearest_cell" (the paper's Voronoi cells, the default) or
+// "delaunay" (barycentric weights, lib/inversion/settings.hpp))
 // with "regularisation": {"type": "constant", "coefficient": v}
 //                     or {"type": "adaptive", "inner": v, "outer": v, "signal_scale": v}.
 // Each v is a number or a prior. The priors become extra free parameters appended *after*
@@ -28,6 +30,7 @@
 
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -58,6 +61,16 @@ struct PixelisedSourceSpec {
   };
   std::vector<Slot> slots;
   std::vector<FreeParameter> free_parameters;  // the extra parameters, named source.regularisation.<key>
+  std::optional<inversion::Interpolation> interpolation;  // "interpolation" when given
+
+  // The brightness mesh and the adaptive regularisation are built from an adapt image
+  // (notes/pyautolens.md §6.1, §7 search [3]); the magnification mesh + constant scheme not.
+  bool needs_adapt_image() const {
+    return mesh == Mesh::kBrightness || regularisation == inversion::Regularisation::Kind::kAdaptiveBrightness;
+  }
+  // `source` (the entry this spec was parsed from) with each free coefficient replaced by
+  // its value in theta_extra: the fixed source entry a later search can reuse.
+  io::Json instance_json(const io::Json& source, const double* theta_extra) const;
 
   static bool is_pixelised(const io::Json& source);
   // Throws core::DataError naming the key on a malformed entry.
@@ -105,6 +118,21 @@ class PixelisedLikelihood {
     return fit(model, theta).images;
   }
 
+  // The points log_likelihood rejected because the inversion failed (core::NumericalError:
+  // degenerate mesh, non-positive-definite F + H, singular H, uniform solution): their
+  // number, and the first one's message and parameter vector, for the search's result.
+  struct Rejections {
+    long count = 0;
+    std::string first_message;
+    std::vector<double> first_theta;
+  };
+  Rejections rejections() const;
+
+  // The image-plane source-pixel centres traced on each call (the magnification grid, or the
+  // brightness KMeans centres of the adapt image); InputError before a needed adapt image.
+  const inversion::Points& mesh_centres() const { return image_plane_centres(); }
+  const std::vector<double>& adapt_image() const { return adapt_image_; }
+
   const inversion::InversionProblem& problem() const { return *problem_; }
   const PixelisedSourceSpec& source() const { return source_; }
   std::size_t model_parameter_count() const { return model_parameters_; }
@@ -124,6 +152,8 @@ class PixelisedLikelihood {
   inversion::Points centres_;  // image plane; traced each call
   bool centres_ready_ = false;
   mutable std::mutex pool_mutex_;
+  mutable std::mutex rejections_mutex_;
+  mutable Rejections rejections_;
   mutable std::vector<std::unique_ptr<inversion::InversionWorkspace>> pool_;
 };
 

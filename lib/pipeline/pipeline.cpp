@@ -36,7 +36,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
   for (std::size_t i = 0; i < searches.size(); ++i) {
     const io::JsonNode node = searches.at(i);
     node.reject_unknown_keys({"name", "model", "priors_from", "fix", "fresh", "sampler", "likelihood",
-                              "description"});
+                              "description", "source_from", "adapt_image_from"});
     SearchSpec search;
     search.name = node.at("name").string();
     if (pipeline.find(search.name)) {
@@ -48,6 +48,15 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
       if (!pipeline.find(search.priors_from)) {
         throw DataError(node.at("priors_from").where(), "priors come from an unknown or later search",
                         "\"" + search.priors_from + "\"", "the name of an earlier search");
+      }
+    }
+    for (const auto& [key, target] : {std::pair<const char*, std::string*>{"source_from", &search.source_from},
+                                      std::pair<const char*, std::string*>{"adapt_image_from", &search.adapt_image_from}}) {
+      if (!node.has(key)) continue;
+      *target = node.at(key).string();
+      if (!pipeline.find(*target)) {
+        throw DataError(node.at(key).where(), std::string(key) + " names an unknown or later search",
+                        "\"" + *target + "\"", "the name of an earlier search");
       }
     }
     if (node.has("fix")) search.fix = strings(node.at("fix"));

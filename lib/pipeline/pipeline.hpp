@@ -30,6 +30,13 @@ struct SearchSpec {
   std::string priors_from;
   std::vector<std::string> fix;
   std::vector<std::string> fresh;
+  // Pixelised chain (paper §3.2, notes/pyautolens.md §7): "source_from" replaces the model's
+  // source entry by an earlier search's maximum-likelihood source (fixed), so that a mass
+  // refit takes its mass priors from one search and its source from another;
+  // "adapt_image_from" names the earlier search whose best-fit model image is the adapt
+  // image of a brightness mesh / adaptive regularisation (pipeline/search.hpp AdaptImage).
+  std::string source_from;
+  std::string adapt_image_from;
   SearchSampling sampling;
   io::Json likelihood;  // per-search overrides of the pipeline's likelihood settings
 };

@@ -1,11 +1,13 @@
 #include "pipeline/search.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <memory>
 
 #include "core/error.hpp"
+#include "inversion/pixelisation.hpp"
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
 #include "model/pixelised_likelihood.hpp"
@@ -39,6 +41,82 @@ profiles::ProfileContext context_of(const model::ModelParameterisation& model) {
 
 }  // namespace
 
+io::Json AdaptImage::to_json() const {
+  return {{"search", search}, {"file", file}, {"sha256", sha256}, {"hdu", "MODEL"}, {"floor_fraction", floor_fraction}};
+}
+
+AdaptImage read_adapt_image(const std::string& search, const std::string& directory) {
+  AdaptImage adapt;
+  adapt.search = search;
+  adapt.file = (fs::path(directory) / (search + ".fit.fits")).string();
+  if (!fs::exists(adapt.file)) {
+    throw core::InputError(core::Location{adapt.file, "MODEL"}, "the adapt image's fit file is missing", {},
+                           "the best fit written by search " + search);
+  }
+  adapt.sha256 = io::sha256_of_file(adapt.file);
+  adapt.model = io::FitsReader(adapt.file).read_image("MODEL");
+  return adapt;
+}
+
+std::optional<AdaptImage> adapt_image_of_result(const io::JsonNode& result) {
+  if (!result.has("adapt_image")) return std::nullopt;
+  const io::JsonNode entry = result.at("adapt_image");
+  AdaptImage adapt;
+  adapt.search = entry.at("search").string();
+  adapt.file = entry.at("file").string();
+  adapt.sha256 = entry.at("sha256").string();
+  adapt.floor_fraction = entry.number_or("floor_fraction", adapt.floor_fraction);
+  std::string path = adapt.file;
+  if (!fs::exists(path)) {
+    // The run directory may have moved: look next to the result file.
+    path = (fs::path(result.file()).parent_path() / fs::path(adapt.file).filename()).string();
+  }
+  if (!fs::exists(path)) {
+    throw core::InputError(core::Location{result.file(), "adapt_image.file"}, "the adapt image's fit file is missing",
+                           adapt.file, "the fit FITS of search " + adapt.search);
+  }
+  const std::string sha = io::sha256_of_file(path);
+  if (sha != adapt.sha256) {
+    throw core::DataError(core::Location{result.file(), "adapt_image.sha256"},
+                          "the adapt image's fit file changed since the result was made",
+                          sha.substr(0, 16) + "... of " + path, adapt.sha256.substr(0, 16) + "...");
+  }
+  adapt.model = io::FitsReader(path).read_image(entry.string_or("hdu", "MODEL"));
+  return adapt;
+}
+
+void configure_likelihood(model::PixelisedLikelihood& likelihood, const AdaptImage& adapt) {
+  const auto& pixels = likelihood.problem().image().masked_pixels;
+  std::vector<double> masked;
+  masked.reserve(pixels.size());
+  for (int pixel : pixels) {
+    if (pixel >= adapt.model.size()) {
+      throw core::InputError(core::Location{adapt.file, "MODEL"}, "the adapt image is smaller than the dataset",
+                             std::to_string(adapt.model.cols()) + " x " + std::to_string(adapt.model.rows()),
+                             "the dataset's field");
+    }
+    masked.push_back(adapt.model.data()[pixel]);
+  }
+  double peak = 0;
+  for (double v : masked) peak = std::max(peak, v);
+  if (!(peak > 0)) {
+    throw core::InputError(core::Location{adapt.file, "MODEL"}, "the adapt image has no positive pixel in the mask",
+                           "max " + std::to_string(peak), "a model image of the lensed source");
+  }
+  likelihood.set_adapt_image(inversion::adapt_image_with_floor(masked, adapt.floor_fraction));
+}
+
+void configure_likelihood_from_result(model::PixelisedLikelihood& likelihood, const io::JsonNode& result) {
+  const std::optional<AdaptImage> adapt = adapt_image_of_result(result);
+  if (adapt) {
+    configure_likelihood(likelihood, *adapt);
+  } else if (likelihood.source().needs_adapt_image()) {
+    throw core::InputError(core::Location{result.file(), "adapt_image"},
+                           "the pixelised source needs an adapt image and the result names none", {},
+                           "a result of a pipeline search with \"adapt_image_from\"");
+  }
+}
+
 void require_same_dataset(const io::JsonNode& result, const DatasetRef& dataset) {
   const std::string sha = result.at("dataset").at("sha256").string();
   if (sha != dataset.sha256) {
@@ -59,7 +137,8 @@ model::LikelihoodSettings likelihood_settings(const Pipeline& pipeline, const Se
 io::Json run_search(const std::string& name, const io::Json& model_json, const SearchSampling& sampling,
                     const model::LikelihoodSettings& likelihood_settings, const DatasetRef& dataset,
                     const RunOptions& options, const std::string& directory,
-                    const io::Provenance& provenance) {
+                    const io::Provenance& provenance, const AdaptImage* adapt) {
+  const io::Json adapt_json = adapt ? adapt->to_json() : io::Json();
   const fs::path result_path = fs::path(directory) / (name + ".json");
   const int live_points = std::max(options.min_live_points,
                                    static_cast<int>(std::lround(sampling.live_points * options.live_points_scale)));
@@ -72,7 +151,8 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("live_points", 0) == live_points &&
         root["sampler"].value("requested_method", std::string()) == sampling.method &&
         root["sampler"].value("requested_slices", -1) == sampling.slices &&
-        root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name)) {
+        root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
+        (root.contains("adapt_image") ? root["adapt_image"] : io::Json()) == adapt_json) {
       return root;
     }
   }
@@ -85,6 +165,13 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   std::unique_ptr<model::ImagingLikelihood> parametric;
   if (model::PixelisedSourceSpec::is_pixelised(model.source_json())) {
     pixelised = std::make_unique<model::PixelisedLikelihood>(*dataset.dataset, model, likelihood_settings);
+    if (adapt) {
+      configure_likelihood(*pixelised, *adapt);
+    } else if (pixelised->source().needs_adapt_image()) {
+      throw core::InputError(core::Location{directory + "/" + name, "adapt_image_from"},
+                             "search " + name + ": the brightness mesh / adaptive regularisation needs an adapt image",
+                             "none", "\"adapt_image_from\": an earlier search of the pipeline");
+    }
   } else {
     parametric = std::make_unique<model::ImagingLikelihood>(*dataset.dataset, likelihood_settings);
   }
@@ -134,7 +221,25 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   result["log_evidence"] = run.log_z;
   result["log_evidence_error"] = run.log_z_err;
   result["max_log_likelihood"] = run.max_log_likelihood;
-  const io::Json best_model = model.instance_json(run.max_likelihood.data());
+  io::Json best_model = model.instance_json(run.max_likelihood.data());
+  if (pixelised) {
+    // The source entry with its coefficients at their maximum-likelihood values ("source_from").
+    best_model["source"] = pixelised->source().instance_json(model.source_json(),
+                                                             run.max_likelihood.data() + pixelised->model_parameter_count());
+    if (adapt) result["adapt_image"] = adapt_json;
+    const auto rejections = pixelised->rejections();
+    io::Json rejected = {{"count", rejections.count}};
+    if (rejections.count > 0) {
+      io::Json at = io::Json::object();
+      for (std::size_t p = 0; p < names.size() && p < rejections.first_theta.size(); ++p) at[names[p]] = rejections.first_theta[p];
+      rejected["first"] = {{"message", rejections.first_message}, {"parameters", at}};
+      if (!options.quiet) {
+        std::fprintf(stderr, "search %s: the inversion rejected %ld points; the first: %s at %s\n", name.c_str(),
+                     rejections.count, rejections.first_message.c_str(), at.dump().c_str());
+      }
+    }
+    result["inversion_rejections"] = rejected;
+  }
   result["max_likelihood_model"] = best_model;
 
   // The best fit's images and chi^2.
@@ -192,14 +297,38 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
       const auto estimates = posterior_estimates(io::JsonNode(previous, directory + "/" + search.priors_from + ".json"));
       model = pass_priors(model, estimates, pipeline.prior_passing, search.fix, search.fresh);
     }
+    if (!search.source_from.empty()) {
+      model["source"] = finished.at(search.source_from).at("max_likelihood_model").at("source");
+    }
+    std::optional<AdaptImage> adapt;
+    if (!search.adapt_image_from.empty()) adapt = read_adapt_image(search.adapt_image_from, directory);
     if (!model.contains("redshifts")) {
       model["redshifts"] = {{"lens", dataset.dataset->z_lens}, {"source", dataset.dataset->z_source}};
     }
     last = run_search(search.name, model, search.sampling, likelihood_settings(pipeline, search), dataset, options,
-                      directory, provenance);
+                      directory, provenance, adapt ? &*adapt : nullptr);
     finished[search.name] = last;
   }
   io::Json smooth = last;
+  // A last search that fits only the source (every free parameter source.*, the mass fixed):
+  // smooth.json is the mass search it took its priors from, with this refit's source.
+  const SearchSpec& final_search = pipeline.searches.back();
+  bool source_only = !final_search.priors_from.empty();
+  for (const auto& parameter : last.at("parameters")) {
+    if (parameter.get<std::string>().rfind("source.", 0) != 0) source_only = false;
+  }
+  if (source_only) {
+    smooth = finished.at(final_search.priors_from);
+    smooth["model"]["source"] = last["max_likelihood_model"]["source"];
+    smooth["max_likelihood_model"]["source"] = last["max_likelihood_model"]["source"];
+    smooth.erase("adapt_image");
+    if (last.contains("adapt_image")) smooth["adapt_image"] = last["adapt_image"];
+    smooth["source_refit"] = {{"search", final_search.name},
+                              {"log_evidence", last["log_evidence"]},
+                              {"max_log_likelihood", last["max_log_likelihood"]},
+                              {"max_likelihood_source", last["max_likelihood_model"]["source"]},
+                              {"fit", last["fit"]}};
+  }
   smooth["pipeline"] = {{"file", pipeline.file}, {"description", pipeline.description}};
   smooth["prior_passing"] = pipeline.prior_passing_json;
   io::Json chain = io::Json::array();

@@ -7,13 +7,16 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "imaging/dataset.hpp"
 #include "io/json.hpp"
+#include "io/fits.hpp"
 #include "io/provenance.hpp"
 #include "model/imaging_likelihood.hpp"
+#include "model/pixelised_likelihood.hpp"
 #include "pipeline/pipeline.hpp"
 
 namespace sublens::pipeline {
@@ -37,16 +40,57 @@ struct DatasetRef {
   std::string sha256;  // of the dataset file
 };
 
+// The adapt image of a pixelised search (paper §3.2; notes/pyautolens.md §6.1 and §7 search
+// [3]): the MODEL image of an earlier search's best fit (DIR/<search>.fit.fits, which that
+// search wrote), with values below floor_fraction x max raised to that floor
+// (inversion::adapt_image_with_floor, PyAutoLens hyper_minimum_percent). A result that used
+// one records it as "adapt_image": {"search", "file", "sha256", "hdu": "MODEL",
+// "floor_fraction"}; the file's checksum makes a later reader (the subhalo grid) rebuild
+// exactly the same brightness mesh or refuse.
+struct AdaptImage {
+  std::string search;  // the search whose best fit it is
+  std::string file;    // its fit FITS, as written
+  std::string sha256;  // of that file
+  io::Image model;     // the full-field MODEL image (zero outside that search's mask)
+  double floor_fraction = 0.01;
+  io::Json to_json() const;
+};
+
+// Reads DIR/<search>.fit.fits (InputError naming the file when missing or unreadable).
+AdaptImage read_adapt_image(const std::string& search, const std::string& directory);
+
+// The adapt image a result (a search result or smooth.json) was fitted with: none when the
+// result has no "adapt_image" entry. The file is looked for where it was written, then next
+// to the result file; DataError naming result.file() and "adapt_image.sha256" when its
+// checksum differs (the earlier fit was redone since).
+std::optional<AdaptImage> adapt_image_of_result(const io::JsonNode& result);
+
+// Gives the likelihood the adapt image: its masked pixels, floored (this recomputes the
+// brightness mesh centres). Call before sampling.
+void configure_likelihood(model::PixelisedLikelihood& likelihood, const AdaptImage& adapt);
+
+// The subhalo searches rebuild the smooth fit's likelihood for each cell: configure a
+// pixelised likelihood from a result's "adapt_image" (does nothing when there is none;
+// InputError when the likelihood needs an adapt image and the result has none).
+void configure_likelihood_from_result(model::PixelisedLikelihood& likelihood, const io::JsonNode& result);
+
 // Runs (or reuses) one search; returns its result document. `model` is the fully resolved
 // model (priors passed, stellar entries expanded). Files: DIR/<name>.json,
-// DIR/<name>.samples.fits, DIR/<name>.fit.fits.
+// DIR/<name>.samples.fits, DIR/<name>.fit.fits. `adapt` (may be null) is the adapt image of
+// a pixelised source that needs one (a brightness mesh or adaptive regularisation: InputError
+// naming the search when it is missing); the result records it.
 io::Json run_search(const std::string& name, const io::Json& model, const SearchSampling& sampling,
                     const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
                     const RunOptions& options, const std::string& directory,
-                    const io::Provenance& provenance);
+                    const io::Provenance& provenance, const AdaptImage* adapt = nullptr);
 
-// Runs every search of a pipeline in order, passing priors; the final result is also written
-// as DIR/smooth.json. `stellar` is the fit-light model for "stellar" placeholders (may be null).
+// Runs every search of a pipeline in order, passing priors ("priors_from"), fixed sources
+// ("source_from") and adapt images ("adapt_image_from"); the final result is also written
+// as DIR/smooth.json. When the last search fits only source parameters with the mass fixed
+// (the pixelised chain's final refit of the mesh and regularisation, paper §3.2), smooth.json
+// is the result of the search it took its priors from (the mass search: model, posterior
+// and evidence of the lens mass), with the source entry replaced by the last search's
+// maximum-likelihood source and its adapt image; "source_refit" summarises that last search. `stellar` is the fit-light model for "stellar" placeholders (may be null).
 io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,
                       const RunOptions& options, const std::string& directory,
                       const io::Provenance& provenance);

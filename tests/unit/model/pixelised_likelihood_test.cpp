@@ -92,6 +92,64 @@ TEST(PixelisedLikelihood, RejectedPointsGiveMinusInfinityNotAThrow) {
   const double truth[] = {kTrueEinsteinRadius, 1.0};
   EXPECT_THROW(blank_likelihood.fit(model, truth), core::NumericalError);
   EXPECT_EQ(blank_likelihood.log_likelihood(model, truth), -INFINITY);
+  // The inversion's rejection is counted with its reason and parameters (for the search's
+  // result); the out-of-limits points above are not inversion failures.
+  EXPECT_EQ(likelihood.rejections().count, 0);
+  const auto rejections = blank_likelihood.rejections();
+  EXPECT_EQ(rejections.count, 1);
+  EXPECT_FALSE(rejections.first_message.empty());
+  EXPECT_EQ(rejections.first_theta, std::vector<double>(truth, truth + 2));
+}
+
+// The fitted model with an "interpolation" entry: theta = [einstein_radius].
+ModelParameterisation interpolated_model(const std::string& interpolation) {
+  static std::vector<io::JsonDocument> keep;
+  keep.push_back(io::parse_json(R"({"schema": "sublens/model", "version": 1,
+    "redshifts": {"lens": 0.2, "source": 2.5},
+    "mass": [{"type": "power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40,
+              "einstein_radius": {"uniform": [0.5, 1.5]}, "slope": 2.1},
+             {"type": "shear", "gamma1": 0.02, "gamma2": -0.01}],
+    "source": {"type": "pixelised", "mesh": "magnification", "mesh_shape": [14, 14], "interpolation": ")" +
+                                    interpolation + R"(", "regularisation": {"type": "constant", "coefficient": 1.0}}})",
+                                "interpolated.json"));
+  return ModelParameterisation::from_json(io::JsonNode(keep.back()));
+}
+
+TEST(PixelisedLikelihood, InterpolationEntrySelectsTheMapping) {
+  const imaging::Simulation mock = small_mock(16);
+  const ModelParameterisation nearest = interpolated_model("nearest_cell");
+  const ModelParameterisation delaunay = interpolated_model("delaunay");
+  const PixelisedLikelihood a(mock.dataset, nearest, small_mask());
+  const PixelisedLikelihood b(mock.dataset, delaunay, small_mask());
+  EXPECT_EQ(a.problem().settings().interpolation, inversion::Interpolation::kNearestCell);
+  EXPECT_EQ(b.problem().settings().interpolation, inversion::Interpolation::kDelaunay);
+  const double truth[] = {kTrueEinsteinRadius};
+  const double za = a.log_likelihood(nearest, truth), zb = b.log_likelihood(delaunay, truth);
+  ASSERT_TRUE(std::isfinite(za));
+  ASSERT_TRUE(std::isfinite(zb));
+  EXPECT_NE(za, zb);
+  EXPECT_THROW(PixelisedLikelihood(mock.dataset, interpolated_model("bilinear"), small_mask()), core::DataError);
+}
+
+TEST(PixelisedLikelihood, InstanceJsonFixesTheFreeCoefficients) {
+  const imaging::Simulation mock = small_mock(17);
+  const ModelParameterisation model = fit_model(
+      R"({"type": "adaptive", "inner": {"log_uniform": [0.01, 100]}, "outer": 3.0, "signal_scale": {"uniform": [0, 1]}})");
+  const PixelisedLikelihood likelihood(mock.dataset, model, small_mask());
+  const double extra[] = {0.7, 0.25};
+  const io::Json fixed = likelihood.source().instance_json(model.source_json(), extra);
+  EXPECT_EQ(fixed["regularisation"]["inner"].get<double>(), 0.7);
+  EXPECT_EQ(fixed["regularisation"]["outer"].get<double>(), 3.0);
+  EXPECT_EQ(fixed["regularisation"]["signal_scale"].get<double>(), 0.25);
+  EXPECT_EQ(fixed["mesh_shape"], model.source_json()["mesh_shape"]);
+  // Parsed again it has no free parameter left and gives the same regularisation.
+  const PixelisedSourceSpec again = PixelisedSourceSpec::from_json(io::JsonNode(fixed, "fixed.json", "source"));
+  EXPECT_TRUE(again.free_parameters.empty());
+  EXPECT_TRUE(again.needs_adapt_image());
+  EXPECT_FALSE(PixelisedSourceSpec::from_json(
+                   io::JsonNode(io::Json::parse(R"({"type": "pixelised", "mesh": "magnification", "mesh_shape": [5, 5],
+                     "regularisation": {"type": "constant", "coefficient": 1}})"), "m.json", "source"))
+                   .needs_adapt_image());
 }
 
 TEST(PixelisedLikelihood, ConcurrentCallsAgreeWithSerialOnes) {
