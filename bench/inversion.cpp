@@ -3,7 +3,9 @@
 // pixels from a 36x36 magnification grid, 7x7 Gaussian PSF of sigma 0.05"). The lens is an
 // analytic SIS written here (theta_E = 1.0"), so tracing is measured separately. Prints one
 // JSON object per line: the stage medians [ms] for each solver and interpolation, and the
-// ratio to the 10 ms goal.
+// ratio to the 10 ms goal. The last lines time the whole model::PixelisedLikelihood call
+// (the sampler's unit of work) on a simulated dataset with an eBPL + shear lens: tracing
+// the sub-pixels and mesh centres through the real profiles, then the inversion.
 #include <algorithm>
 #include <ctime>
 #include <cmath>
@@ -13,7 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "imaging/simulation.hpp"
 #include "inversion/pixelisation.hpp"
+#include "lensing/lens_model.hpp"
+#include "model/parameterisation.hpp"
+#include "model/pixelised_likelihood.hpp"
 #include "inversion/problem.hpp"
 #include "inversion/solve.hpp"
 
@@ -150,7 +156,91 @@ void run_kmeans() {
   std::fflush(stdout);
 }
 
-int main() {
+// One full PixelisedLikelihood::log_likelihood call on a Table 1-like simulation: 0.05"
+// pixels, mask radius 3", 4x4 inversion sub-grid, 36x36 magnification mesh (~1000 source
+// pixels), eBPL + shear lens, constant regularisation. Tracing is timed apart by the same
+// profile calls the likelihood makes.
+void run_likelihood(const char* interpolation) {
+  using namespace sublens;
+  const char* lens_text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+    "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40, "einstein_radius": 1.0,
+              "inner_slope": 0.3, "outer_slope": 1.0, "break_radius": 0.1},
+             {"type": "shear", "gamma1": 0.02, "gamma2": -0.01}],
+    "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30, "intensity": 2.0,
+               "effective_radius": 0.15, "sersic_index": 1.5, "radius_break": 0.01}})";
+  const auto lens_document = io::parse_json(lens_text, "bench:lens");
+  imaging::SimulationSettings simulation;
+  simulation.size = 124;
+  const imaging::Simulation mock =
+      imaging::simulate(lensing::LensModel::from_json(io::JsonNode(lens_document)), simulation, 5);
+  const std::string fit_text = std::string(R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+    "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40,
+              "einstein_radius": {"uniform": [0.5, 1.5]}, "inner_slope": 0.3, "outer_slope": 1.0, "break_radius": 0.1},
+             {"type": "shear", "gamma1": 0.02, "gamma2": -0.01}],
+    "source": {"type": "pixelised", "mesh": "magnification", "mesh_shape": [36, 36], "interpolation": ")") +
+                               interpolation + R"(", "regularisation": {"type": "constant", "coefficient": 1.0}}})";
+  const auto fit_document = io::parse_json(fit_text, "bench:fit");
+  const auto model = model::ModelParameterisation::from_json(io::JsonNode(fit_document));
+  model::LikelihoodSettings settings;
+  settings.mask_radius = 3.0;
+  const model::PixelisedLikelihood likelihood(mock.dataset, model, settings);
+  const auto& problem = likelihood.problem();
+  const int sub = problem.sub_pixel_count();
+  std::vector<double> call_ms, trace_ms;
+  std::vector<inv::StageTimes> stages;
+  double log_z = 0;
+  for (int r = 0; r < kRepeats + 2; ++r) {
+    const double theta = 1.0 + 1e-4 * r;  // a new mass each call, as in sampling
+    const double t0 = cpu_ms();
+    log_z = likelihood.log_likelihood(model, &theta);
+    const double call = cpu_ms() - t0;
+    std::vector<profiles::ProfileSpec> mass;
+    model.mass_instance(&theta, mass);
+    profiles::ProfileContext context;
+    context.z_lens = model.z_lens();
+    context.z_source = model.z_source();
+    context.cosmology = model.cosmology();
+    std::vector<double> ax(sub, 0.0), ay(sub, 0.0);
+    const double t1 = cpu_ms();
+    for (const auto& spec : mass)
+      profiles::make_mass_profile(spec, context)
+          ->add_deflections(problem.sub_pixel_x().data(), problem.sub_pixel_y().data(), sub, ax.data(), ay.data());
+    const double trace = cpu_ms() - t1;
+    const model::PixelisedFit fit = likelihood.fit(model, &theta);  // the inversion's own stage times
+    if (r >= 2) {  // the first calls warm the caches
+      call_ms.push_back(call);
+      trace_ms.push_back(trace);
+      stages.push_back(fit.inversion.times);
+    }
+  }
+  auto stage = [&](double inv::StageTimes::*field) {
+    std::vector<double> v;
+    for (const auto& t : stages) v.push_back(t.*field);
+    return median(v);
+  };
+  std::printf("{\"name\":\"inversion/likelihood_ebpl_shear/%s\",\"pixels\":%d,\"sub_pixels\":%d,"
+              "\"source_pixels\":%d,\"repeats\":%d,\"median_ms\":{\"tracing_ebpl_shear_sub_pixels\":%.3f,"
+              "\"relocation\":%.3f,\"mesh\":%.3f,\"mapping\":%.3f,\"blurring\":%.3f,\"curvature\":%.3f,"
+              "\"regularisation\":%.3f,\"factorisation\":%.3f,\"determinants\":%.3f,\"evidence\":%.3f,"
+              "\"inversion_total\":%.3f,\"log_likelihood_call\":%.3f},\"ratio_to_goal_10ms\":%.3f,"
+              "\"log_evidence\":%.6f}\n",
+              interpolation, problem.pixel_count(), sub, likelihood.mesh_centres().size(), kRepeats,
+              median(trace_ms), stage(&inv::StageTimes::relocation), stage(&inv::StageTimes::mesh),
+              stage(&inv::StageTimes::mapping), stage(&inv::StageTimes::blurring),
+              stage(&inv::StageTimes::curvature), stage(&inv::StageTimes::regularisation),
+              stage(&inv::StageTimes::factorisation), stage(&inv::StageTimes::determinants),
+              stage(&inv::StageTimes::evidence), stage(&inv::StageTimes::total), median(call_ms),
+              median(call_ms) / 10.0, log_z);
+  std::fflush(stdout);
+}
+
+// "bench-inversion likelihood" runs only the full-likelihood lines.
+int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "likelihood") {
+    run_likelihood("nearest_cell");
+    run_likelihood("delaunay");
+    return 0;
+  }
   inv::InversionSettings settings;
   settings.sub_grid = 4;
   const std::pair<const char*, inv::Solver> solvers[] = {
@@ -174,5 +264,7 @@ int main() {
   settings.interpolation = inv::Interpolation::kDelaunay;
   run("delaunay/tiled", settings);
   run_kmeans();
+  run_likelihood("nearest_cell");
+  run_likelihood("delaunay");
   return 0;
 }

@@ -7,6 +7,12 @@
 //             ln Z[k+1] - 2 ln Z[k] + ln Z[k-1]   (nats, uniform step assumed).
 // A smooth curve gives ~ step^2 |ln Z''|, which falls as the step shrinks; a patchy one
 // keeps jumps of O(1) nat whatever the step.
+// Measured (bench/pixelised_scan.cpp, results/bench/pixelised_scan.json; Table 1-like S/N,
+// 30x30 magnification mesh): both mappings are rough - 77 (nearest cell) and 105 nats
+// (Delaunay) at a 2e-4" step - and the jumps are in chi^2, not in the regularisation terms:
+// as the traced centres move, the Delaunay triangulation flips edges, and the piecewise
+// linear interpolant (so M) changes discontinuously at each flip, as the nearest cell does
+// at each cell crossing.
 #pragma once
 
 #include <span>
