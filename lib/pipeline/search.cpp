@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <iostream>
 
 #include "core/error.hpp"
 #include "inversion/pixelisation.hpp"
@@ -144,18 +146,42 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   const fs::path result_path = fs::path(directory) / (name + ".json");
   const int live_points = std::max(options.min_live_points,
                                    static_cast<int>(std::lround(sampling.live_points * options.live_points_scale)));
-  // A finished search with the same model, dataset, sampler settings and seed is reused.
-  if (options.reuse_finished && fs::exists(result_path)) {
-    const auto document = io::read_json(result_path.string());
+  // A finished search with the same model, dataset, sampler settings and seed is reused: from
+  // this folder, or copied (with its samples and images) from one of options.reuse_from (the
+  // four chains of a dataset share their first, SIE search).
+  auto reusable = [&](const fs::path& path) -> std::optional<io::Json> {
+    if (!fs::exists(path)) return std::nullopt;
+    const auto document = io::read_json(path.string());
     const io::Json& root = document.root;
     if (root.value("schema", "") == kResultSchema && root.contains("model") && root["model"] == model_json &&
         root.contains("dataset") && root["dataset"].value("sha256", "") == dataset.sha256 &&
+        root.contains("likelihood") && root["likelihood"] == likelihood_settings.to_json() &&
         root["sampler"].value("live_points", 0) == live_points &&
         root["sampler"].value("requested_method", std::string()) == sampling.method &&
         root["sampler"].value("requested_slices", -1) == sampling.slices &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
         (root.contains("adapt_image") ? root["adapt_image"] : io::Json()) == adapt_json) {
       return root;
+    }
+    return std::nullopt;
+  };
+  if (options.reuse_finished) {
+    if (auto found = reusable(result_path)) return *found;
+    for (const auto& other : options.reuse_from) {
+      const fs::path other_path = fs::path(other) / (name + ".json");
+      if (!fs::exists(other) || fs::equivalent(fs::path(other), fs::path(directory))) continue;
+      auto found = reusable(other_path);
+      if (!found) continue;
+      for (const std::string suffix : {".samples.fits", ".fit.fits", ".json"}) {
+        const fs::path from = fs::path(other) / (name + suffix), to = fs::path(directory) / (name + suffix);
+        if (!fs::exists(from)) continue;
+        // Copy under a temporary name, then rename: never a partial file under the real name.
+        const fs::path temporary = to.string() + ".copy.tmp";
+        fs::copy_file(from, temporary, fs::copy_options::overwrite_existing);
+        fs::rename(temporary, to);
+      }
+      if (!options.quiet) std::cerr << name << ": reused the finished search in " << other << "\n";
+      return *found;
     }
   }
 

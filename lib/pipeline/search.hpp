@@ -32,6 +32,7 @@ struct RunOptions {
   int min_live_points = 10;
   double checkpoint_seconds = 60.0;
   bool reuse_finished = true;  // a result file already present for the same inputs is kept
+  std::vector<std::string> reuse_from;  // other output folders whose identical finished searches are copied
 };
 
 struct DatasetRef {

@@ -15,7 +15,7 @@ python="${PYTHON:-/usr/bin/python3}"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 "$python" - <<'PY' || fail "writing the settings"
-import json
+import json, os
 settings = {"schema": "sublens/simulate-settings", "version": 1,
             "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30.0,
                        "intensity": 2.0, "effective_radius": 0.11, "sersic_index": 2.0,
@@ -44,8 +44,8 @@ source = {"type": "cored_sersic", "name": "source", "centre": [u(0.0, 0.16), u(-
           "effective_radius": u(0.03, 0.3), "sersic_index": u(0.8, 4.0), "radius_break": u(0.0, 0.05)}
 shear_prior = {"type": "shear", "name": "shear", "gamma1": u(-0.07, 0.13), "gamma2": u(-0.12, 0.08)}
 def pipeline(mass):
-    return {"schema": "sublens/pipeline", "version": 1, "likelihood": {"mask_radius": 2.2, "sub_grid": 2},
-            "searches": [{"name": "injection", "sampler": {"live_points": 30, "dlogz": 0.5, "slices": 5},
+    return {"schema": "sublens/pipeline", "version": 1, "likelihood": {"mask_radius": 2.2, "sub_grid": int(os.environ.get("INJECTION_SUB_GRID", "4"))},
+            "searches": [{"name": "injection", "sampler": {"live_points": int(os.environ.get("INJECTION_LIVE_POINTS", "100")), "dlogz": 0.5, "slices": 5},
                           "model": {"schema": "sublens/model", "version": 1, "mass": mass + [shear_prior],
                                     "source": source}}]}
 json.dump(pipeline([{"type": "broken_power_law", "name": "lens", "centre": [u(-0.08, 0.12), u(-0.11, 0.09)],
@@ -123,3 +123,9 @@ for case, names in [("ebpl", ["lens", "shear"]), ("decomposed", ["stars", None, 
 if failures:
     raise SystemExit("outside: " + ", ".join(failures))
 PY
+
+# --reuse-from: the same search in another folder is copied, not rerun, and gives the same result.
+"$bin/fit-smooth" ebpl.fits --model ebpl --source parametric --pipeline ebpl-pipeline.json --seed 1 \
+  --reuse-from ebpl-fit -o ebpl-again 2> again-err.txt || { cat again-err.txt; fail "fit-smooth --reuse-from"; }
+grep -q "reused the finished search in ebpl-fit" again-err.txt || fail "--reuse-from did not reuse"
+"$bin/compare" ebpl-fit/injection.json ebpl-again/injection.json -q > /dev/null || fail "reused result differs"

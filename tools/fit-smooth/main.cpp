@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   tool.app().add_option("--pipeline", pipeline_path, "pipeline JSON (default experiments/pipelines/<source>-<model>.json)");
   tool.app().add_option("--live-points-scale", options.live_points_scale, "multiply every search's live points")
       ->check(CLI::Range(0.01, 100.0))->capture_default_str();
+  tool.app().add_option("--reuse-from", options.reuse_from,
+                        "another fit-smooth output folder: identical finished searches (same model, dataset, "
+                        "sampler settings and seed) are copied from it instead of rerun; repeatable");
   tool.app().add_option("--checkpoint-seconds", options.checkpoint_seconds, "sampler checkpoint interval")->capture_default_str();
   return tool.run([&] {
     options.seed = tool.common().seed;
