@@ -49,7 +49,11 @@ help:
 	@echo "make build      build every tool into bin/"
 	@echo "make test       deps + build + unit and end-to-end tests"
 	@echo "make bench      benchmarks, figures printed as JSON"
-	@echo "make reproduce  every experiment of He et al. 2022"
+	@echo "make reproduce  every experiment of He et al. 2022 (PROFILE=full; report in paper/report.md)"
+	@echo "make quick      the reduced reproduction (PROFILE=quick, the default of plain make)"
+	@echo "make p1 | p2    one projection's fits of PROFILE (default quick)"
+	@echo "make report | timings | claims | figures   the parts of PROFILE's run"
+	@echo "LAUNCH='srun -n1 -c4'  runs every DAG step on a Slurm node; THREADS=4 gives each tool 4 threads"
 
 deps:
 	@scripts/deps.sh deps.txt
@@ -108,5 +112,5 @@ clean:
 -include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_SRC:%.cpp=build/obj/%.d) \
          $(TOOLS:%=build/obj/tools/%/main.d)
 
-# The experiment DAG (quick, reproduce and per-projection targets).
+# The experiment DAG (quick, reproduce, per-projection and single targets): experiments/reproduce.mk.
 -include $(sort $(wildcard experiments/*.mk))

@@ -1,9 +1,23 @@
-# The full reproduction (make reproduce): the paper's settings.
-GALAXY_OPTIONS := --particles 5000000
-KAPPA_OPTIONS :=
+# The full reproduction (make reproduce): the paper's settings (He et al. 2022 §2-§3).
+# Particles at the model's particle masses (the paper's resolution: 8.3e4 Msun dark matter,
+# 1.07e5 Msun stars; about 4 million particles inside the refinement radii), 0.02" maps of
+# 10" with a 0.5" wide grid for the MGE to 50", Table 1 mock data, the paper's pipelines
+# (experiments/pipelines), a 5 x 5 grid over +-1" (0.4" cells), both projections, the
+# three datasets and the four model x source fits. The report goes to paper/report.md.
+RESULTS ?= results
+REPORT ?= paper/report.md
+GALAXY_OPTIONS :=
+KAPPA_OPTIONS := --outer-pixel-scale 0.5 --outer-size 200
+MGE_STARS_OPTIONS := --gaussians auto
+MGE_DARK_OPTIONS := --gaussians auto
+LIGHT_OPTIONS := --components 3
+SIMULATE_SETTINGS := experiments/simulate/table1.json
+PIPELINES := experiments/pipelines
 FIT_OPTIONS :=
-GRID_OPTIONS := --cells-per-side 5 --half-extent 1.0 --live-points 50
+GRID_CELLS_PER_SIDE := 5
+GRID_OPTIONS := --half-extent 1.0 --live-points 50 --baseline-live-points 100
 REFINE_OPTIONS := --live-points 100
 RUN_PROJECTIONS := p1 p2
+MAP_PROJECTIONS := p1 p2
 RUN_DATASETS := smooth m5e8 m5e9
 RUN_FITS := ebpl-pixelised ebpl-parametric decomposed-pixelised decomposed-parametric

@@ -1,0 +1,247 @@
+# The experiment DAG of He et al. 2022 (DESIGN.md §6, issue 9), included by the Makefile.
+#
+#   galaxy -> particles -> kappa maps (p1, p2) -> mge-fit stars + dark, fit-light
+#     -> datasets {smooth, m5e8, m5e9} x {p1, p2} at the paper's subhalo positions
+#     -> fit-smooth {ebpl, decomposed} x {pixelised, parametric}
+#     -> grid-search: the no-subhalo baseline, every cell its own target, then --collect
+#     -> refine (only where the grid's max Delta lnL > 5, paper §3.2.4)
+#     -> compare --claims -> figures (tools/plot) -> report (tools/report)
+#
+# Every target is a file under $(RESULTS)/<projection>/<dataset>/<model>-<source>/; every rule
+# depends on its inputs, its settings (the profile file and the JSON settings it names) and
+# its tool binary. Single-file steps write a temporary file and move it into place;
+# fit-smooth, grid-search and refine write a folder, each file through a temporary file
+# (lib/io/atomic_output.hpp), the rule's target last, so a target that exists is complete.
+# .DELETE_ON_ERROR (Makefile) removes the target of a failed recipe.
+#
+# Every tool call is "$(LAUNCH) scripts/timed.sh TARGET bin/<tool> ...": LAUNCH='srun -n1 -c4'
+# sends each step to a Slurm node, where scripts/timed.sh records the step's wall time and
+# peak memory in TARGET.time (summarised by `make timings` into $(RESULTS)/timings.md).
+#
+# Entry points (see the README):
+#   make / make quick      PROFILE=quick: the same code paths, reduced (experiments/profiles/quick.mk)
+#   make reproduce         PROFILE=full: every experiment of the paper
+#   make p1 / make p2      one projection (of PROFILE, default quick)
+#   make report            the report of PROFILE (full: paper/report.md)
+#   make timings           the step timings of PROFILE
+#   make <any target>      e.g. make PROFILE=full results/p1/m5e9/ebpl-pixelised/grid.json
+# make -jN runs grid cells, fits and projections in parallel.
+
+PROFILE ?= quick
+PROFILE_FILE ?= experiments/profiles/$(PROFILE).mk
+include $(PROFILE_FILE)
+
+# Defaults a profile may override.
+RESULTS ?= results/$(PROFILE)
+SEED ?= 1
+THREADS ?= 1
+PIPELINES ?= experiments/pipelines
+SIMULATE_SETTINGS ?= experiments/simulate/table1.json
+GALAXY_MODEL ?= experiments/galaxy.json
+PROJECTIONS_FILE ?= experiments/projections.json
+DATASETS_FILE ?= experiments/datasets.json
+PAPER_VALUES ?= $(abspath ../shared/paper/paper-values.json)
+REPORT ?= $(RESULTS)/report.md
+REFINE_THRESHOLD ?= 5
+# Projections whose maps, MGE, light fits and datasets are made (Figs 1-3, 9); the fits,
+# grids and refines run on RUN_PROJECTIONS.
+MAP_PROJECTIONS ?= $(RUN_PROJECTIONS)
+
+R := $(RESULTS)
+# A rule's tool binary: a normal prerequisite (a rebuilt tool reruns its steps), or with
+# TOOL_DEPENDENCY=order-only only required to exist. Every commit relinks the tools (the git
+# commit is baked into them), so order-only keeps finished results across commits that
+# change no science; the provenance in each output still names the commit that made it.
+TOOL_DEPENDENCY ?= normal
+T = $(if $(filter order-only,$(TOOL_DEPENDENCY)),| bin/$(1),bin/$(1))
+# The prefix of every tool call: the launcher, then the timing wrapper writing $@.time.
+RUN = $(LAUNCH) scripts/timed.sh $@
+PY = $(LAUNCH) scripts/timed.sh $@ $(PYTHON)
+# A temporary name beside the target keeping its extension (tools pick formats by name).
+TMP = $(@D)/.tmp.$(@F)
+COMMON = --seed $(SEED) --threads $(THREADS) -q
+
+GRID_CELLS := $(shell seq 0 $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) - 1 )))
+GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(GRID_OPTIONS)
+
+# Intermediate files (particles, maps, cells) are kept: they are results.
+.SECONDARY:
+
+# ---- galaxy and maps -----------------------------------------------------------------
+$(R)/galaxy/particles.fits: $(GALAXY_MODEL) $(PROFILE_FILE) $(call T,galaxy)
+	@mkdir -p $(@D)
+	$(RUN) bin/galaxy --model $< $(GALAXY_OPTIONS) $(COMMON) -o $(TMP)
+	mv -f $(TMP) $@
+
+# kappa.fits and report.json (the measured lens targets) come from one run.
+$(R)/%/kappa.fits $(R)/%/report.json &: $(R)/galaxy/particles.fits $(PROJECTIONS_FILE) $(PROFILE_FILE) $(call T,kappa-map)
+	@mkdir -p $(R)/$*
+	$(LAUNCH) scripts/timed.sh $(R)/$*/kappa.fits bin/kappa-map $< --projections $(PROJECTIONS_FILE) --projection $* \
+	  $(KAPPA_OPTIONS) $(COMMON) --report-file $(R)/$*/.tmp.report.json -o $(R)/$*/.tmp.kappa.fits
+	mv -f $(R)/$*/.tmp.report.json $(R)/$*/report.json
+	mv -f $(R)/$*/.tmp.kappa.fits $(R)/$*/kappa.fits
+
+$(R)/%/mge-stars.json: $(R)/%/kappa.fits $(PROFILE_FILE) $(call T,mge-fit)
+	$(RUN) bin/mge-fit $< --hdu KAPPA_STARS $(MGE_STARS_OPTIONS) $(COMMON) --report $(@D)/.tmp.mge-stars-report.json -o $(TMP)
+	mv -f $(@D)/.tmp.mge-stars-report.json $(@D)/mge-stars-report.json
+	mv -f $(TMP) $@
+
+$(R)/%/mge-dark.json: $(R)/%/kappa.fits $(PROFILE_FILE) $(call T,mge-fit)
+	$(RUN) bin/mge-fit $< --hdu KAPPA_DARK $(MGE_DARK_OPTIONS) $(COMMON) --report $(@D)/.tmp.mge-dark-report.json -o $(TMP)
+	mv -f $(@D)/.tmp.mge-dark-report.json $(@D)/mge-dark-report.json
+	mv -f $(TMP) $@
+
+# The decomposed model's stellar mass (paper §3.1.2): cored Sersics fitted to the stellar map.
+$(R)/%/light.json: $(R)/%/kappa.fits $(PROFILE_FILE) $(call T,fit-light)
+	$(RUN) bin/fit-light $< --hdu KAPPA_STARS $(LIGHT_OPTIONS) $(COMMON) \
+	  --residuals $(@D)/.tmp.light-residuals.fits -o $(TMP)
+	mv -f $(@D)/.tmp.light-residuals.fits $(@D)/light-residuals.fits
+	mv -f $(TMP) $@
+
+# ---- datasets ------------------------------------------------------------------------
+# $(R)/<projection>/<dataset>/dataset.fits: Table 1 imaging of the projection's MGE lens
+# (stars + dark), the subhalo of experiments/datasets.json; truth.json beside it.
+define dataset_rule
+$(R)/$(1)/$(2)/dataset.fits $(R)/$(1)/$(2)/truth.json &: $(R)/$(1)/mge-stars.json $(R)/$(1)/mge-dark.json \
+    $(SIMULATE_SETTINGS) $(DATASETS_FILE) $(PROFILE_FILE) $(call T,simulate)
+	@mkdir -p $(R)/$(1)/$(2)
+	$(LAUNCH) scripts/timed.sh $(R)/$(1)/$(2)/dataset.fits bin/simulate \
+	  --lens $(R)/$(1)/mge-stars.json --lens $(R)/$(1)/mge-dark.json \
+	  --settings $(SIMULATE_SETTINGS) --datasets $(DATASETS_FILE) --projection $(1) --dataset $(2) \
+	  $(COMMON) --truth $(R)/$(1)/$(2)/.tmp.truth.json -o $(R)/$(1)/$(2)/.tmp.dataset.fits
+	mv -f $(R)/$(1)/$(2)/.tmp.truth.json $(R)/$(1)/$(2)/truth.json
+	mv -f $(R)/$(1)/$(2)/.tmp.dataset.fits $(R)/$(1)/$(2)/dataset.fits
+endef
+$(foreach p,$(MAP_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(eval $(call dataset_rule,$(p),$(d)))))
+
+# ---- smooth fits, grid search, refine ---------------------------------------------------
+# $(1) projection, $(2) dataset, $(3) model, $(4) source; $(5) the fit folder.
+define fit_rule
+$(5)/smooth.json: $(R)/$(1)/$(2)/dataset.fits $(PIPELINES)/$(4)-$(3).json $(R)/$(1)/light.json \
+    $(PROFILE_FILE) $(call T,fit-smooth)
+	@mkdir -p $$(@D)
+	$$(RUN) bin/fit-smooth $$< --model $(3) --source $(4) --pipeline $(PIPELINES)/$(4)-$(3).json \
+	  --stellar $(R)/$(1)/light.json $(FIT_OPTIONS) $(COMMON) -o $$(@D)
+
+# The no-subhalo refit the cells are measured against (Delta lnL = cell - baseline).
+$(5)/baseline.json: $(5)/smooth.json $(PROFILE_FILE) $(call T,grid-search)
+	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $$< --baseline $$(GRID_ALL_OPTIONS) $(COMMON) -o $$(@D)
+
+# One target per cell, so that make -jN (or LAUNCH) runs the cells in parallel.
+$(5)/cells/%.json: $(5)/baseline.json $(PROFILE_FILE) $(call T,grid-search)
+	@mkdir -p $$(@D)
+	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --cell $$* $$(GRID_ALL_OPTIONS) \
+	  $(COMMON) -o $(5)
+
+$(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(call T,grid-search)
+	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --collect $$(GRID_ALL_OPTIONS) \
+	  $(COMMON) -o $(5)
+
+# refine runs only when the grid's maximum Delta lnL is above 5 (paper §3.2.4); otherwise
+# refine.json records that it was skipped and why.
+$(5)/refine.json: $(5)/grid.json $(R)/$(1)/$(2)/truth.json $(PROFILE_FILE) $(call T,refine)
+	$$(RUN) bin/refine $(R)/$(1)/$(2)/dataset.fits $$< --truth $(R)/$(1)/$(2)/truth.json \
+	  --only-if-above $(REFINE_THRESHOLD) $(REFINE_OPTIONS) $(COMMON) -o $$(@D)
+
+# Figures of this fit: Fig. 5 (data, model, residuals of the smooth fit), Fig. 6 (Delta lnL
+# map) and Fig. 7 (the refined subhalo's posterior, or a note that refine was skipped).
+$(5)/fig5_residuals.png: $(5)/smooth.json tools/plot/fig5_fit_residuals.py
+	search=$$$$($(PYTHON) -c 'import json,sys; print(json.load(open(sys.argv[1]))["search"])' $$<); \
+	$$(PY) tools/plot/fig5_fit_residuals.py --data $(R)/$(1)/$(2)/dataset.fits \
+	  --fit "$(3)-$(4)=$(5)/$$$$search.fit.fits" --result "$(3)-$(4)=$(5)/$$$$search.json" -o $$(TMP)
+	mv -f $$(TMP) $$@
+
+$(5)/fig6_delta_l.png: $(5)/grid.json $(R)/$(1)/$(2)/truth.json tools/plot/fig6_delta_l_map.py
+	$$(PY) tools/plot/fig6_delta_l_map.py --grid "$(1) $(2) $(3)-$(4)=$$<" --truth $(R)/$(1)/$(2)/truth.json -o $$(TMP)
+	mv -f $$(TMP) $$@
+
+$(5)/fig7_corner.png: $(5)/refine.json $(R)/$(1)/$(2)/truth.json tools/plot/fig7_subhalo_corner.py tools/report/note_figure.py
+	if $(PYTHON) -c 'import json,sys; sys.exit(0 if json.load(open(sys.argv[1])).get("skipped") else 1)' $$<; then \
+	  $$(PY) tools/report/note_figure.py --refine $$< -o $$(TMP); \
+	else \
+	  $$(PY) tools/plot/fig7_subhalo_corner.py --samples "$(2)=$(5)/refine_search.samples.fits" \
+	    --truth $(R)/$(1)/$(2)/truth.json -o $$(TMP); \
+	fi
+	mv -f $$(TMP) $$@
+endef
+fit_folder = $(R)/$(1)/$(2)/$(3)
+# The fits of a dataset: RUN_FITS, or RUN_FITS_<dataset> when the profile sets it.
+fits_of = $(or $(RUN_FITS_$(1)),$(RUN_FITS))
+ALL_FITS = $(sort $(RUN_FITS) $(foreach d,$(RUN_DATASETS),$(RUN_FITS_$(d))))
+$(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),\
+  $(eval $(call fit_rule,$(p),$(d),$(word 1,$(subst -, ,$(f))),$(word 2,$(subst -, ,$(f))),$(call fit_folder,$(p),$(d),$(f)))))))
+
+# ---- figures of the galaxy and datasets (paper Figs 1-4, 9) ------------------------------
+FIRST_PROJECTION := $(firstword $(MAP_PROJECTIONS))
+IMAGE_DATASET := $(lastword $(RUN_DATASETS))
+$(R)/figures/fig1_kappa_profiles.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/kappa.fits) tools/plot/fig1_kappa_profiles.py
+	@mkdir -p $(@D)
+	$(PY) tools/plot/fig1_kappa_profiles.py $(foreach p,$(MAP_PROJECTIONS),--map $(p)=$(R)/$(p)/kappa.fits) -o $(TMP)
+	mv -f $(TMP) $@
+$(R)/figures/fig2_mge_contours.png: $(R)/$(FIRST_PROJECTION)/mge-stars.json tools/plot/fig2_mge_contours.py
+	@mkdir -p $(@D)
+	$(PY) tools/plot/fig2_mge_contours.py --map $(R)/$(FIRST_PROJECTION)/kappa.fits --hdu KAPPA_STARS \
+	  --mge $< --report $(R)/$(FIRST_PROJECTION)/mge-stars-report.json --label "$(FIRST_PROJECTION), $(PROFILE) profile" -o $(TMP)
+	mv -f $(TMP) $@
+$(R)/figures/fig3_maps.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/kappa.fits $(R)/$(p)/$(IMAGE_DATASET)/dataset.fits) tools/plot/fig3_maps.py
+	@mkdir -p $(@D)
+	$(PY) tools/plot/fig3_maps.py $(foreach p,$(MAP_PROJECTIONS),--map $(p)=$(R)/$(p)/kappa.fits) \
+	  $(foreach p,$(MAP_PROJECTIONS),--image $(p)=$(R)/$(p)/$(IMAGE_DATASET)/dataset.fits) -o $(TMP)
+	mv -f $(TMP) $@
+$(R)/figures/fig4_flowchart.png: $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json) tools/plot/fig4_flowchart.py
+	@mkdir -p $(@D)
+	$(PY) tools/plot/fig4_flowchart.py $(sort $(filter %.json,$^)) -o $(TMP)
+	mv -f $(TMP) $@
+$(R)/figures/fig9_light_fits.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/light.json) tools/plot/fig9_light_fits.py
+	@mkdir -p $(@D)
+	$(PY) tools/plot/fig9_light_fits.py $(foreach p,$(MAP_PROJECTIONS),--fit $(R)/$(p)/light-residuals.fits --name "$(p)") \
+	  --label "$(PROFILE) profile" -o $(TMP)
+	mv -f $(TMP) $@
+
+# ---- claims, report, timings --------------------------------------------------------------
+FIT_FOLDERS := $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(call fit_folder,$(p),$(d),$(f)))))
+ALL_REFINES := $(FIT_FOLDERS:%=%/refine.json)
+FIT_FIGURES := $(foreach f,$(FIT_FOLDERS),$(f)/fig5_residuals.png $(f)/fig6_delta_l.png $(f)/fig7_corner.png)
+GALAXY_FIGURES := $(addprefix $(R)/figures/,fig1_kappa_profiles.png fig2_mge_contours.png fig3_maps.png \
+                    fig4_flowchart.png fig9_light_fits.png)
+
+# compare --claims reads RESULTS/<pN>/<dataset>/<model>-<source>/{grid,refine}.json.
+$(R)/claims.json: $(ALL_REFINES) $(PAPER_VALUES) $(call T,compare)
+	$(RUN) bin/compare --claims $(R) $(PAPER_VALUES) -q -o $(R)/.tmp.claims
+	mv -f $(R)/.tmp.claims.md $(R)/claims.md
+	mv -f $(R)/.tmp.claims.tex $(R)/claims.tex
+	mv -f $(R)/.tmp.claims.json $@
+
+$(R)/timings.md: $(R)/claims.json $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/timings.py
+	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) -o $(TMP)
+	mv -f $(TMP) $@
+
+# The report: every number read from $(R) by tools/report/make_report.py, never typed.
+$(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/make_report.py \
+    $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
+	@mkdir -p $(@D)
+	$(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
+	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
+	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) -o $(TMP)
+	mv -f $(TMP) $@
+
+.PHONY: experiments quick reproduce p1 p2 report timings claims figures
+# Everything of PROFILE.
+experiments: $(REPORT)
+claims: $(R)/claims.json
+figures: $(FIT_FIGURES) $(GALAXY_FIGURES)
+timings: $(R)/timings.md
+report: $(REPORT)
+
+# One projection: its fits, grids, refines and figures.
+p1 p2:
+	$(MAKE) PROFILE=$(PROFILE) RUN_PROJECTIONS=$@ \
+	  $(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(foreach t,refine.json fig5_residuals.png fig6_delta_l.png fig7_corner.png,$(R)/$@/$(d)/$(f)/$(t))))
+
+# The quick run uses both cores by default (JOBS=2); the full one as many as make -j gives.
+JOBS ?= 2
+quick:
+	$(MAKE) -j$(JOBS) PROFILE=quick experiments
+
+reproduce:
+	$(MAKE) PROFILE=full experiments

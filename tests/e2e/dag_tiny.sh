@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# The whole experiment DAG (experiments/reproduce.mk) in its tiny profile
+# (experiments/profiles/tiny.mk) through the real tools, run by make, and its results diffed
+# with bin/compare against tests/reference/dag/ within tests/reference/dag/tolerances.json.
+# Also checks what the DAG promises: every step records its time, a second make has nothing
+# to do, a changed settings file reruns exactly its downstream steps, and the comparison
+# fails on a real change. About 2-3 minutes on one core.
+set -euo pipefail
+root="${SUBLENS_ROOT:?run through scripts/run-tests.sh}"
+bin="${SUBLENS_BIN:-$root/bin}"
+ref="$root/tests/reference/dag"
+work="$PWD"
+results="$work/results"
+fail() { echo "dag_tiny: $*" >&2; exit 1; }
+
+# make is run at the repository root (the recipes name bin/, scripts/, experiments/); the
+# results go to this scratch folder. The tools were built by `make test` already: order-only
+# tool dependencies keep this run from relinking them.
+dag() {
+  env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make --no-print-directory -C "$root" PROFILE=tiny RESULTS="$results" \
+    TOOL_DEPENDENCY=order-only "$@"
+}
+
+start=$SECONDS
+dag -j1 experiments >"$work/make.log" 2>&1 || { tail -30 "$work/make.log"; fail "make PROFILE=tiny experiments failed"; }
+echo "dag_tiny: DAG ran in $((SECONDS - start)) s"
+
+# Every DAG output the reference covers exists and matches within the stated tolerances.
+mapfile -t files < <(cd "$ref/results" && find . -name '*.json' | sort)
+((${#files[@]} >= 10)) || fail "expected at least 10 reference files under $ref/results, found ${#files[@]}"
+for file in "${files[@]}"; do
+  [[ -f "$results/$file" ]] || fail "missing output $file"
+  if ! "$bin/compare" "$results/$file" "$ref/results/$file" --tolerances "$ref/tolerances.json" -q >"$work/compare.out" 2>&1; then
+    cat "$work/compare.out"; fail "$file differs from tests/reference/dag/results/$file"
+  fi
+done
+echo "dag_tiny: ${#files[@]} outputs match the reference"
+
+# The report and the figures exist, and every tool step recorded its wall time and memory.
+for file in report.md claims.md timings.md figures/fig1_kappa_profiles.png figures/fig4_flowchart.png; do
+  [[ -s "$results/$file" ]] || fail "missing $file"
+done
+for fit in "$results"/p1/*/*-*/; do
+  for file in smooth.json baseline.json grid.json refine.json fig5_residuals.png fig6_delta_l.png fig7_corner.png; do
+    [[ -s "$fit$file" ]] || fail "missing ${fit#$results/}$file"
+  done
+  for file in smooth.json baseline.json grid.json refine.json cells/0.json cells/8.json; do
+    grep -q '^wall_s=[0-9.]* max_rss_kb=[0-9]* exit=0 cmd=' "$fit$file.time" || fail "no timing record for ${fit#$results/}$file"
+  done
+done
+grep -q 'grid-search cell | 9 |' "$results/timings.md" || fail "timings.md does not count the 9 cells of one grid"
+grep -qE "^\| C1 .*\| (reproduced|not reproduced|not run) \|" "$results/report.md" || fail "report.md has no claims table"
+if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
+  fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"
+fi
+
+# Nothing to do the second time.
+dag -q experiments || fail "a second make would rerun steps"
+
+# A changed settings file reruns its downstream steps and nothing upstream: touching the
+# eBPL parametric pipeline makes its smooth fit, grid and refine stale, not the galaxy or the
+# decomposed fits.
+plan="$(dag -n experiments -W tests/reference/dag/pipelines/parametric-ebpl.json 2>&1)"
+grep -q 'bin/fit-smooth .*ebpl-parametric' <<<"$plan" || fail "a changed pipeline file does not rerun its fit"
+grep -q 'bin/grid-search .*ebpl-parametric.*--cell 8' <<<"$plan" || fail "a changed pipeline file does not rerun its grid cells"
+if grep -q 'bin/galaxy\|bin/kappa-map\|bin/fit-smooth .*decomposed' <<<"$plan"; then
+  fail "a changed eBPL pipeline reruns unrelated steps"
+fi
+
+# The comparison is not blind: a seed change of one cell's sampler moves its result outside
+# the tolerances, and so does a perturbed number in the reference.
+cell="p1/m5e9/ebpl-parametric/cells/4.json"
+mkdir -p "$work/reseeded/cells"
+cp "$results/p1/m5e9/ebpl-parametric/baseline."* "$work/reseeded/"
+"$bin/grid-search" "$results/p1/m5e9/dataset.fits" "$results/p1/m5e9/ebpl-parametric/smooth.json" --cell 4 \
+  --cells-per-side 3 --half-extent 1.0 --live-points 10 --baseline-live-points 15 --dlogz 2 --sampler-method slice \
+  --seed 2 --threads 1 -q -o "$work/reseeded"
+set +e
+"$bin/compare" "$work/reseeded/cells/4.json" "$results/$cell" --tolerances "$ref/tolerances.json" -q >/dev/null 2>&1
+status=$?
+set -e
+((status == 5)) || fail "compare accepted a cell run with another seed (exit $status, expected 5)"
+$PYTHON - "$ref/results/p1/m5e9/decomposed-parametric/grid.json" "$work/perturbed.json" <<'EOF'
+import json, sys
+grid = json.load(open(sys.argv[1]))
+grid["max"]["delta_log_likelihood"] += 0.2
+json.dump(grid, open(sys.argv[2], "w"))
+EOF
+set +e
+"$bin/compare" "$work/perturbed.json" "$ref/results/p1/m5e9/decomposed-parametric/grid.json" \
+  --tolerances "$ref/tolerances.json" -q >/dev/null 2>&1
+status=$?
+set -e
+((status == 5)) || fail "compare accepted max Delta lnL moved by 0.2 (exit $status, expected 5)"
+echo "dag_tiny: ok in $((SECONDS - start)) s"

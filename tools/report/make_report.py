@@ -1,0 +1,330 @@
+#!/usr/bin/env python3
+"""Write the reproduction report (issue 9 item 3) from the DAG's results; no number is typed.
+
+Follows the paper's sections: the simulated galaxy and its projections (kappa-map's measured
+targets beside the paper's), the mock data (the simulate settings file), the lens models (the
+pipeline files), the subhalo search and its results (compare --claims: the claims table and
+the verdict on each claim C1-C8, with the Delta lnL maps, fit residuals and posteriors), what
+differs from the paper and why, and the step timings (tools/report/timings.py).
+
+    make_report.py --results results --profile full --profile-file experiments/profiles/full.mk \
+        --paper-values ../shared/paper/paper-values.json --fit ebpl-pixelised ... \
+        --dataset smooth ... --projection p1 ... -o paper/report.md
+
+Every figure is linked relative to the report's folder. A missing input is an error naming
+the file (the DAG makes the report only after every result it reads).
+"""
+import argparse
+import json
+import os
+import re
+import sys
+
+
+def fail(message):
+    print(f"make_report: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+def load_json(path):
+    try:
+        with open(path) as handle:
+            return json.load(handle)
+    except OSError as error:
+        fail(f"{path}: {error.strerror}")
+    except ValueError as error:
+        fail(f"{path}: not JSON ({error})")
+
+
+def read_text(path):
+    try:
+        with open(path) as handle:
+            return handle.read()
+    except OSError as error:
+        fail(f"{path}: {error.strerror}")
+
+
+def get(document, path, keys):
+    value = document
+    walked = []
+    for key in keys:
+        walked.append(str(key))
+        try:
+            value = value[key]
+        except (KeyError, IndexError, TypeError):
+            fail(f"{path}[{'.'.join(walked)}]: missing key")
+    return value
+
+
+def profile_settings(path):
+    """The profile's variables (NAME := value), shown as the run's settings."""
+    settings = []
+    for line in read_text(path).splitlines():
+        match = re.match(r"^([A-Z_]+)\s*[:?]?=\s*(.*)$", line)
+        if match:
+            settings.append((match.group(1), match.group(2).strip()))
+    return settings
+
+
+def link(report_dir, target, text):
+    return f"[{text}]({os.path.relpath(target, report_dir)})"
+
+
+def image(report_dir, target, alt):
+    if not os.path.exists(target):
+        fail(f"{target}: missing figure")
+    return f"![{alt}]({os.path.relpath(target, report_dir)})"
+
+
+def fmt(value, digits=2):
+    if value is None:
+        return "–"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (int, float)):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def galaxy_section(args, paper, lines):
+    simulation = get(paper, args.paper_values, ["simulation"])
+    lines += ["## 2. The simulated lens galaxy", ""]
+    particles = None
+    particles_time = os.path.join(args.results, "galaxy", "particles.fits.time")
+    lines.append("The lens is the suite's own 3-D multi-Gaussian galaxy (experiments/galaxy.json), drawn as star and "
+                 "dark-matter particles by `galaxy` and projected by `kappa-map` along the paper's two lines of sight "
+                 "(experiments/projections.json). The targets measured on our maps, beside the paper's:")
+    lines.append("")
+    lines.append("| projection | Einstein radius [\"] | stellar fraction inside 0.7\" | central κ*/κ_DM "
+                 f"(paper ≈ {fmt(simulation.get('stellar_to_dm_central_kappa_ratio'), 0)}) | core radius of κ [\"] "
+                 f"(paper ≈ {fmt(simulation.get('core_size_arcsec'))}) | particles |")
+    lines.append("| --- | ---: | ---: | ---: | ---: | ---: |")
+    for projection in args.map_projections:
+        path = os.path.join(args.results, projection, "report.json")
+        report = load_json(path)
+        entry = get(report, path, ["projections", projection])
+        count = report.get("particles", {})
+        if isinstance(count, dict):
+            count = sum(v for v in count.values() if isinstance(v, (int, float))) or None
+        particles = count
+        lines.append(f"| {projection} | {fmt(get(entry, path, ['einstein_radius_arcsec']), 3)} | "
+                     f"{fmt(get(entry, path, ['stellar_mass_fraction_inside', 'fraction']))} | "
+                     f"{fmt(get(entry, path, ['central_kappa', 'ratio_stars_dark']))} | "
+                     f"{fmt(get(entry, path, ['core_radius_arcsec', 'total']))} | {fmt(particles, 0)} |")
+    lines.append("")
+    lines.append("MGE fits (paper: " + ", ".join(
+        f"{k} {v['stars']} stellar / {v['dark']} dark Gaussians" for k, v in simulation.get("mge_counts", {}).items())
+        + "):")
+    lines.append("")
+    lines.append("| projection | stellar Gaussians | dark Gaussians | light fit: cored Sérsics |")
+    lines.append("| --- | ---: | ---: | ---: |")
+    for projection in args.map_projections:
+        counts = []
+        for name in ("mge-stars.json", "mge-dark.json", "light.json"):
+            path = os.path.join(args.results, projection, name)
+            counts.append(len(mge_components(load_json(path), path)))
+        lines.append(f"| {projection} | {counts[0]} | {counts[1]} | {counts[2]} |")
+    lines.append("")
+    figures = os.path.join(args.results, "figures")
+    for name, caption in (("fig1_kappa_profiles.png", "Fig. 1: convergence profiles"),
+                          ("fig2_mge_contours.png", "Fig. 2: MGE contours"),
+                          ("fig3_maps.png", "Fig. 3: convergence maps and mock images"),
+                          ("fig9_light_fits.png", "Fig. 9: light fits of the decomposed model")):
+        lines += [f"{caption}", "", image(args.report_dir, os.path.join(figures, name), caption), ""]
+    del particles_time
+
+
+def mge_components(model, path):
+    mass = get(model, path, ["mass"])
+    if isinstance(mass, list) and len(mass) == 1 and isinstance(mass[0], dict) and "components" in mass[0]:
+        return mass[0]["components"]
+    if isinstance(mass, list) and len(mass) == 1 and isinstance(mass[0], dict) and "gaussians" in mass[0]:
+        return mass[0]["gaussians"]
+    return mass
+
+
+def data_section(args, paper, lines):
+    mock = get(paper, args.paper_values, ["mock"])
+    first = args.projections[0]
+    path = os.path.join(args.results, first, args.datasets[-1], "dataset.fits")
+    truth_path = os.path.join(args.results, first, args.datasets[-1], "truth.json")
+    truth = load_json(truth_path)
+    lines += ["## 3. Mock data and lens models", "",
+              f"### 3.1 Mock data (paper Table 1)", "",
+              f"Each dataset is `simulate` of the projection's MGE lens (stars + dark matter) with the settings of "
+              f"`{args.simulate_settings}` and the subhaloes of experiments/datasets.json "
+              f"(paper: pixel {mock.get('pixel_scale_arcsec')}\", PSF σ {mock.get('psf_sigma_arcsec')}\", "
+              f"peak S/N {mock.get('max_pixel_snr')}, exposure {mock.get('exposure_s')} s). "
+              f"For {link(args.report_dir, truth_path, first + '/' + args.datasets[-1])}: Einstein radius "
+              f"{fmt(get(truth, truth_path, ['einstein_radius', 'value']), 3)}\" "
+              f"({fmt(get(truth, truth_path, ['einstein_radius', 'value_without_subhalo']), 3)}\" without the subhalo), "
+              f"the source rescaled by {fmt(truth.get('source_scale_factor'), 3)} to reach the peak S/N.", ""]
+    lines += ["### 3.2 Lens models", "",
+              "| fit | pipeline | searches | live points (first search) |", "| --- | --- | --- | ---: |"]
+    for fit in args.fits:
+        model, source = fit.split("-")
+        pipeline_path = os.path.join(args.pipelines, f"{source}-{model}.json")
+        pipeline = load_json(pipeline_path)
+        searches = get(pipeline, pipeline_path, ["searches"])
+        lines.append(f"| {fit} | `{pipeline_path}` | {' → '.join(s.get('name', '?') for s in searches)} | "
+                     f"{searches[0].get('sampler', {}).get('live_points', '–')} |")
+    lines.append("")
+    flow = os.path.join(args.results, "figures", "fig4_flowchart.png")
+    lines += ["Fig. 4: the pipelines", "", image(args.report_dir, flow, "Fig. 4: pipelines"), ""]
+
+
+def paper_dl(row):
+    if "max_dL" in row:
+        return fmt(row["max_dL"], 1)
+    if "max_dL_below" in row:
+        return f"< {fmt(row['max_dL_below'], 0)}"
+    return "–"
+
+
+def results_section(args, paper, lines):
+    claims_path = os.path.join(args.results, "claims.json")
+    claims = load_json(claims_path)
+    lines += ["## 4. Subhalo search: results", "",
+              "Per fit: the smooth fit (`fit-smooth`), the Δ lnL grid (`grid-search`, paper §3.2.4) and, where the "
+              "grid's maximum Δ lnL is above 5, the refined subhalo (`refine`).", "",
+              "| projection | dataset | fit | smooth max ln L | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200 | truth in 99% |",
+              "| --- | --- | --- | ---: | ---: | --- | --- | --- | --- |"]
+    for projection, dataset, fit in args.runs:
+                folder = os.path.join(args.results, projection, dataset, fit)
+                smooth = load_json(os.path.join(folder, "smooth.json"))
+                grid_path = os.path.join(folder, "grid.json")
+                grid = load_json(grid_path)
+                best = get(grid, grid_path, ["max"])
+                refine_path = os.path.join(folder, "refine.json")
+                refine = load_json(refine_path)
+                if refine.get("skipped"):
+                    mass, inside = "skipped", "–"
+                else:
+                    posterior = get(refine, refine_path, ["posterior", "subhalo.log10_m200"])
+                    lo, hi = posterior.get("interval_68", [None, None])
+                    median = posterior.get("median")
+                    mass = f"{fmt(median)} (+{fmt(hi - median)} −{fmt(median - lo)})"
+                    inside = fmt(refine.get("truth", {}).get("log10_m200_inside_99"))
+                lines.append(f"| {projection} | {dataset} | {fit} | {fmt(smooth.get('max_log_likelihood'), 1)} | "
+                             f"{fmt(best.get('delta_log_likelihood'), 1)} | ({best.get('column')}, {best.get('row')}) | "
+                             f"{best.get('verdict')} | {mass} | {inside} |")
+    lines.append("")
+    lines += ["### 4.1 The paper's claims", "",
+              f"From `compare --claims` ({link(args.report_dir, os.path.join(args.results, 'claims.md'), 'claims.md')}); "
+              "a claim whose runs are not in this profile is 'not run'.", ""]
+    lines.append("| claim | status | evidence |")
+    lines.append("| --- | --- | --- |")
+    for claim in get(claims, claims_path, ["claims"]):
+        text = claim.get("claim", claim.get("text", "")).replace("|", "\\|")
+        evidence = claim.get("evidence", "").replace("|", "\\|")
+        lines.append(f"| {text} | {claim.get('status')} | {evidence} |")
+    lines.append("")
+    lines += ["### 4.2 The paper's results beside ours", "", "| model | source | projection | dataset | paper max ΔlnL | paper verdict | our max ΔlnL | our verdict |",
+              "| --- | --- | --- | --- | ---: | --- | ---: | --- |"]
+    for row in get(claims, claims_path, ["results"]):
+        ours = row.get("ours", {})
+        paper_row = row.get("paper", {})
+        lines.append(f"| {row.get('model')} | {row.get('source')} | p{row.get('projection')} | {row.get('dataset')} | "
+                     f"{paper_dl(paper_row)} | {paper_row.get('verdict', '–')} | "
+                     f"{fmt(ours.get('max_dL'), 1) if ours.get('present') else 'not run'} | {ours.get('verdict', '–')} |")
+    lines.append("")
+    lines += ["### 4.3 Figures per fit (paper Figs 5-8, 10-13)", ""]
+    for projection, dataset, fit in args.runs:
+                folder = os.path.join(args.results, projection, dataset, fit)
+                lines.append(f"**{projection} / {dataset} / {fit}**: " + " ".join(
+                    link(args.report_dir, os.path.join(folder, name), label)
+                    for name, label in (("fig5_residuals.png", "residuals"), ("fig6_delta_l.png", "Δ lnL map"),
+                                        ("fig7_corner.png", "subhalo posterior"))
+                    if os.path.exists(os.path.join(folder, name)) or fail(f"{os.path.join(folder, name)}: missing figure")))
+                lines.append("")
+                lines.append(image(args.report_dir, os.path.join(folder, "fig6_delta_l.png"),
+                                   f"Delta lnL map, {projection} {dataset} {fit}"))
+                lines.append("")
+
+
+def differences_section(args, paper, lines):
+    simulation = get(paper, args.paper_values, ["simulation"])
+    settings = dict(profile_settings(args.profile_file))
+    lines += ["## 5. What differs from the paper, and why", "",
+              f"- **The galaxy.** The paper's lens is an EAGLE-like hydrodynamical galaxy (dark-matter particle mass "
+              f"{simulation.get('dm_particle_mass'):.3g} M☉, m200 10^{simulation.get('halo_m200_log10')} M☉). We have "
+              "no access to the paper's particles, so `galaxy` draws particles from our own 3-D multi-Gaussian model "
+              "built to meet the paper's measured targets (Einstein radius, stellar fraction, central κ ratio, core, "
+              "isophote twist; §2 above gives our numbers). Its substructure and the exact shape of its mass profile "
+              "are therefore not the paper's, and false positives that depend on details of that profile need not "
+              "repeat.",
+              f"- **Particle count.** This run used `GALAXY_OPTIONS = {settings.get('GALAXY_OPTIONS') or '(the model particle masses)'}`"
+              " (profile file `" + args.profile_file + "`); fewer particles add shot noise to the κ maps, "
+              "and so to the MGE lens of the mock data.",
+              "- **The pixelised source chain.** Our chain is SIE + shear → magnification mesh with constant "
+              "regularisation (mass fixed) → mass refit with the source settings fixed; the paper's brightness-"
+              "adaptive mesh and adaptive regularisation searches are not chained yet.",
+              "- **Sampling.** Our own static nested sampler replaces dynesty/PyAutoFit; the live points per search "
+              f"and the grid's are the profile's (`FIT_OPTIONS = {settings.get('FIT_OPTIONS') or '(none)'}`, "
+              f"`GRID_OPTIONS = {settings.get('GRID_OPTIONS', '')}`, {settings.get('GRID_CELLS_PER_SIDE', '?')} × "
+              f"{settings.get('GRID_CELLS_PER_SIDE', '?')} cells).",
+              "- **Central image.** The paper down-weights the central image without giving the rule; we multiply the "
+              "noise by a factor inside a fraction of the Einstein radius (the simulate settings' `central_image`).",
+              ""]
+    if args.profile != "full":
+        lines += [f"This is the **{args.profile}** profile, a reduced run on the same code paths; its reductions "
+                  "are the profile file's settings below. The paper's numbers are only to be compared with "
+                  "`make reproduce` (profile full): with so few live points the no-subhalo baseline and the "
+                  "cells are under-converged, so a reduced profile's Δ lnL measures the samplers, not the lens "
+                  "models.", ""]
+    lines += ["| setting | value |", "| --- | --- |"]
+    for name, value in profile_settings(args.profile_file):
+        lines.append(f"| `{name}` | `{value}` |")
+    lines.append("")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--results", required=True)
+    parser.add_argument("--profile", required=True)
+    parser.add_argument("--profile-file", required=True)
+    parser.add_argument("--paper-values", required=True)
+    parser.add_argument("--pipelines", default="experiments/pipelines")
+    parser.add_argument("--simulate-settings", default="experiments/simulate/table1.json")
+    parser.add_argument("--run", dest="runs", action="append", required=True,
+                        help="<projection>/<dataset>/<model>-<source>, a fit folder under --results")
+    parser.add_argument("--map-projection", dest="map_projections", action="append")
+    parser.add_argument("-o", "--output", required=True)
+    args = parser.parse_args()
+    args.runs = [tuple(run.strip("/").split("/")) for run in args.runs]
+    for run in args.runs:
+        if len(run) != 3 or run[2].count("-") != 1:
+            fail(f"--run {'/'.join(run)}: expected <projection>/<dataset>/<model>-<source>")
+    unique = lambda values: list(dict.fromkeys(values))
+    args.projections = unique(r[0] for r in args.runs)
+    args.datasets = unique(r[1] for r in args.runs)
+    args.fits = unique(r[2] for r in args.runs)
+    args.map_projections = args.map_projections or args.projections
+    final = args.output
+    if os.path.basename(final).startswith(".tmp."):
+        final = os.path.join(os.path.dirname(final), os.path.basename(final)[len(".tmp."):])
+    args.report_dir = os.path.dirname(os.path.abspath(final)) or "."
+    paper = load_json(args.paper_values)
+    lines = ["# sublens: reproduction of He et al. 2022", "",
+             f"Generated by `tools/report/make_report.py` from `{args.results}` (profile **{args.profile}**); "
+             "every number below is read from the results, none is typed.", "",
+             "## 1. Introduction", "",
+             "He et al. 2022 ask whether a smooth lens model that is too simple produces false-positive subhalo "
+             "detections, and whether a real subhalo's mass is recovered. We rerun their experiment end to end: "
+             "a simulated galaxy, its two projections, mock images with and without an NFW subhalo, smooth fits with "
+             "the elliptical broken power law (eBPL) and the decomposed (stars + dark matter) model with parametric "
+             "and pixelised sources, the subhalo grid search and its refinement.", ""]
+    galaxy_section(args, paper, lines)
+    data_section(args, paper, lines)
+    results_section(args, paper, lines)
+    differences_section(args, paper, lines)
+    lines += ["## 6. Timings", ""]
+    timings = read_text(os.path.join(args.results, "timings.md")).splitlines()
+    lines += [line if not line.startswith("# ") else "" for line in timings]
+    lines.append("")
+    with open(args.output, "w") as handle:
+        handle.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
