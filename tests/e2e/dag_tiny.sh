@@ -48,22 +48,27 @@ for fit in "$results"/p1/*/*-*/; do
     grep -q '^wall_s=[0-9.]* max_rss_kb=[0-9]* exit=0 cmd=' "$fit$file.time" || fail "no timing record for ${fit#$results/}$file"
   done
 done
-grep -q 'grid-search cell | 9 |' "$results/timings.md" || fail "timings.md does not count the 9 cells of one grid"
+fits=$(find "$results/p1" -mindepth 2 -maxdepth 2 -type d -name '*-*' | wc -l)
+grep -q "grid-search cell | $((9 * fits)) |" "$results/timings.md" || fail "timings.md does not count the 9 cells of each of the $fits grids"
 grep -qE "^\| C1 .*\| (reproduced|not reproduced|not run) \|" "$results/report.md" || fail "report.md has no claims table"
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
   fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"
 fi
 
-# Nothing to do the second time.
-dag -q experiments || fail "a second make would rerun steps"
+# Nothing to do the second time (make -q cannot tell: the git-commit header is always
+# checked, so the tools always look possibly stale to it).
+dag experiments >"$work/make2.log" 2>&1 || { tail -20 "$work/make2.log"; fail "the second make failed"; }
+if grep -q 'scripts/timed.sh' "$work/make2.log"; then
+  fail "a second make reran steps: $(grep -m3 -o 'scripts/timed.sh [^ ]*' "$work/make2.log" | tr '\n' ' ')"
+fi
 
 # A changed settings file reruns its downstream steps and nothing upstream: touching the
 # eBPL parametric pipeline makes its smooth fit, grid and refine stale, not the galaxy or the
 # decomposed fits.
 plan="$(dag -n experiments -W tests/reference/dag/pipelines/parametric-ebpl.json 2>&1)"
-grep -q 'bin/fit-smooth .*ebpl-parametric' <<<"$plan" || fail "a changed pipeline file does not rerun its fit"
-grep -q 'bin/grid-search .*ebpl-parametric.*--cell 8' <<<"$plan" || fail "a changed pipeline file does not rerun its grid cells"
-if grep -q 'bin/galaxy\|bin/kappa-map\|bin/fit-smooth .*decomposed' <<<"$plan"; then
+grep -q 'timed.sh [^ ]* bin/fit-smooth .*ebpl-parametric' <<<"$plan" || fail "a changed pipeline file does not rerun its fit"
+grep -q 'timed.sh [^ ]* bin/grid-search .*ebpl-parametric.*--cell 8' <<<"$plan" || fail "a changed pipeline file does not rerun its grid cells"
+if grep -q 'timed.sh [^ ]* bin/\(galaxy\|kappa-map\|mge-fit\|simulate\)\|timed.sh [^ ]* bin/fit-smooth .*decomposed' <<<"$plan"; then
   fail "a changed eBPL pipeline reruns unrelated steps"
 fi
 
