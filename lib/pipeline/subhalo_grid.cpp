@@ -68,24 +68,36 @@ std::string detection_verdict(double delta_log_likelihood) {
   return "detection";
 }
 
-io::Json subhalo_profile_for_cell(const GridSpec& grid, const CellBounds& cell) {
+io::Json subhalo_profile_for_cell(const GridSpec& grid, const CellBounds& cell, const std::string& name) {
   io::Json profile = io::Json::object();
   profile["type"] = "nfw_m200";
-  profile["name"] = "subhalo";
+  profile["name"] = name;
   profile["centre"] = {io::Json{{"uniform", {cell.x_min, cell.x_max}}},
                        io::Json{{"uniform", {cell.y_min, cell.y_max}}}};
   profile["m200"] = {{"log_uniform", {std::pow(10.0, grid.log10_m200_min), std::pow(10.0, grid.log10_m200_max)}}};
   return profile;
 }
 
-io::Json subhalo_profile_refine(const GridSpec& grid, double x, double y, double sigma, double limit) {
+io::Json subhalo_profile_refine(const GridSpec& grid, double x, double y, double sigma, double limit,
+                                const std::string& name) {
   io::Json profile = io::Json::object();
   profile["type"] = "nfw_m200";
-  profile["name"] = "subhalo";
+  profile["name"] = name;
   profile["centre"] = {io::Json{{"gaussian", {x, sigma}}, {"limits", {-limit, limit}}},
                        io::Json{{"gaussian", {y, sigma}}, {"limits", {-limit, limit}}}};
   profile["m200"] = {{"log_uniform", {std::pow(10.0, grid.log10_m200_min), std::pow(10.0, grid.log10_m200_max)}}};
   return profile;
+}
+
+std::string next_subhalo_name(const io::Json& model) {
+  int count = 0;
+  if (model.contains("mass") && model["mass"].is_array()) {
+    for (const auto& profile : model["mass"]) {
+      const std::string name = profile.value("name", std::string());
+      if (name == "subhalo" || name.rfind("subhalo_", 0) == 0) ++count;
+    }
+  }
+  return count == 0 ? std::string("subhalo") : "subhalo_" + std::to_string(count + 1);
 }
 
 io::Json with_extra_mass(const io::Json& model, const io::Json& profile) {

@@ -36,13 +36,19 @@ CellBounds cell_bounds(const GridSpec& grid, int index);
 // The paper's verdict on a maximum Delta L: <= 5 none, <= 10 plausible, > 10 detection.
 std::string detection_verdict(double delta_log_likelihood);
 
-// The subhalo entry of the model: an nfw_m200 named "subhalo" whose centre is uniform in the
-// cell and whose mass is log-uniform in [10^min, 10^max] Msun.
-io::Json subhalo_profile_for_cell(const GridSpec& grid, const CellBounds& cell);
+// The subhalo entry of the model: an nfw_m200 named `name` ("subhalo"; the second-subhalo
+// search's "subhalo_2") whose centre is uniform in the cell and whose mass is log-uniform in
+// [10^min, 10^max] Msun.
+io::Json subhalo_profile_for_cell(const GridSpec& grid, const CellBounds& cell,
+                                  const std::string& name = "subhalo");
 // The refine stage's subhalo (paper §3.2.4): centre Gaussian(sigma) at a position, limited to
 // +-limit, the same mass prior.
 io::Json subhalo_profile_refine(const GridSpec& grid, double x, double y, double sigma,
-                                double limit);
+                                double limit, const std::string& name = "subhalo");
+
+// The name of the next subhalo to search for in a model: "subhalo" when its mass list has no
+// entry named "subhalo" or "subhalo_<n>", else "subhalo_<count + 1>".
+std::string next_subhalo_name(const io::Json& model);
 
 // Appends a profile to a model's "mass" list.
 io::Json with_extra_mass(const io::Json& model, const io::Json& profile);

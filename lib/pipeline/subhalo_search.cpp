@@ -44,27 +44,64 @@ double image_half_size(const DatasetRef& dataset) {
   return 0.5 * std::min(dataset.dataset->nx(), dataset.dataset->ny()) * dataset.dataset->pixel_scale;
 }
 
-}  // namespace
-
-io::Json run_baseline(const io::JsonNode& smooth, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
-                      const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
-  check_smooth(smooth, dataset);
-  SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0, settings.slices, settings.method};
-  return run_search("baseline", macro_model(smooth, passing_of(smooth)), sampling,
-                    smooth_likelihood(smooth, settings.likelihood), dataset, options, directory, provenance);
+// The base model of a second-subhalo search: the refine search's model (macro model + the
+// first subhalo) with every prior passed from the refine posterior.
+io::Json model_with_first_subhalo(const io::JsonNode& refine, const PriorPassingSettings& passing,
+                                  const DatasetRef& dataset) {
+  const std::string schema = refine.string_or("schema", "");
+  if (schema != kRefineSchema) {
+    throw DataError(core::Location{refine.file(), "schema"}, "not a refine result", "\"" + schema + "\"",
+                    std::string("\"") + kRefineSchema + "\"");
+  }
+  if (refine.has("skipped") && refine.at("skipped").boolean()) {
+    throw DataError(core::Location{refine.file(), "skipped"}, "the refine was skipped, so there is no first subhalo",
+                    refine.string_or("reason", ""), "a refine.json with a refined subhalo");
+  }
+  require_same_dataset(refine, dataset);
+  if (!refine.has("search") || !refine.at("search").has("model") || !refine.at("search").has("posterior")) {
+    throw DataError(core::Location{refine.file(), "search"}, "the refine result lacks its search's model and posterior",
+                    {}, "a refine.json written by this version of refine");
+  }
+  const io::JsonNode search = refine.at("search");
+  return pass_priors(search.at("model").raw(), posterior_estimates(search), passing);
 }
 
-io::Json run_cell(const io::JsonNode& smooth, int cell, const SubhaloSearchSettings& settings,
-                  const DatasetRef& dataset, const RunOptions& options, const std::string& directory,
-                  const io::Provenance& provenance) {
+}  // namespace
+
+GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo,
+                   const SubhaloSearchSettings& settings, const DatasetRef& dataset) {
   check_smooth(smooth, dataset);
-  settings.grid.validate(image_half_size(dataset), core::Location{smooth.file(), "grid"});
+  settings.grid.validate(image_half_size(dataset), core::Location{"", "grid (--cells-per-side, --half-extent)"});
+  GridBase base;
+  const PriorPassingSettings passing = passing_of(smooth);
+  base.smooth_file = smooth.file();
+  base.prior_passing = smooth.has("prior_passing") ? smooth.at("prior_passing").raw() : io::Json::object();
+  base.likelihood = smooth_likelihood(smooth, settings.likelihood);
+  if (first_subhalo) {
+    base.model = model_with_first_subhalo(*first_subhalo, passing, dataset);
+    base.first_subhalo = {{"refine", first_subhalo->file()},
+                          {"subhalo_name", first_subhalo->string_or("subhalo_name", "subhalo")},
+                          {"posterior", first_subhalo->at("posterior").raw()}};
+  } else {
+    base.model = macro_model(smooth, passing);
+  }
+  base.subhalo_name = next_subhalo_name(base.model);
+  return base;
+}
+
+io::Json run_baseline(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+                      const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
+  SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0, settings.slices, settings.method};
+  return run_search("baseline", base.model, sampling, base.likelihood, dataset, options, directory, provenance);
+}
+
+io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+                  const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
   const CellBounds bounds = cell_bounds(settings.grid, cell);
-  const io::Json model = with_extra_mass(macro_model(smooth, passing_of(smooth)),
-                                         subhalo_profile_for_cell(settings.grid, bounds));
+  const io::Json model = with_extra_mass(base.model, subhalo_profile_for_cell(settings.grid, bounds, base.subhalo_name));
   SearchSampling sampling{settings.cell_live_points, settings.dlogz, 0, settings.slices, settings.method};
-  return run_search(std::to_string(cell), model, sampling, smooth_likelihood(smooth, settings.likelihood), dataset,
-                    options, (fs::path(directory) / "cells").string(), provenance);
+  return run_search(std::to_string(cell), model, sampling, base.likelihood, dataset, options,
+                    (fs::path(directory) / "cells").string(), provenance);
 }
 
 io::Json log10_mass_summary(const io::Json& m200) {
@@ -78,22 +115,22 @@ io::Json log10_mass_summary(const io::Json& m200) {
 }
 
 namespace {
-io::Json subhalo_summary(const io::Json& result) {
+// The posterior of the search's subhalo `name`, under the generic keys "subhalo.*".
+io::Json subhalo_summary(const io::Json& result, const std::string& name) {
   const io::Json& posterior = result["posterior"];
   io::Json out = io::Json::object();
-  for (const char* key : {"subhalo.centre_x", "subhalo.centre_y"}) {
-    if (posterior.contains(key)) out[key] = posterior[key];
+  for (const char* key : {"centre_x", "centre_y"}) {
+    if (posterior.contains(name + "." + key)) out[std::string("subhalo.") + key] = posterior[name + "." + key];
   }
-  if (posterior.contains("subhalo.m200")) out["subhalo.log10_m200"] = log10_mass_summary(posterior["subhalo.m200"]);
+  if (posterior.contains(name + ".m200")) out["subhalo.log10_m200"] = log10_mass_summary(posterior[name + ".m200"]);
   return out;
 }
 }  // namespace
 
-io::Json collect_grid(const io::JsonNode& smooth, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const std::string& directory, const io::Provenance& provenance) {
-  check_smooth(smooth, dataset);
   const GridSpec& grid = settings.grid;
-  grid.validate(image_half_size(dataset), core::Location{smooth.file(), "grid"});
+  const std::string& name = base.subhalo_name;
   const auto read_result = [&](const fs::path& path) {
     if (!fs::exists(path)) {
       throw core::InputError(core::Location{path.string(), {}}, "a grid search result is missing", {},
@@ -108,13 +145,15 @@ io::Json collect_grid(const io::JsonNode& smooth, const SubhaloSearchSettings& s
   const double base_logl = baseline["max_log_likelihood"].get<double>();
   const double base_logz = baseline["log_evidence"].get<double>();
 
-  io::Json out = io::make_document("sublens/grid", 1);
+  io::Json out = io::make_document(kGridSchema, 1);
   out["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
-  out["smooth"] = smooth.file();
+  out["smooth"] = base.smooth_file;
   out["grid"] = grid.to_json();
-  out["macro_model"] = macro_model(smooth, passing_of(smooth));
-  out["likelihood"] = smooth_likelihood(smooth, settings.likelihood).to_json();
-  out["prior_passing"] = smooth.has("prior_passing") ? smooth.at("prior_passing").raw() : io::Json::object();
+  out["macro_model"] = base.model;
+  out["subhalo_name"] = name;
+  out["first_subhalo"] = base.first_subhalo;
+  out["likelihood"] = base.likelihood.to_json();
+  out["prior_passing"] = base.prior_passing;
   out["baseline"] = {{"max_log_likelihood", base_logl},
                      {"log_evidence", base_logz},
                      {"log_evidence_error", baseline.value("log_evidence_error", 0.0)}};
@@ -138,10 +177,10 @@ io::Json collect_grid(const io::JsonNode& smooth, const SubhaloSearchSettings& s
                       {"delta_log_likelihood", dl},
                       {"log_evidence", cell["log_evidence"]},
                       {"delta_log_evidence", dz},
-                      {"best", {{"x", ml["subhalo.centre_x"]},
-                                {"y", ml["subhalo.centre_y"]},
-                                {"log10_m200", std::log10(ml["subhalo.m200"].get<double>())}}},
-                      {"posterior", subhalo_summary(cell)},
+                      {"best", {{"x", ml[name + ".centre_x"]},
+                                {"y", ml[name + ".centre_y"]},
+                                {"log10_m200", std::log10(ml[name + ".m200"].get<double>())}}},
+                      {"posterior", subhalo_summary(cell, name)},
                       {"calls", cell.value("calls", 0)},
                       {"wall_s", cell.value("wall_s", 0.0)}};
     wall += cell.value("wall_s", 0.0);
@@ -186,19 +225,21 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   const io::JsonNode best = grid_result.at("max");
   const double x = best.at("best").at("x").number(), y = best.at("best").at("y").number();
   const GridSpec grid = GridSpec::from_json(grid_result.at("grid"));
+  const std::string name = grid_result.string_or("subhalo_name", "subhalo");
   const double limit = image_half_size(dataset);
   const io::Json model = with_extra_mass(grid_result.at("macro_model").raw(),
-                                         subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit));
+                                         subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit, name));
   const model::LikelihoodSettings likelihood =
       model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
   SearchSampling sampling{settings.refine_live_points, settings.dlogz, 0, settings.slices, settings.method};
   const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, options, directory, provenance);
 
-  io::Json out = io::make_document("sublens/refine", 1);
+  io::Json out = io::make_document(kRefineSchema, 1);
   out["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
   out["grid"] = grid_result.file();
+  out["subhalo_name"] = name;
   out["start"] = {{"x", x}, {"y", y}, {"sigma", settings.refine_position_sigma}};
-  out["posterior"] = subhalo_summary(result);
+  out["posterior"] = subhalo_summary(result, name);
   out["log_evidence"] = result["log_evidence"];
   out["max_log_likelihood"] = result["max_log_likelihood"];
   const double base_logl = grid_result.at("baseline").at("max_log_likelihood").number();
@@ -207,12 +248,28 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   out["delta_log_evidence"] = result["log_evidence"].get<double>() - base_logz;
   out["calls"] = result["calls"];
   out["wall_s"] = result["wall_s"];
+  // What a second-subhalo grid needs (grid-search --with-subhalo): the model with its priors
+  // and the posterior of every parameter, macro ones included.
+  out["search"] = {{"file", "refine_search.json"}, {"model", result["model"]}, {"posterior", result["posterior"]}};
   if (truth) {
-    // The true subhalo: the truth model's mass entry named "subhalo" (simulate's truth.json).
+    // The true subhalo: of the truth model's nfw_m200 entries named "subhalo*" (simulate's
+    // truth.json; a second one comes from an extra --lens file), the one nearest the refined
+    // median position, so a second-subhalo refine is checked against the subhalo it found.
+    const io::Json& post = out["posterior"];
+    const double mx = post["subhalo.centre_x"]["median"].get<double>();
+    const double my = post["subhalo.centre_y"]["median"].get<double>();
     std::optional<io::JsonNode> subhalo;
+    double nearest = std::numeric_limits<double>::infinity();
     const io::JsonNode mass = truth->at("model").at("mass");
     for (std::size_t i = 0; i < mass.size(); ++i) {
-      if (mass.at(i).string_or("name", "") == "subhalo") subhalo.emplace(mass.at(i));
+      const io::JsonNode entry = mass.at(i);
+      if (entry.string_or("type", "") != "nfw_m200" || entry.string_or("name", "").rfind("subhalo", 0) != 0) continue;
+      const auto c = entry.at("centre").numbers();
+      const double d = std::hypot(c[0] - mx, c[1] - my);
+      if (d < nearest) {
+        nearest = d;
+        subhalo.emplace(entry);
+      }
     }
     io::Json t = io::Json::object();
     if (!subhalo) {
@@ -221,10 +278,11 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
       const auto centre = subhalo->at("centre").numbers();
       const double log_m = std::log10(subhalo->at("m200").number());
       t["subhalo"] = true;
+      t["name"] = subhalo->string_or("name", "");
+      t["distance"] = nearest;
       t["x"] = centre[0];
       t["y"] = centre[1];
       t["log10_m200"] = log_m;
-      const io::Json& post = out["posterior"];
       auto inside = [](const io::Json& entry, const char* interval, double value) {
         return entry[interval][0].get<double>() <= value && value <= entry[interval][1].get<double>();
       };

@@ -3,6 +3,12 @@
 // Delta ln Z maps, and the refinement of the best cell with a Gaussian position prior.
 // Every cell is its own search (and file), so Make or a cluster runs cells in parallel and a
 // killed cell resumes from its checkpoint.
+//
+// The second-subhalo search (paper §5.2.2, "a candidate subhalo detection should be ...
+// followed up with a second subhalo search which includes the first subhalo in the model"):
+// the same grid over a base model that is the refine search's model (macro model + the first
+// subhalo) with every prior passed from the refine posterior; its baseline is that model, so
+// Delta L measures what a second subhalo adds beyond the first.
 #pragma once
 
 #include <optional>
@@ -13,6 +19,9 @@
 #include "pipeline/subhalo_grid.hpp"
 
 namespace sublens::pipeline {
+
+inline constexpr const char* kGridSchema = "sublens/grid";
+inline constexpr const char* kRefineSchema = "sublens/refine";
 
 struct SubhaloSearchSettings {
   GridSpec grid;
@@ -26,24 +35,44 @@ struct SubhaloSearchSettings {
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };
 
+// What a grid search adds its subhalo to, checked against the dataset and the grid.
+struct GridBase {
+  io::Json model;                        // macro model, priors passed (+ earlier subhaloes)
+  model::LikelihoodSettings likelihood;  // the smooth result's, with the overrides
+  std::string subhalo_name;              // the grid's subhalo: "subhalo", "subhalo_2", ...
+  std::string smooth_file;
+  io::Json prior_passing;                // the smooth result's prior-passing settings as written
+  io::Json first_subhalo;                // null, or where the earlier subhalo came from
+};
+
 // The macro model with every prior passed from the smooth result (Gaussian at the median,
 // sigma = max(3 sigma, floor), original limits), as the paper's subhalo pipeline.
 io::Json macro_model(const io::JsonNode& smooth, const PriorPassingSettings& passing);
 // The likelihood settings of the smooth result.
 model::LikelihoodSettings smooth_likelihood(const io::JsonNode& smooth, const io::Json& overrides);
 
-io::Json run_baseline(const io::JsonNode& smooth, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+// Checks the inputs before anything runs (no output on bad input): the smooth result's schema
+// and dataset checksum, the grid (non-empty, inside the image), and with `first_subhalo` (a
+// refine.json) its schema, dataset, that it was not skipped and that it carries its search's
+// model and posterior. DataError naming the file and field otherwise.
+GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo,
+                   const SubhaloSearchSettings& settings, const DatasetRef& dataset);
+
+io::Json run_baseline(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const RunOptions& options, const std::string& directory, const io::Provenance& provenance);
-io::Json run_cell(const io::JsonNode& smooth, int cell, const SubhaloSearchSettings& settings,
-                  const DatasetRef& dataset, const RunOptions& options, const std::string& directory,
-                  const io::Provenance& provenance);
+io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+                  const RunOptions& options, const std::string& directory, const io::Provenance& provenance);
 // Assembles DIR/grid.json and DIR/grid.fits from DIR/baseline.json and DIR/cells/<k>.json.
-io::Json collect_grid(const io::JsonNode& smooth, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+// The per-cell summaries use the keys "subhalo.centre_x", "subhalo.centre_y",
+// "subhalo.log10_m200" for the grid's subhalo whatever its model name ("subhalo_name").
+io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const std::string& directory, const io::Provenance& provenance);
 
 // The refine stage: the macro model + a subhalo with a Gaussian position prior at the best
-// cell's maximum-likelihood position; with `truth`, whether the truth lies inside the 68% and
-// 99% intervals and the mass bias factor 10^(median log10 m200 - true).
+// cell's maximum-likelihood position; with `truth`, whether the true subhalo nearest the
+// refined position (any nfw_m200 of the truth model named "subhalo*") lies inside the 68% and
+// 99% intervals and the mass bias factor 10^(median log10 m200 - true). refine.json also
+// carries the search's model and full posterior, which a second-subhalo grid passes on.
 io::Json run_refine(const io::JsonNode& grid, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                     const io::JsonNode* truth, const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance);

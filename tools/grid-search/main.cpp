@@ -2,7 +2,11 @@
 // baseline, every cell and the collection in one process; --baseline, --cell K and --collect
 // run one part each, so Make or a cluster runs the cells in parallel. Writes into -o DIR:
 // baseline.json, cells/<k>.json (+ samples and fit images), grid.json and grid.fits.
+// --with-subhalo REFINE.json runs the second-subhalo search (paper §5.2.2): the first subhalo
+// stays in the model (and in the baseline) with its priors passed from the refine posterior.
+// Every input is checked before anything is written.
 #include <filesystem>
+#include <optional>
 
 #include "cli/tool.hpp"
 #include "core/error.hpp"
@@ -25,8 +29,8 @@ int main(int argc, char** argv) {
   app.add_option("--cell", cell, "run only this cell (k = row * n + column, row 0 at the bottom)");
   app.add_flag("--baseline", baseline_only, "run only the no-subhalo baseline refit");
   app.add_flag("--collect", collect_only, "only assemble grid.json and grid.fits from finished parts");
-  app.add_option("--cells-per-side", settings.grid.cells_per_side, "grid cells per side")->check(CLI::Range(1, 50))->capture_default_str();
-  app.add_option("--half-extent", settings.grid.half_extent, "grid half-size [arcsec]")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--cells-per-side", settings.grid.cells_per_side, "grid cells per side (1 to 50)")->capture_default_str();
+  app.add_option("--half-extent", settings.grid.half_extent, "grid half-size [arcsec]; the cells must lie inside the image")->capture_default_str();
   app.add_option("--live-points", settings.cell_live_points, "live points per cell")->check(CLI::Range(2, 100000))->capture_default_str();
   app.add_option("--baseline-live-points", settings.baseline_live_points, "live points of the baseline")->check(CLI::Range(2, 100000))->capture_default_str();
   app.add_option("--dlogz", settings.dlogz, "sampler stopping tolerance")->check(CLI::PositiveNumber)->capture_default_str();
@@ -41,10 +45,6 @@ int main(int argc, char** argv) {
     if ((cell >= 0) + baseline_only + collect_only > 1) {
       throw core::InputError(core::Location{"", "--cell"}, "give at most one of --cell, --baseline, --collect");
     }
-    if (!with_subhalo.empty()) {
-      throw core::InputError(core::Location{"", "--with-subhalo"}, "the second-subhalo search is not available yet",
-                             with_subhalo, "a plain grid search");
-    }
     io::InputFile dataset_file(dataset_path);
     tool.record_input(dataset_path, dataset_file.local_path());
     tool.record_input(smooth_path, smooth_path);
@@ -53,24 +53,35 @@ int main(int argc, char** argv) {
     const auto smooth_document = io::read_json(smooth_path);
     io::require_schema(smooth_document, pipeline::kResultSchema, pipeline::kResultVersion);
     const io::JsonNode smooth(smooth_document);
+    std::optional<io::JsonDocument> refine_document;
+    std::optional<io::JsonNode> refine;
+    if (!with_subhalo.empty()) {
+      refine_document = io::read_json(with_subhalo);
+      io::require_schema(*refine_document, pipeline::kRefineSchema, 1);
+      tool.record_input(with_subhalo, with_subhalo);
+      refine.emplace(*refine_document);
+    }
+    const pipeline::GridBase base = pipeline::grid_base(smooth, refine ? &*refine : nullptr, settings, ref);
+    if (cell >= 0) pipeline::cell_bounds(settings.grid, cell);  // the range check, before any output
+    if (refine) tool.progress("second-subhalo search: the grid's subhalo is \"" + base.subhalo_name + "\"");
     const std::string directory = tool.common().output;
     std::filesystem::create_directories(directory);
     if (baseline_only) {
-      pipeline::run_baseline(smooth, settings, ref, options, directory, tool.provenance());
+      pipeline::run_baseline(base, settings, ref, options, directory, tool.provenance());
       return;
     }
     if (cell >= 0) {
-      pipeline::run_cell(smooth, cell, settings, ref, options, directory, tool.provenance());
+      pipeline::run_cell(base, cell, settings, ref, options, directory, tool.provenance());
       return;
     }
     if (!collect_only) {
-      pipeline::run_baseline(smooth, settings, ref, options, directory, tool.provenance());
+      pipeline::run_baseline(base, settings, ref, options, directory, tool.provenance());
       for (int k = 0; k < settings.grid.cell_count(); ++k) {
         tool.progress("cell " + std::to_string(k + 1) + " of " + std::to_string(settings.grid.cell_count()));
-        pipeline::run_cell(smooth, k, settings, ref, options, directory, tool.provenance());
+        pipeline::run_cell(base, k, settings, ref, options, directory, tool.provenance());
       }
     }
-    const io::Json grid = pipeline::collect_grid(smooth, settings, ref, directory, tool.provenance());
+    const io::Json grid = pipeline::collect_grid(base, settings, ref, directory, tool.provenance());
     tool.progress("max Delta L " + core::to_string_exact(grid["max"]["delta_log_likelihood"].get<double>()) +
                   " in cell " + std::to_string(grid["max"]["cell"].get<int>()) + ": " +
                   grid["max"]["verdict"].get<std::string>());

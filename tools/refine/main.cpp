@@ -4,6 +4,7 @@
 // (medians, 68% and 99% intervals, Delta L and Delta ln Z against the baseline, and with
 // --truth whether the truth lies inside them and the mass bias factor).
 #include <filesystem>
+#include <optional>
 
 #include "cli/tool.hpp"
 #include "core/error.hpp"
@@ -40,31 +41,36 @@ int main(int argc, char** argv) {
     tool.record_input(dataset_path, dataset_file.local_path());
     tool.record_input(grid_path, grid_path);
     const auto grid_document = io::read_json(grid_path);
-    io::require_schema(grid_document, "sublens/grid", 1);
+    io::require_schema(grid_document, pipeline::kGridSchema, 1);
     const io::JsonNode grid(grid_document);
+    // Every input is checked before the output folder is made.
+    const imaging::Dataset dataset = imaging::read_dataset(dataset_file.local_path(), dataset_path);
+    const pipeline::DatasetRef ref{&dataset, dataset_path, dataset_file.sha256()};
+    pipeline::require_same_dataset(grid, ref);
+    std::optional<io::JsonDocument> truth;
+    std::optional<io::JsonNode> truth_node;
+    if (!truth_path.empty()) {
+      truth = io::read_json(truth_path);
+      io::require_schema(*truth, "sublens/simulation-truth", 1);
+      tool.record_input(truth_path, truth_path);
+      truth_node.emplace(*truth);
+    }
     const std::string directory = tool.common().output;
-    std::filesystem::create_directories(directory);
     const double max_dl = grid.at("max").at("delta_log_likelihood").number();
     if (!(max_dl > only_if_above)) {
-      io::Json skipped = io::make_document("sublens/refine", 1);
+      std::filesystem::create_directories(directory);
+      io::Json skipped = io::make_document(pipeline::kRefineSchema, 1);
       skipped["skipped"] = true;
       skipped["reason"] = "the grid's max Delta L " + core::to_string_exact(max_dl) + " is not above " +
                           core::to_string_exact(only_if_above);
       skipped["grid"] = grid_path;
+      skipped["dataset"] = {{"path", ref.label}, {"sha256", ref.sha256}};
       skipped["provenance"] = tool.provenance().to_json();
       io::write_json((std::filesystem::path(directory) / "refine.json").string(), skipped);
       tool.progress("skipped: " + skipped["reason"].get<std::string>());
       return;
     }
-    const imaging::Dataset dataset = imaging::read_dataset(dataset_file.local_path(), dataset_path);
-    const pipeline::DatasetRef ref{&dataset, dataset_path, dataset_file.sha256()};
-    std::optional<io::JsonDocument> truth;
-    std::optional<io::JsonNode> truth_node;
-    if (!truth_path.empty()) {
-      truth = io::read_json(truth_path);
-      tool.record_input(truth_path, truth_path);
-      truth_node.emplace(*truth);
-    }
+    std::filesystem::create_directories(directory);
     const io::Json result = pipeline::run_refine(grid, settings, ref, truth_node ? &*truth_node : nullptr, options,
                                                  directory, tool.provenance());
     const auto& mass = result["posterior"]["subhalo.log10_m200"];
