@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# grid-search + refine on a small fast configuration (tests/reference/grid: 50 x 50 pixels of
+# 0.08", SIE + shear + Sersic source, five free macro parameters, a 3 x 3 grid of 1" cells):
+#  a. a 1e10 Msun nfw_m200 subhalo on the arc, fitted with the lens type that made the data:
+#     the best cell is the one holding the truth, a detection, and refine's 99% interval holds
+#     the true log10 m200 and position;
+#  second-subhalo search (paper §5.2.2): with the refined subhalo kept in the model, the grid's
+#     baseline already holds the first subhalo's likelihood gain and the second grid finds no
+#     further subhalo (the data hold only one).
+set -uo pipefail
+bin="$SUBLENS_BIN"
+ref="$SUBLENS_ROOT/tests/reference/grid"
+py="${PYTHON:-/usr/bin/python3}"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+"$py" -c 'import json' || exit 77
+grid_args=(--cells-per-side 3 --half-extent 1.5 --live-points 20 --baseline-live-points 20 --slices 3 --threads 1 -q)
+
+"$bin/simulate" --lens "$ref/lens.json" --settings "$ref/settings.json" --subhalo-m200 1e10 --subhalo-centre 1.0 0.05 \
+  --seed 3 -q -o sub.fits --truth truth.json || fail "simulate"
+"$bin/fit-smooth" sub.fits --pipeline "$ref/pipeline.json" --threads 1 -q -o fit || fail "fit-smooth"
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" -o grid || fail "grid-search"
+"$py" - <<'PY' || fail "grid.json: the truth's cell"
+import json
+g = json.load(open("grid/grid.json"))
+assert g["schema"] == "sublens/grid" and g["subhalo_name"] == "subhalo" and g["first_subhalo"] is None
+x, y = 1.0, 0.05
+inside = [c["index"] for c in g["cells"] if c["bounds"][0] <= x < c["bounds"][1] and c["bounds"][2] <= y < c["bounds"][3]]
+assert inside == [5], inside
+best = g["max"]
+print("max Delta L", best["delta_log_likelihood"], "cell", best["cell"], best["best"])
+assert best["cell"] == 5 and best["verdict"] == "detection", best
+assert abs(best["best"]["x"] - x) < 0.2 and abs(best["best"]["y"] - y) < 0.2, best
+# Cells far from the subhalo (the left column) gain little next to it.
+left = [c["delta_log_likelihood"] for c in g["cells"] if c["column"] == 0]
+assert max(left) < 0.1 * best["delta_log_likelihood"], left
+PY
+"$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
+  --threads 1 -q -o refine || fail "refine"
+"$py" - <<'PY' || fail "refine.json: the truth inside the 99% intervals"
+import json
+r = json.load(open("refine/refine.json"))
+t = r["truth"]
+print("refine log10 m200", r["posterior"]["subhalo.log10_m200"], "bias", t["mass_bias_factor"])
+assert t["subhalo"] and t["name"] == "subhalo" and t["log10_m200"] == 10.0
+assert t["log10_m200_inside_99"], r["posterior"]["subhalo.log10_m200"]
+assert all(t["inside_99"].values()), t
+assert 0.8 < t["mass_bias_factor"] < 1.25, t
+# refine.json carries the whole search for a second-subhalo grid.
+assert r["search"]["model"]["mass"][-1]["name"] == "subhalo"
+assert "lens.einstein_radius" in r["search"]["posterior"] and "subhalo.m200" in r["search"]["posterior"]
+PY
+
+# Second-subhalo search: the first subhalo in the model and in the baseline.
+"$bin/grid-search" sub.fits fit/smooth.json --with-subhalo refine/refine.json "${grid_args[@]}" -o grid2 \
+  || fail "grid-search --with-subhalo"
+"$py" - <<'PY' || fail "second-subhalo grid"
+import json
+g1, g2, r = (json.load(open(p)) for p in ("grid/grid.json", "grid2/grid.json", "refine/refine.json"))
+assert g2["subhalo_name"] == "subhalo_2" and g2["first_subhalo"]["refine"] == "refine/refine.json"
+names = [m.get("name") for m in g2["macro_model"]["mass"]]
+assert names == ["lens", "shear", "subhalo"], names
+first = g2["macro_model"]["mass"][2]
+assert "gaussian" in first["m200"] and abs(first["centre"][0]["gaussian"][0] - r["posterior"]["subhalo.centre_x"]["median"]) < 1e-12
+# The baseline (smooth + first subhalo) recovers the first grid's gain ...
+gain = g2["baseline"]["max_log_likelihood"] - g1["baseline"]["max_log_likelihood"]
+print("second baseline gain", gain, "of", r["delta_log_likelihood"], "; second grid max Delta L",
+      g2["max"]["delta_log_likelihood"], "cell", g2["max"]["cell"], g2["max"]["best"])
+assert gain > 0.95 * r["delta_log_likelihood"], gain
+# ... and no second subhalo is found.
+assert g2["max"]["verdict"] != "detection", g2["max"]
+assert g2["max"]["delta_log_likelihood"] < 0.01 * g1["max"]["delta_log_likelihood"], g2["max"]
+PY
+exit 0

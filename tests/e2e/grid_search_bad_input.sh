@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# grid-search and refine refuse bad input before writing anything: a smooth result of another
+# schema or from another dataset (sha256), cells outside the image, a grid with no cells, a
+# cell index out of range, a --with-subhalo file that is not a refine result or a skipped
+# refine, a grid.json from another dataset. Each: one error line naming the file or option
+# and what was expected, a non-zero exit, no output folder.
+set -uo pipefail
+bin="$SUBLENS_BIN"
+ref="$SUBLENS_ROOT/tests/reference/grid"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$bin/simulate" --lens "$ref/lens.json" --settings "$ref/settings.json" --seed 5 -q -o data.fits --truth truth.json \
+  || fail "simulate"
+"$bin/simulate" --lens "$ref/lens.json" --settings "$ref/settings.json" --seed 6 -q -o other.fits --truth other.json \
+  || fail "simulate other"
+"$bin/fit-smooth" data.fits --pipeline "$ref/pipeline.json" --live-points-scale 0.4 --threads 1 -q -o fit \
+  || fail "fit-smooth"
+
+# expect_error NAME PATTERN TOOL ARGS... : the tool fails, stderr is one line matching
+# PATTERN, and the output folder out-NAME does not exist.
+expect_error() {
+  local name="$1" pattern="$2" tool="$3"; shift 3
+  if "$bin/$tool" "$@" -q -o "out-$name" 2> "err-$name.txt"; then fail "$name: accepted"; fi
+  [[ $(wc -l < "err-$name.txt") -eq 1 ]] || fail "$name: not one error line: $(cat "err-$name.txt")"
+  grep -q -- "$pattern" "err-$name.txt" || fail "$name: message '$(cat "err-$name.txt")' lacks '$pattern'"
+  [[ ! -e "out-$name" ]] || fail "$name: wrote output"
+  echo "$name: $(cat "err-$name.txt")"
+}
+cells=(--cells-per-side 2 --half-extent 1.0 --live-points 4 --baseline-live-points 4)
+expect_error schema 'truth.json\[schema\].*sublens/result' grid-search data.fits truth.json "${cells[@]}"
+expect_error dataset 'fit/smooth.json\[dataset.sha256\].*another dataset' grid-search other.fits fit/smooth.json "${cells[@]}"
+expect_error outside 'outside the image.*2.5.*at most the image half-size 2' grid-search data.fits fit/smooth.json \
+  --cells-per-side 2 --half-extent 2.5
+expect_error zero 'no cells.*0 per side' grid-search data.fits fit/smooth.json --cells-per-side 0 --half-extent 1
+expect_error cell 'cell index out of range.*0 to 3' grid-search data.fits fit/smooth.json "${cells[@]}" --cell 4
+expect_error with-schema 'fit/smooth.json\[schema\].*sublens/refine' grid-search data.fits fit/smooth.json "${cells[@]}" \
+  --with-subhalo fit/smooth.json
+echo '{"schema": "sublens/refine", "version": 1, "skipped": true, "reason": "the grid'"'"'s max Delta L 1.2 is not above 5"}' > skipped.json
+expect_error with-skipped 'skipped.json\[skipped\].*no first subhalo' grid-search data.fits fit/smooth.json "${cells[@]}" \
+  --with-subhalo skipped.json
+cat > foreign-grid.json <<'JSON'
+{"schema": "sublens/grid", "version": 1, "dataset": {"path": "x.fits", "sha256": "0000000000000000000000000000000000000000000000000000000000000000"},
+ "max": {"delta_log_likelihood": 20.0, "best": {"x": 0.5, "y": 0.5, "log10_m200": 9.0}}}
+JSON
+expect_error refine-dataset 'foreign-grid.json\[dataset.sha256\].*another dataset' refine data.fits foreign-grid.json
+expect_error refine-schema 'fit/smooth.json\[schema\].*sublens/grid' refine data.fits fit/smooth.json
+exit 0

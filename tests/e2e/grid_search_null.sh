@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# grid-search on the small configuration (tests/reference/grid) without a subhalo in the data:
+#  b. fitted with the lens type that made the data, no cell's Delta L reaches 5 (the paper's
+#     "no detection"), and refine --only-if-above 5 records why it skipped;
+#  c. running the baseline, every cell (--cell K) and --collect as separate processes gives the
+#     same grid.json numbers as one whole run with the same seed (a 2 x 2 grid, 8 live points).
+set -uo pipefail
+bin="$SUBLENS_BIN"
+ref="$SUBLENS_ROOT/tests/reference/grid"
+py="${PYTHON:-/usr/bin/python3}"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+"$py" -c 'import json' || exit 77
+
+"$bin/simulate" --lens "$ref/lens.json" --settings "$ref/settings.json" --seed 4 -q -o smooth.fits --truth truth.json \
+  || fail "simulate"
+"$bin/fit-smooth" smooth.fits --pipeline "$ref/pipeline.json" --threads 1 -q -o fit || fail "fit-smooth"
+"$bin/grid-search" smooth.fits fit/smooth.json --cells-per-side 3 --half-extent 1.5 --live-points 20 \
+  --baseline-live-points 20 --slices 3 --threads 1 -q -o grid || fail "grid-search"
+"$py" - <<'PY' || fail "no subhalo: max Delta L < 5"
+import json
+g = json.load(open("grid/grid.json"))
+dl = [c["delta_log_likelihood"] for c in g["cells"]]
+print("Delta L per cell", [round(v, 2) for v in dl])
+assert len(dl) == 9 and max(dl) < 5 and g["max"]["verdict"] == "none", g["max"]
+PY
+"$bin/refine" smooth.fits grid/grid.json --only-if-above 5 -q -o refine || fail "refine --only-if-above"
+"$py" -c '
+import json; r = json.load(open("refine/refine.json"))
+assert r["skipped"] and "not above 5" in r["reason"], r' || fail "refine did not record its skip"
+[[ ! -e refine/refine_search.json ]] || fail "a skipped refine ran its search"
+
+# c. parts vs whole.
+small=(--cells-per-side 2 --half-extent 1.0 --live-points 8 --baseline-live-points 8 --slices 3 --threads 1 -q --seed 7)
+"$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" -o whole || fail "whole run"
+"$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" --baseline -o parts || fail "--baseline"
+for k in 3 1 0 2; do
+  "$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" --cell $k -o parts || fail "--cell $k"
+done
+[[ ! -e parts/grid.json ]] || fail "grid.json written before --collect"
+"$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" --cell 4 -o parts 2>err.txt && fail "--cell 4 of 4 accepted"
+grep -q "cell index out of range" err.txt || fail "--cell 4: $(cat err.txt)"
+"$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" --collect -o parts || fail "--collect"
+"$py" - <<'PY' || fail "parts differ from the whole run"
+import json
+a, b = (json.load(open(f"{d}/grid.json")) for d in ("whole", "parts"))
+assert a["baseline"] == b["baseline"], (a["baseline"], b["baseline"])
+assert a["max"] == b["max"], (a["max"], b["max"])
+assert len(a["cells"]) == len(b["cells"]) == 4
+for x, y in zip(a["cells"], b["cells"]):
+    for key in ("index", "bounds", "max_log_likelihood", "delta_log_likelihood", "log_evidence",
+                "delta_log_evidence", "best", "posterior", "calls"):
+        assert x[key] == y[key], (x["index"], key, x[key], y[key])
+# The cells are separate searches: their seeds (and so their results) differ.
+assert len({c["max_log_likelihood"] for c in a["cells"]}) == 4
+PY
+# --collect with a cell missing names it.
+rm parts/cells/2.json
+"$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" --collect -o parts 2>err.txt && fail "--collect with a missing cell"
+grep -q "2.json" err.txt || fail "missing cell not named: $(cat err.txt)"
+exit 0
