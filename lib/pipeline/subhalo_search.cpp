@@ -100,8 +100,10 @@ io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& s
   const CellBounds bounds = cell_bounds(settings.grid, cell);
   const io::Json model = with_extra_mass(base.model, subhalo_profile_for_cell(settings.grid, bounds, base.subhalo_name));
   SearchSampling sampling{settings.cell_live_points, settings.dlogz, 0, settings.slices, settings.method};
-  return run_search(std::to_string(cell), model, sampling, base.likelihood, dataset, options,
-                    (fs::path(directory) / "cells").string(), provenance);
+  // The folder exists before the sampler's first checkpoint is written into it.
+  const std::string cells = (fs::path(directory) / "cells").string();
+  fs::create_directories(cells);
+  return run_search(std::to_string(cell), model, sampling, base.likelihood, dataset, options, cells, provenance);
 }
 
 io::Json log10_mass_summary(const io::Json& m200) {
