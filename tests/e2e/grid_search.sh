@@ -7,13 +7,15 @@
 #  second-subhalo search (paper §5.2.2): with the refined subhalo kept in the model, the grid's
 #     baseline already holds the first subhalo's likelihood gain and the second grid finds no
 #     further subhalo (the data hold only one).
+# Slice sampling throughout: with so few live points the auto (hybrid) method's uniform draws
+# at times took ~50x the calls (a 20-live-point refine: 285 000 calls for 577 iterations).
 set -uo pipefail
 bin="$SUBLENS_BIN"
 ref="$SUBLENS_ROOT/tests/reference/grid"
 py="${PYTHON:-/usr/bin/python3}"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 "$py" -c 'import json' || exit 77
-grid_args=(--cells-per-side 3 --half-extent 1.5 --live-points 20 --baseline-live-points 20 --slices 3 --threads 1 -q)
+grid_args=(--cells-per-side 3 --half-extent 1.5 --live-points 20 --baseline-live-points 20 --slices 3 --sampler-method slice --threads 1 -q)
 
 "$bin/simulate" --lens "$ref/lens.json" --settings "$ref/settings.json" --subhalo-m200 1e10 --subhalo-centre 1.0 0.05 \
   --seed 3 -q -o sub.fits --truth truth.json || fail "simulate"

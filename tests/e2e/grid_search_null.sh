@@ -4,6 +4,8 @@
 #     "no detection"), and refine --only-if-above 5 records why it skipped;
 #  c. running the baseline, every cell (--cell K) and --collect as separate processes gives the
 #     same grid.json numbers as one whole run with the same seed (a 2 x 2 grid, 8 live points).
+# Slice sampling throughout: with so few live points the auto (hybrid) method's uniform draws
+# at times took ~50x the calls (a 20-live-point refine: 285 000 calls for 577 iterations).
 set -uo pipefail
 bin="$SUBLENS_BIN"
 ref="$SUBLENS_ROOT/tests/reference/grid"
@@ -15,7 +17,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
   || fail "simulate"
 "$bin/fit-smooth" smooth.fits --pipeline "$ref/pipeline.json" --threads 1 -q -o fit || fail "fit-smooth"
 "$bin/grid-search" smooth.fits fit/smooth.json --cells-per-side 3 --half-extent 1.5 --live-points 20 \
-  --baseline-live-points 20 --slices 3 --threads 1 -q -o grid || fail "grid-search"
+  --baseline-live-points 20 --slices 3 --sampler-method slice --threads 1 -q -o grid || fail "grid-search"
 "$py" - <<'PY' || fail "no subhalo: max Delta L < 5"
 import json
 g = json.load(open("grid/grid.json"))
@@ -30,7 +32,7 @@ assert r["skipped"] and "not above 5" in r["reason"], r' || fail "refine did not
 [[ ! -e refine/refine_search.json ]] || fail "a skipped refine ran its search"
 
 # c. parts vs whole.
-small=(--cells-per-side 2 --half-extent 1.0 --live-points 8 --baseline-live-points 8 --slices 3 --threads 1 -q --seed 7)
+small=(--cells-per-side 2 --half-extent 1.0 --live-points 8 --baseline-live-points 8 --slices 3 --sampler-method slice --threads 1 -q --seed 7)
 "$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" -o whole || fail "whole run"
 "$bin/grid-search" smooth.fits fit/smooth.json "${small[@]}" --baseline -o parts || fail "--baseline"
 for k in 3 1 0 2; do
