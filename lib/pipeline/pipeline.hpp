@@ -21,7 +21,11 @@ struct SearchSampling {
   // method ("auto", "uniform", "slice"); the lens searches use a few slices, as the paper's
   // software used dynesty with walks = slices = 5 (notes/pyautolens.md §7).
   int slices = 0;
-  std::string method = "auto";
+  // "slice" by default: the hybrid "auto" switched to uniform draws that stalled on lens
+  // searches at few live points (a 12-parameter cell at 10 live points: 876k calls by
+  // iteration 203), and "walk" (5 steps) missed the false-positive subhalo that slicing found
+  // in a grid cell (Delta ln L +1 against +35).
+  std::string method = "slice";
 };
 
 struct SearchSpec {

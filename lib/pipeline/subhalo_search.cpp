@@ -86,13 +86,15 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
     base.model = macro_model(smooth, passing);
   }
   base.subhalo_name = next_subhalo_name(base.model);
+  base.adapt = adapt_image_of_result(smooth);
   return base;
 }
 
 io::Json run_baseline(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
   SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0, settings.slices, settings.method};
-  return run_search("baseline", base.model, sampling, base.likelihood, dataset, options, directory, provenance);
+  return run_search("baseline", base.model, sampling, base.likelihood, dataset, options, directory, provenance,
+                    base.adapt ? &*base.adapt : nullptr);
 }
 
 io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
@@ -103,7 +105,8 @@ io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& s
   // The folder exists before the sampler's first checkpoint is written into it.
   const std::string cells = (fs::path(directory) / "cells").string();
   fs::create_directories(cells);
-  return run_search(std::to_string(cell), model, sampling, base.likelihood, dataset, options, cells, provenance);
+  return run_search(std::to_string(cell), model, sampling, base.likelihood, dataset, options, cells, provenance,
+                    base.adapt ? &*base.adapt : nullptr);
 }
 
 io::Json log10_mass_summary(const io::Json& m200) {
@@ -155,6 +158,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   out["subhalo_name"] = name;
   out["first_subhalo"] = base.first_subhalo;
   out["likelihood"] = base.likelihood.to_json();
+  if (base.adapt) out["adapt_image"] = base.adapt->to_json();
   out["prior_passing"] = base.prior_passing;
   out["baseline"] = {{"max_log_likelihood", base_logl},
                      {"log_evidence", base_logz},
@@ -234,7 +238,9 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   const model::LikelihoodSettings likelihood =
       model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
   SearchSampling sampling{settings.refine_live_points, settings.dlogz, 0, settings.slices, settings.method};
-  const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, options, directory, provenance);
+  const std::optional<AdaptImage> adapt = adapt_image_of_result(grid_result);
+  const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, options, directory,
+                                     provenance, adapt ? &*adapt : nullptr);
 
   io::Json out = io::make_document(kRefineSchema, 1);
   out["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};

@@ -30,7 +30,7 @@ struct SubhaloSearchSettings {
   int refine_live_points = 100;
   double dlogz = 0.5;
   int slices = 5;                // slice moves per new point (0: the sampler's max(5, 2d))
-  std::string method = "auto";   // sampler proposal method
+  std::string method = "slice";  // sampler proposal method ("auto" stalled at few live points)
   double refine_position_sigma = 0.5;  // arcsec (paper)
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };
@@ -43,6 +43,9 @@ struct GridBase {
   std::string smooth_file;
   io::Json prior_passing;                // the smooth result's prior-passing settings as written
   io::Json first_subhalo;                // null, or where the earlier subhalo came from
+  // A pixelised smooth fit's adapt image (the brightness mesh and adaptive regularisation of
+  // every cell are rebuilt from it, as the last smooth search's); none for parametric sources.
+  std::optional<AdaptImage> adapt;
 };
 
 // The macro model with every prior passed from the smooth result (Gaussian at the median,

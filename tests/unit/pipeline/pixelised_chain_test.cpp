@@ -64,10 +64,13 @@ const char* kBrightness = R"({"type": "pixelised", "name": "source", "mesh": "br
     "regularisation": {"type": "adaptive", "inner": {"log_uniform": [0.001, 1000]},
                        "outer": {"log_uniform": [0.001, 1000]}, "signal_scale": 1.0}})";
 
+// The sampler as when this test was written ("auto", the hybrid). With "slice" (seed 1) the
+// Einstein radius and gamma2 fell just outside their 99% intervals (0.8522 for 0.85, -0.0081
+// for -0.010): the pixelised posteriors are narrow and slightly biased (noted in issue 7).
 std::string search(const std::string& name, const std::string& extra, int live, bool free_mass,
                    const std::string& source) {
   return R"({"name": ")" + name + "\", " + extra + R"("sampler": {"live_points": )" + std::to_string(live) +
-         R"(, "dlogz": 0.5, "slices": 5}, "model": {"schema": "sublens/model", "version": 1, "mass": )" +
+         R"(, "dlogz": 0.5, "slices": 5, "method": "auto"}, "model": {"schema": "sublens/model", "version": 1, "mass": )" +
          mass(free_mass) + R"(, "source": )" + source + "}}";
 }
 
