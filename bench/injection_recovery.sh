@@ -58,7 +58,7 @@ source = {"type": "cored_sersic", "name": "source", "centre": [u(0.0, 0.16), u(-
 shear_prior = {"type": "shear", "name": "shear", "gamma1": u(-0.07, 0.13), "gamma2": u(-0.12, 0.08)}
 def pipeline(mass):
     return {"schema": "sublens/pipeline", "version": 1, "likelihood": {"mask_radius": 2.2, "sub_grid": int(os.environ.get("INJECTION_SUB_GRID", "4"))},
-            "searches": [{"name": "injection", "sampler": {"live_points": int(os.environ.get("INJECTION_LIVE_POINTS", "100")), "dlogz": 0.5, "slices": 5},
+            "searches": [{"name": "injection", "sampler": {"live_points": int(os.environ.get("INJECTION_LIVE_POINTS", "100")), "dlogz": 0.5, "slices": int(os.environ.get("INJECTION_SLICES", "5"))},
                           "model": {"schema": "sublens/model", "version": 1, "mass": mass + [shear_prior],
                                     "source": source}}]}
 json.dump(pipeline([{"type": "broken_power_law", "name": "lens", "centre": [u(-0.08, 0.12), u(-0.11, 0.09)],
