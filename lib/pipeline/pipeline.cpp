@@ -63,7 +63,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
     if (node.has("fresh")) search.fresh = strings(node.at("fresh"));
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
-      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "method"});
+      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "method", "polish_calls"});
       if (sampler.has("live_points")) search.sampling.live_points = static_cast<int>(sampler.at("live_points").integer());
       search.sampling.dlogz = sampler.number_or("dlogz", search.sampling.dlogz);
       if (sampler.has("max_calls")) search.sampling.max_calls = static_cast<int>(sampler.at("max_calls").integer());
@@ -72,6 +72,13 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
         if (search.sampling.slices < 0) {
           throw DataError(sampler.at("slices").where(), "negative slice count",
                           std::to_string(search.sampling.slices), "0 (sampler default) or more");
+        }
+      }
+      if (sampler.has("polish_calls")) {
+        search.sampling.polish_calls = static_cast<int>(sampler.at("polish_calls").integer());
+        if (search.sampling.polish_calls < 0) {
+          throw DataError(sampler.at("polish_calls").where(), "negative polish call count",
+                          std::to_string(search.sampling.polish_calls), "0 (no polish) or more");
         }
       }
       if (sampler.has("method")) {

@@ -26,6 +26,9 @@ struct SearchSampling {
   // iteration 203), and "walk" (5 steps) missed the false-positive subhalo that slicing found
   // in a grid cell (Delta ln L +1 against +35).
   std::string method = "slice";
+  // Nelder-Mead calls polishing the best point after sampling (0: none; the result then has
+  // "polish" and its max ln L is the polished one).
+  int polish_calls = 0;
 };
 
 struct SearchSpec {

@@ -1,5 +1,6 @@
 #include "pipeline/search.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
 #include "model/pixelised_likelihood.hpp"
+#include "optimize/nelder_mead.hpp"
 #include "sampler/nested.hpp"
 #include "sampler/prior.hpp"
 
@@ -159,6 +161,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("live_points", 0) == live_points &&
         root["sampler"].value("requested_method", std::string()) == sampling.method &&
         root["sampler"].value("requested_slices", -1) == sampling.slices &&
+        root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
         (root.contains("adapt_image") ? root["adapt_image"] : io::Json()) == adapt_json) {
       return root;
@@ -226,12 +229,68 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.checkpoint_path = (fs::path(directory) / (name + ".checkpoint")).string();
   settings.checkpoint_seconds = options.checkpoint_seconds;
 
-  const sampler::Result run = sampler::run_nested(
-      priors, [&](const std::vector<double>& theta) {
-        return pixelised ? pixelised->log_likelihood(model, theta.data())
-                         : parametric->log_likelihood(model, theta.data());
-      },
-      settings);
+  auto log_likelihood_of = [&](const std::vector<double>& theta) {
+    return pixelised ? pixelised->log_likelihood(model, theta.data()) : parametric->log_likelihood(model, theta.data());
+  };
+  const sampler::Result run = sampler::run_nested(priors, log_likelihood_of, settings);
+
+  // Optional polish of the best point (ΔL is a difference of maxima): Nelder-Mead in the unit
+  // cube of the free parameters from the sampler's best, steps of twice the spread of the last
+  // K samples (the final live points).
+  std::vector<double> best = run.max_likelihood;
+  double best_log_likelihood = run.max_log_likelihood;
+  io::Json polish = io::Json();
+  if (sampling.polish_calls > 0) {
+    std::vector<std::size_t> free;
+    for (std::size_t i = 0; i < priors.size(); ++i) {
+      if (!priors[i].is_fixed()) free.push_back(i);
+    }
+    auto to_unit = [](const sampler::Prior& prior, double value) {
+      double lo = 0.0, hi = 1.0;  // from_unit is monotonic: bisection
+      for (int k = 0; k < 60; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (prior.from_unit(mid) < value ? lo : hi) = mid;
+      }
+      return 0.5 * (lo + hi);
+    };
+    const std::size_t tail = std::min<std::size_t>(run.samples.size(), static_cast<std::size_t>(live_points));
+    std::vector<double> start, step;
+    for (std::size_t i : free) {
+      start.push_back(to_unit(priors[i], best[i]));
+      double sum = 0, sum2 = 0;
+      for (std::size_t k = run.samples.size() - tail; k < run.samples.size(); ++k) {
+        const double u = to_unit(priors[i], run.samples[k][i]);
+        sum += u, sum2 += u * u;
+      }
+      const double mean = sum / tail, sd = std::sqrt(std::max(0.0, sum2 / tail - mean * mean));
+      step.push_back(std::clamp(2.0 * sd, 1e-7, 0.1));
+    }
+    auto theta_of = [&](const std::vector<double>& unit) {
+      std::vector<double> theta = best;
+      for (std::size_t k = 0; k < free.size(); ++k) theta[free[k]] = priors[free[k]].from_unit(unit[k]);
+      return theta;
+    };
+    optimize::NelderMeadSettings nm;
+    nm.max_calls = sampling.polish_calls;
+    const optimize::NelderMeadResult polished = optimize::nelder_mead_unit_cube(
+        [&](const std::vector<double>& unit) {
+          try {
+            const double value = log_likelihood_of(theta_of(unit));
+            return std::isfinite(value) ? -value : std::numeric_limits<double>::infinity();
+          } catch (const core::NumericalError&) {
+            return std::numeric_limits<double>::infinity();
+          }
+        },
+        start, step, nm);
+    const double sampler_best = best_log_likelihood;
+    if (std::isfinite(polished.f) && -polished.f > best_log_likelihood) {
+      best = theta_of(polished.x);
+      best_log_likelihood = -polished.f;
+    }
+    polish = {{"calls", polished.calls}, {"converged", polished.converged},
+              {"sampler_max_log_likelihood", sampler_best}, {"max_log_likelihood", best_log_likelihood},
+              {"improvement", best_log_likelihood - sampler_best}};
+  }
 
   const std::vector<std::string> names = pixelised ? pixelised->names(model) : model.names();
   io::Json result = io::make_document(kResultSchema, kResultVersion);
@@ -244,16 +303,21 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   for (auto it = summary.begin(); it != summary.end(); ++it) result[it.key()] = it.value();
   result["sampler"]["requested_method"] = sampling.method;
   result["sampler"]["requested_slices"] = sampling.slices;
+  result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
+  if (!polish.is_null()) {
+    result["polish"] = polish;
+    result["max_likelihood"] = best;
+  }
   // Each posterior entry also carries the maximum-likelihood value (prior passing's "fix").
-  for (std::size_t p = 0; p < names.size(); ++p) result["posterior"][names[p]]["max_likelihood"] = run.max_likelihood[p];
+  for (std::size_t p = 0; p < names.size(); ++p) result["posterior"][names[p]]["max_likelihood"] = best[p];
   result["log_evidence"] = run.log_z;
   result["log_evidence_error"] = run.log_z_err;
-  result["max_log_likelihood"] = run.max_log_likelihood;
-  io::Json best_model = model.instance_json(run.max_likelihood.data());
+  result["max_log_likelihood"] = best_log_likelihood;
+  io::Json best_model = model.instance_json(best.data());
   if (pixelised) {
     // The source entry with its coefficients at their maximum-likelihood values ("source_from").
     best_model["source"] = pixelised->source().instance_json(model.source_json(),
-                                                             run.max_likelihood.data() + pixelised->model_parameter_count());
+                                                             best.data() + pixelised->model_parameter_count());
     if (adapt) result["adapt_image"] = adapt_json;
     const auto rejections = pixelised->rejections();
     io::Json rejected = {{"count", rejections.count}};
@@ -273,11 +337,11 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   // The best fit's images and chi^2.
   model::FitImages images;
   if (pixelised) {
-    images = pixelised->images(model, run.max_likelihood.data());
+    images = pixelised->images(model, best.data());
   } else {
     std::vector<profiles::ProfileSpec> mass, source;
-    model.mass_instance(run.max_likelihood.data(), mass);
-    model.source_instance(run.max_likelihood.data(), source);
+    model.mass_instance(best.data(), mass);
+    model.source_instance(best.data(), source);
     images = parametric->images(context_of(model), mass, source);
   }
   result["fit"] = {{"chi_squared", images.chi_squared},

@@ -31,6 +31,7 @@ struct SubhaloSearchSettings {
   double dlogz = 0.5;
   int slices = 5;                // slice moves per new point (0: the sampler's max(5, 2d))
   std::string method = "slice";  // sampler proposal method ("auto" stalled at few live points)
+  int polish_calls = 0;          // Nelder-Mead calls polishing each search's best point (0: none)
   double refine_position_sigma = 0.5;  // arcsec (paper)
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };
