@@ -15,8 +15,13 @@ SIMULATE_SETTINGS := experiments/simulate/table1.json
 PIPELINES := experiments/pipelines
 FIT_OPTIONS :=
 GRID_CELLS_PER_SIDE := 5
-GRID_OPTIONS := --half-extent 1.0 --live-points 50 --baseline-live-points 100
-REFINE_OPTIONS := --live-points 100
+# Every grid and refine search polishes its maximum ln L (Nelder-Mead, 5000 calls, ~8% more
+# calls): Delta L is a difference of maxima, and the sampler's best falls well short of them
+# here (a full-size cell of p1/smooth/ebpl-parametric at the paper's 50 live points: +38.6
+# nats from a 3000-call polish, moving its Delta L from -24.5 to +14.1 against the unpolished
+# baseline). The paper's software used the sampler's best; set --polish-calls 0 for that.
+GRID_OPTIONS := --half-extent 1.0 --live-points 50 --baseline-live-points 100 --polish-calls 5000
+REFINE_OPTIONS := --live-points 100 --polish-calls 5000
 RUN_PROJECTIONS := p1 p2
 MAP_PROJECTIONS := p1 p2
 RUN_DATASETS := smooth m5e8 m5e9
