@@ -130,12 +130,19 @@ int main() {
       lensing::ImageShape{mock.dataset.ny(), mock.dataset.nx(), mock.dataset.pixel_scale}, likelihood.mask(), 2);
   const std::size_t n = grid.ray_count();
   std::vector<double> ax(n), ay(n), intensity(n);
+  // The likelihood's deflection window (its farthest ray), so the NFW part is the windowed
+  // decomposition the likelihood uses.
+  profiles::ProfileContext windowed = context;
+  for (std::size_t k = 0; k < n; ++k) {
+    windowed.deflection_window = std::max(windowed.deflection_window, std::hypot(grid.x()[k], grid.y()[k]));
+  }
+  windowed.deflection_window += 0.15;  // the blurring ring beyond the mask's sub-grid
   for (const auto& [name, mass] : {std::pair{std::string("ebpl_shear"), &mass_ebpl},
                                    std::pair{std::string("nfw_shear"), &mass_decomposed}}) {
     std::vector<profiles::MassProfilePtr> profiles;
     for (const auto& spec : *mass) {
       if (name == "nfw_shear" && spec.type == "cored_sersic") continue;  // cached in the likelihood
-      profiles.push_back(profiles::make_mass_profile(spec, context));
+      profiles.push_back(profiles::make_mass_profile(spec, windowed));
     }
     const Timing t = median_seconds(15, 10, [&] {
       std::fill(ax.begin(), ax.end(), 0.0);
