@@ -21,7 +21,10 @@ GRID_CELLS_PER_SIDE := 5
 # nats from a 3000-call polish, moving its Delta L from -24.5 to +14.1 against the unpolished
 # baseline). The paper's software used the sampler's best; set --polish-calls 0 for that.
 GRID_OPTIONS := --half-extent 1.0 --live-points 50 --baseline-live-points 100 --polish-calls 5000
-REFINE_OPTIONS := --live-points 100 --polish-calls 5000
+# Refine reports the subhalo's posterior, so it slices once per free parameter (5 slices left
+# the smooth fits' intervals too narrow: scripts/injection-recovery.sh); the cells need only
+# their maximum, which the polish gives, and keep 5 slices.
+REFINE_OPTIONS := --live-points 50 --slices-per-dimension 1 --polish-calls 5000
 RUN_PROJECTIONS := p1 p2
 MAP_PROJECTIONS := p1 p2
 RUN_DATASETS := smooth m5e8 m5e9

@@ -63,7 +63,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
     if (node.has("fresh")) search.fresh = strings(node.at("fresh"));
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
-      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "method", "polish_calls"});
+      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls"});
       if (sampler.has("live_points")) search.sampling.live_points = static_cast<int>(sampler.at("live_points").integer());
       search.sampling.dlogz = sampler.number_or("dlogz", search.sampling.dlogz);
       if (sampler.has("max_calls")) search.sampling.max_calls = static_cast<int>(sampler.at("max_calls").integer());
@@ -72,6 +72,13 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
         if (search.sampling.slices < 0) {
           throw DataError(sampler.at("slices").where(), "negative slice count",
                           std::to_string(search.sampling.slices), "0 (sampler default) or more");
+        }
+      }
+      if (sampler.has("slices_per_dimension")) {
+        search.sampling.slices_per_dimension = sampler.at("slices_per_dimension").number();
+        if (!(search.sampling.slices_per_dimension >= 0.0)) {
+          throw DataError(sampler.at("slices_per_dimension").where(), "negative slices per dimension",
+                          std::to_string(search.sampling.slices_per_dimension), "0 (unused) or more");
         }
       }
       if (sampler.has("polish_calls")) {

@@ -29,6 +29,9 @@ struct SearchSampling {
   // Nelder-Mead calls polishing the best point after sampling (0: none; the result then has
   // "polish" and its max ln L is the polished one).
   int polish_calls = 0;
+  // When this is > 0 (it overrides slices): slices = round(this * free parameters) (sampler
+  // Settings::slices_per_dimension).
+  double slices_per_dimension = 0.0;
 };
 
 struct SearchSpec {

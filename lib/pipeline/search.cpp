@@ -161,6 +161,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("live_points", 0) == live_points &&
         root["sampler"].value("requested_method", std::string()) == sampling.method &&
         root["sampler"].value("requested_slices", -1) == sampling.slices &&
+        root["sampler"].value("requested_slices_per_dimension", 0.0) == sampling.slices_per_dimension &&
         root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
         (root.contains("adapt_image") ? root["adapt_image"] : io::Json()) == adapt_json) {
@@ -221,6 +222,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.dlogz = sampling.dlogz;
   settings.max_calls = sampling.max_calls;
   settings.slices = sampling.slices;
+  settings.slices_per_dimension = sampling.slices_per_dimension;
   settings.method = sampler::parse_method(sampling.method);
   settings.threads = options.threads;
   settings.seed = search_seed(options.seed, name);
@@ -303,6 +305,9 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   for (auto it = summary.begin(); it != summary.end(); ++it) result[it.key()] = it.value();
   result["sampler"]["requested_method"] = sampling.method;
   result["sampler"]["requested_slices"] = sampling.slices;
+  if (sampling.slices_per_dimension > 0.0) {
+    result["sampler"]["requested_slices_per_dimension"] = sampling.slices_per_dimension;
+  }
   result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
   if (!polish.is_null()) {
     result["polish"] = polish;

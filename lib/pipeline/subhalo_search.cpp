@@ -92,7 +92,7 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
 
 io::Json run_baseline(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
-  SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls};
+  SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
   return run_search("baseline", base.model, sampling, base.likelihood, dataset, options, directory, provenance,
                     base.adapt ? &*base.adapt : nullptr);
 }
@@ -101,7 +101,7 @@ io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& s
                   const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
   const CellBounds bounds = cell_bounds(settings.grid, cell);
   const io::Json model = with_extra_mass(base.model, subhalo_profile_for_cell(settings.grid, bounds, base.subhalo_name));
-  SearchSampling sampling{settings.cell_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls};
+  SearchSampling sampling{settings.cell_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
   // The folder exists before the sampler's first checkpoint is written into it.
   const std::string cells = (fs::path(directory) / "cells").string();
   fs::create_directories(cells);
@@ -237,7 +237,7 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
                                          subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit, name));
   const model::LikelihoodSettings likelihood =
       model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
-  SearchSampling sampling{settings.refine_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls};
+  SearchSampling sampling{settings.refine_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
   const std::optional<AdaptImage> adapt = adapt_image_of_result(grid_result);
   const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, options, directory,
                                      provenance, adapt ? &*adapt : nullptr);

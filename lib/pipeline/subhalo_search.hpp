@@ -32,6 +32,7 @@ struct SubhaloSearchSettings {
   int slices = 5;                // slice moves per new point (0: the sampler's max(5, 2d))
   std::string method = "slice";  // sampler proposal method ("auto" stalled at few live points)
   int polish_calls = 0;          // Nelder-Mead calls polishing each search's best point (0: none)
+  double slices_per_dimension = 0.0;  // > 0: round(this * free parameters) slices (overrides slices)
   double refine_position_sigma = 0.5;  // arcsec (paper)
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };

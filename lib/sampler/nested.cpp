@@ -306,9 +306,12 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   const int K = settings.live_points;
   const Method method = settings.method;
   SliceSettings slice_settings = settings.slice;
-  slice_settings.slices = settings.slices > 0 ? settings.slices : auto_slices(d);
+  slice_settings.slices = settings.slices_per_dimension > 0.0
+                              ? std::max(1, static_cast<int>(std::lround(settings.slices_per_dimension * d)))
+                          : settings.slices > 0 ? settings.slices
+                                                : auto_slices(d);
   WalkSettings walk_settings;
-  walk_settings.walks = settings.slices > 0 ? settings.slices : 5;
+  walk_settings.walks = settings.slices > 0 || settings.slices_per_dimension > 0.0 ? slice_settings.slices : 5;
   if (method == Method::kWalk) slice_settings.slices = walk_settings.walks;
   const int slices = method != Method::kUniform ? slice_settings.slices : 0;
   const std::int64_t bound_interval =

@@ -52,6 +52,11 @@ struct Settings {
   // Slice moves per new point; 0 = auto (see auto_slices()). For the walk method: the random
   // walk's steps per new point (0 = 5, as the paper's software).
   int slices = 0;
+  // When this is > 0 (it overrides slices): slices = max(1, round(this * d)) for d free
+  // parameters. One per parameter calibrates the posteriors of the 17-18-parameter smooth
+  // fits (scripts/injection-recovery.sh: every truth inside its 99% interval), where 5 left
+  // the live points correlated and the intervals too narrow.
+  double slices_per_dimension = 0.0;
   // The walk method's target acceptance fraction (dynesty's facc; the paper's software 0.2).
   double walk_acceptance = 0.2;
   // Bound used by slice chains: every ellipsoid's volume times this (axes by its 1/d power).

@@ -12,7 +12,8 @@ TEST(Pipeline, ReadsTheShippedParametricPipelines) {
   for (const char* name : {"parametric-ebpl.json", "parametric-decomposed.json"}) {
     const Pipeline pipeline = Pipeline::read(std::string("experiments/pipelines/") + name);
     ASSERT_EQ(pipeline.searches.size(), 2u) << name;
-    EXPECT_EQ(pipeline.searches[0].sampling.live_points, 200);
+    EXPECT_EQ(pipeline.searches[0].sampling.live_points, 50);
+    EXPECT_EQ(pipeline.searches[1].sampling.slices_per_dimension, 1.0);
     EXPECT_EQ(pipeline.searches[1].priors_from, "source_parametric");
     EXPECT_EQ(pipeline.likelihood["mask_radius"].get<double>(), 3.0);
   }
@@ -32,6 +33,12 @@ TEST(Pipeline, RejectsForwardPriorReferencesAndDuplicates) {
   EXPECT_THROW(parse(R"({"schema": "sublens/pipeline", "version": 1, "searches": [
       {"name": "a", "model": {}, "sampler": {"live_points": 1}}]})"),
                core::DataError);
+  EXPECT_THROW(parse(R"({"schema": "sublens/pipeline", "version": 1, "searches": [
+      {"name": "a", "model": {}, "sampler": {"slices_per_dimension": -1}}]})"),
+               core::DataError);
+  const Pipeline ok = parse(R"({"schema": "sublens/pipeline", "version": 1, "searches": [
+      {"name": "a", "model": {}, "sampler": {"slices_per_dimension": 1.5}}]})");
+  EXPECT_EQ(ok.searches[0].sampling.slices_per_dimension, 1.5);
 }
 
 TEST(Pipeline, StellarPlaceholderBecomesSharedMassToLight) {

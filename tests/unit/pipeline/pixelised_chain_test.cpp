@@ -163,7 +163,7 @@ TEST(PixelisedChain, ShippedPipelinesChainTheSearchesOfPaperSection32) {
     const Pipeline pipeline = Pipeline::read(std::string("experiments/pipelines/") + name);
     ASSERT_EQ(pipeline.searches.size(), 8u) << name;
     const auto& s = pipeline.searches;
-    EXPECT_EQ(s[0].sampling.live_points, 200);
+    EXPECT_EQ(s[0].sampling.live_points, 50);
     // [1] magnification mesh with the mass fixed; [3] brightness mesh with [2]'s image.
     EXPECT_EQ(s[1].fix, (std::vector<std::string>{"lens.*", "shear.*"}));
     EXPECT_EQ(s[1].model["source"]["mesh"], "magnification");
@@ -176,10 +176,10 @@ TEST(PixelisedChain, ShippedPipelinesChainTheSearchesOfPaperSection32) {
     EXPECT_EQ(s[6].source_from, s[5].name);
     EXPECT_EQ(s[7].priors_from, "mass_total");
     EXPECT_EQ(s[7].adapt_image_from, "mass_total");
-    for (std::size_t i = 1; i < s.size(); ++i) {
-      EXPECT_EQ(s[i].sampling.slices, 5) << name << " " << s[i].name;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      EXPECT_EQ(s[i].sampling.slices_per_dimension, 1.0) << name << " " << s[i].name;
       const int live = s[i].sampling.live_points;
-      EXPECT_TRUE(live == 30 || live == 50 || (s[i].name == "mass_total" && live == 100)) << s[i].name;
+      EXPECT_TRUE(live == 30 || live == 50) << s[i].name;
     }
   }
 }

@@ -144,6 +144,22 @@ TEST(SamplerNested, SameSeedAndThreadsGiveTheSameRunDifferentSeedsDiffer) {
   EXPECT_NE(a.log_z, c.log_z);
 }
 
+TEST(SamplerNested, SlicesPerDimensionScaleWithTheFreeParametersAndOverrideSlices) {
+  const std::vector<double> mu = {0.5, -0.5, 1.0}, sigma = {0.3, 0.6, 1.0};
+  std::vector<Prior> priors(3, Prior::uniform(-5, 5));
+  priors.push_back(Prior::fixed(2.0));  // fixed parameters do not count
+  auto log_l = [&](const std::vector<double>& t) { return gaussian_log_l(t, mu, sigma); };
+  Settings s = quick_settings(30, Method::kSlice);
+  s.slices = 4;
+  EXPECT_EQ(run_nested(priors, log_l, s).slices, 4);
+  s.slices_per_dimension = 1.0;
+  EXPECT_EQ(run_nested(priors, log_l, s).slices, 3);
+  s.slices_per_dimension = 2.5;  // round(7.5)
+  EXPECT_EQ(run_nested(priors, log_l, s).slices, 8);
+  s.slices_per_dimension = 0.1;  // at least one
+  EXPECT_EQ(run_nested(priors, log_l, s).slices, 1);
+}
+
 struct SimulatedKill {};
 
 TEST(SamplerNested, KilledRunResumesFromItsCheckpointToTheSameResult) {

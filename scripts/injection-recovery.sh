@@ -1,0 +1,166 @@
+#!/usr/bin/env bash
+# Injection and recovery of a smooth lens through the real tools (issue 6 item 5):
+#   scripts/injection-recovery.sh CASE WORKDIR     CASE = ebpl | decomposed
+#  * ebpl: simulate a broken_power_law + shear lens and Table 1's cored Sersic source, fit
+#    broken_power_law + shear + cored Sersic with fit-smooth;
+#  * decomposed: three known cored-Sersic stars (mass_to_light 1) + an elliptical NFW + shear;
+#    fit the decomposed model (the stars from --stellar with free Psi) + nfw + shear + cored
+#    Sersic.
+# Then every free parameter's truth must lie inside its 99% interval and chi^2/N inside
+# 1 +- 3 sqrt(2/N). Prints one JSON line (stdout) and the table (stderr); exits 1 when the
+# recovery fails and INJECTION_CHECK=1 (the tests), 0 otherwise (the benchmark reports).
+#
+# Small configuration: a 50 x 50 image at 0.1" with Table 1's noise (S/N 80), a 2.2" mask.
+# Knobs (environment): INJECTION_LIVE_POINTS (50), INJECTION_SLICES (0: one slice per free
+# parameter), INJECTION_SUB_GRID (2; the simulation uses the same sub-grid as the fit unless
+# INJECTION_SIMULATION_SUB_GRID says otherwise), INJECTION_NOISE_MAP (expected_counts),
+# INJECTION_SEED (1).
+#
+# What the settings do (measured 2026-12-13, 4 x 4 sub-grid, 50 live points): with 18 slices
+# (= free parameters) every eBPL truth is inside its 99% interval at chi^2/N 0.928 (176k
+# calls); with 5 slices the live points stay correlated and the intervals are too narrow
+# (7 of 17 decomposed truths outside) or the search stalls in a local mode (eBPL chi^2/N
+# 1.97). A noise map from the noisy counts (the paper software's) correlates sigma with the
+# noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
+# data: the default here is sigma from the expected counts.
+# The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
+# them; here the searches start where that one would leave them).
+set -uo pipefail
+case_name="${1:?usage: injection-recovery.sh ebpl|decomposed WORKDIR}"
+work="${2:?usage: injection-recovery.sh ebpl|decomposed WORKDIR}"
+bin="${SUBLENS_BIN:?SUBLENS_BIN must name the bin/ folder}"
+python="${PYTHON:-/usr/bin/python3}"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+[[ "$case_name" == ebpl || "$case_name" == decomposed ]] || fail "case must be ebpl or decomposed, got '$case_name'"
+mkdir -p "$work" && cd "$work" || fail "cannot enter $work"
+
+export INJECTION_CASE="$case_name"
+"$python" - <<'PY' || fail "writing the settings"
+import json, os
+env = lambda key, default: os.environ.get(key, default)
+fit_sub_grid = int(env("INJECTION_SUB_GRID", "2"))
+settings = {"schema": "sublens/simulate-settings", "version": 1,
+            "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30.0,
+                       "intensity": 2.0, "effective_radius": 0.11, "sersic_index": 2.0,
+                       "radius_break": 0.01, "gamma": 0.0, "alpha": 2.0},
+            "image": {"pixel_scale": 0.1, "size": 50,
+                      "sub_grid": int(env("INJECTION_SIMULATION_SUB_GRID", str(fit_sub_grid)))},
+            "psf": {"sigma": 0.1, "half_width_sigmas": 3.0},
+            "noise": {"exposure_time": 8000.0, "sky": 0.1, "peak_snr": 80.0,
+                      "noise_map_from": env("INJECTION_NOISE_MAP", "expected_counts")},
+            "central_image": {"radius_einstein_fraction": 0.3, "noise_factor": 10000.0}}
+json.dump(settings, open("settings.json", "w"))
+model = lambda mass: {"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5}, "mass": mass}
+shear = {"type": "shear", "gamma1": 0.03, "gamma2": -0.02}
+u = lambda a, b: {"uniform": [a, b]}
+source = {"type": "cored_sersic", "name": "source", "centre": [u(0.0, 0.16), u(-0.11, 0.05)],
+          "e1": u(0.0, 0.6), "e2": u(-0.3, 0.3), "intensity": {"log_uniform": [0.01, 100.0]},
+          "effective_radius": u(0.03, 0.3), "sersic_index": u(0.8, 4.0), "radius_break": u(0.0, 0.05)}
+shear_prior = {"type": "shear", "name": "shear", "gamma1": u(-0.07, 0.13), "gamma2": u(-0.12, 0.08)}
+def pipeline(mass):
+    sampler = {"live_points": int(env("INJECTION_LIVE_POINTS", "50")), "dlogz": 0.5}
+    if int(env("INJECTION_SLICES", "0")) > 0:
+        sampler["slices"] = int(env("INJECTION_SLICES", "0"))
+    else:
+        sampler["slices_per_dimension"] = 1.0
+    return {"schema": "sublens/pipeline", "version": 1,
+            "likelihood": {"mask_radius": 2.2, "sub_grid": fit_sub_grid},
+            "searches": [{"name": "injection", "sampler": sampler,
+                          "model": {"schema": "sublens/model", "version": 1, "mass": mass + [shear_prior],
+                                    "source": source}}]}
+if os.environ["INJECTION_CASE"] == "ebpl":
+    json.dump(model([{"type": "broken_power_law", "centre": [0.02, -0.01], "q": 0.8, "phi": 40.0,
+                      "einstein_radius": 0.9, "inner_slope": 0.3, "outer_slope": 1.1, "break_radius": 0.2}, shear]),
+              open("lens.json", "w"))
+    json.dump(pipeline([{"type": "broken_power_law", "name": "lens", "centre": [u(-0.08, 0.12), u(-0.11, 0.09)],
+                         "e1": u(-0.2, 0.4), "e2": u(-0.3, 0.3), "einstein_radius": u(0.7, 1.1),
+                         "inner_slope": u(0.0, 0.5), "outer_slope": u(0.6, 1.5), "break_radius": u(0.01, 0.4)}]),
+              open("pipeline.json", "w"))
+else:
+    stars = [{"type": "cored_sersic", "centre": [0.0, 0.0], "q": q, "phi": phi, "intensity": i,
+              "effective_radius": re, "sersic_index": n, "radius_break": 0.0, "gamma": 0.0, "alpha": 2.0,
+              "mass_to_light": 1.0}
+             for q, phi, i, re, n in [(0.6, 20.0, 1.6, 0.3, 0.9), (0.7, 30.0, 0.08, 1.5, 0.6), (0.85, 35.0, 0.01, 4.0, 0.5)]]
+    json.dump(model(stars), open("stars.json", "w"))
+    json.dump(model([{"type": "nfw", "centre": [0.01, 0.02], "q": 0.85, "phi": 50.0, "kappa_s": 0.06,
+                      "scale_radius": 20.0}, shear]), open("dark.json", "w"))
+    json.dump(pipeline([{"type": "stellar", "name": "stars", "mass_to_light": u(0.8, 1.2)},
+                        {"type": "nfw", "name": "dark", "centre": [u(-0.1, 0.1), u(-0.1, 0.1)],
+                         "e1": u(-0.3, 0.3), "e2": u(-0.3, 0.3), "kappa_s": {"log_uniform": [0.01, 1.0]},
+                         "scale_radius": u(10.0, 50.0)}]),
+              open("pipeline.json", "w"))
+PY
+
+seed="${INJECTION_SEED:-1}"
+if [[ "$case_name" == ebpl ]]; then
+  "$bin/simulate" --lens lens.json --settings settings.json --seed 3 -q -o data.fits --truth truth.json \
+    || fail "simulate (eBPL)"
+  "$bin/fit-smooth" data.fits --model ebpl --source parametric --pipeline pipeline.json --seed "$seed" -q \
+    -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth (eBPL)"; }
+else
+  "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed 4 -q -o data.fits \
+    --truth truth.json || fail "simulate (decomposed)"
+  "$bin/fit-smooth" data.fits --model decomposed --source parametric --stellar stars.json \
+    --pipeline pipeline.json --seed "$seed" -q -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth (decomposed)"; }
+fi
+
+"$python" - <<'PY'
+import json, math, os, sys
+case = os.environ["INJECTION_CASE"]
+names = ["lens", "shear"] if case == "ebpl" else ["stars", None, None, "dark", "shear"]
+def ellipticity(q, phi):
+    f = (1 - q) / (1 + q)
+    return f * math.sin(math.radians(2 * phi)), f * math.cos(math.radians(2 * phi))
+model = json.load(open("truth.json"))["model"]
+truth = {}
+for profile, name in zip(model["mass"], names):
+    if name is None:
+        continue
+    for key, value in profile.items():
+        if key == "centre":
+            truth[name + ".centre_x"], truth[name + ".centre_y"] = value
+        elif key == "q":
+            truth[name + ".e1"], truth[name + ".e2"] = ellipticity(value, profile["phi"])
+        elif key not in ("type", "phi"):
+            truth[name + "." + key] = value
+source = model["source"][0] if isinstance(model["source"], list) else model["source"]
+truth["source.centre_x"], truth["source.centre_y"] = source["centre"]
+truth["source.e1"], truth["source.e2"] = ellipticity(source["q"], source["phi"])
+for key in ("intensity", "effective_radius", "sersic_index", "radius_break"):
+    truth["source." + key] = source[key]
+
+result = json.load(open("fit/smooth.json"))
+fit = result["fit"]
+n = fit["pixels"]
+chi2n = fit["chi_squared"] / n
+band = 3 * math.sqrt(2 / n)
+failures = []
+print(f"{case}: chi^2/N {chi2n:.4f} (1 +- {band:.4f}), N {n}, calls {result['calls']}, "
+      f"max ln L {result['max_log_likelihood']:.2f}", file=sys.stderr)
+if abs(chi2n - 1) > band:
+    failures.append(f"chi^2/N {chi2n:.4f}")
+rows = []
+for name, entry in result["posterior"].items():
+    if entry.get("fixed"):
+        continue
+    if name not in truth:
+        failures.append(f"no truth for {name}")
+        continue
+    lo, hi = entry["interval_99"]
+    inside = lo <= truth[name] <= hi
+    rows.append({"parameter": name, "true": truth[name], "median": entry["median"], "interval_99": [lo, hi],
+                 "inside_99": inside})
+    print(f"  {name:28s} true {truth[name]:+.5f}  median {entry['median']:+.5f}  "
+          f"99% [{lo:+.5f}, {hi:+.5f}] {'ok' if inside else 'OUTSIDE'}", file=sys.stderr)
+    if not inside:
+        failures.append(name)
+sampler = json.load(open("fit/injection.json")).get("sampler", {})
+print(json.dumps({"name": f"injection/{case}_parametric", "chi2_per_pixel": chi2n, "chi2_band": band,
+                  "parameters": len(rows), "inside_99": sum(r["inside_99"] for r in rows),
+                  "calls": result["calls"], "wall_s": result.get("wall_s"),
+                  "live_points": sampler.get("live_points"), "slices": sampler.get("slices"),
+                  "recovered": not failures, "table": rows}))
+if failures:
+    print("not recovered: " + ", ".join(failures), file=sys.stderr)
+sys.exit(1 if failures and os.environ.get("INJECTION_CHECK") == "1" else 0)
+PY
