@@ -64,35 +64,53 @@ COMMON = --seed $(SEED) --threads $(THREADS) -q
 GRID_CELLS := $(shell seq 0 $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) - 1 )))
 GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(GRID_OPTIONS)
 
+# A step depends on its own settings, not on the whole profile file: $(call stamp,NAME,VARS)
+# is $(R)/.settings/NAME holding VARS' values, rewritten only when they change (so an edit of
+# REFINE_OPTIONS reruns the refines, not the galaxy). A stamp made for the first time is dated
+# 1970: the results already there are taken to be of the current settings.
+stamp = $(R)/.settings/$(1)$(shell mkdir -p $(R)/.settings && f=$(R)/.settings/$(1) && \
+  printf '%s\n' $(foreach v,$(2),'$(v)=$($(v))') > $$f.new && \
+  if [ ! -e $$f ]; then mv -f $$f.new $$f && touch -d @0 $$f; \
+  elif cmp -s $$f.new $$f; then rm -f $$f.new; else mv -f $$f.new $$f; fi)
+STAMP_GALAXY := $(call stamp,galaxy,GALAXY_OPTIONS SEED)
+STAMP_KAPPA := $(call stamp,kappa,KAPPA_OPTIONS SEED)
+STAMP_MGE_STARS := $(call stamp,mge-stars,MGE_STARS_OPTIONS SEED)
+STAMP_MGE_DARK := $(call stamp,mge-dark,MGE_DARK_OPTIONS SEED)
+STAMP_LIGHT := $(call stamp,light,LIGHT_OPTIONS SEED)
+STAMP_SIMULATE := $(call stamp,simulate,SEED)
+STAMP_FIT := $(call stamp,fit,FIT_OPTIONS SEED THREADS)
+STAMP_GRID := $(call stamp,grid,GRID_ALL_OPTIONS SEED THREADS)
+STAMP_REFINE := $(call stamp,refine,REFINE_OPTIONS REFINE_THRESHOLD SEED THREADS)
+
 # Intermediate files (particles, maps, cells) are kept: they are results.
 .SECONDARY:
 
 # ---- galaxy and maps -----------------------------------------------------------------
-$(R)/galaxy/particles.fits: $(GALAXY_MODEL) $(PROFILE_FILE) $(call T,galaxy)
+$(R)/galaxy/particles.fits: $(GALAXY_MODEL) $(STAMP_GALAXY) $(call T,galaxy)
 	@mkdir -p $(@D)
 	$(RUN) bin/galaxy --model $< $(GALAXY_OPTIONS) $(COMMON) -o $(TMP)
 	mv -f $(TMP) $@
 
 # kappa.fits and report.json (the measured lens targets) come from one run.
-$(R)/%/kappa.fits $(R)/%/report.json &: $(R)/galaxy/particles.fits $(PROJECTIONS_FILE) $(PROFILE_FILE) $(call T,kappa-map)
+$(R)/%/kappa.fits $(R)/%/report.json &: $(R)/galaxy/particles.fits $(PROJECTIONS_FILE) $(STAMP_KAPPA) $(call T,kappa-map)
 	@mkdir -p $(R)/$*
 	$(LAUNCH) scripts/timed.sh $(R)/$*/kappa.fits bin/kappa-map $< --projections $(PROJECTIONS_FILE) --projection $* \
 	  $(KAPPA_OPTIONS) $(COMMON) --report-file $(R)/$*/.tmp.report.json -o $(R)/$*/.tmp.kappa.fits
 	mv -f $(R)/$*/.tmp.report.json $(R)/$*/report.json
 	mv -f $(R)/$*/.tmp.kappa.fits $(R)/$*/kappa.fits
 
-$(R)/%/mge-stars.json: $(R)/%/kappa.fits $(PROFILE_FILE) $(call T,mge-fit)
+$(R)/%/mge-stars.json: $(R)/%/kappa.fits $(STAMP_MGE_STARS) $(call T,mge-fit)
 	$(RUN) bin/mge-fit $< --hdu KAPPA_STARS $(MGE_STARS_OPTIONS) $(COMMON) --report $(@D)/.tmp.mge-stars-report.json -o $(TMP)
 	mv -f $(@D)/.tmp.mge-stars-report.json $(@D)/mge-stars-report.json
 	mv -f $(TMP) $@
 
-$(R)/%/mge-dark.json: $(R)/%/kappa.fits $(PROFILE_FILE) $(call T,mge-fit)
+$(R)/%/mge-dark.json: $(R)/%/kappa.fits $(STAMP_MGE_DARK) $(call T,mge-fit)
 	$(RUN) bin/mge-fit $< --hdu KAPPA_DARK $(MGE_DARK_OPTIONS) $(COMMON) --report $(@D)/.tmp.mge-dark-report.json -o $(TMP)
 	mv -f $(@D)/.tmp.mge-dark-report.json $(@D)/mge-dark-report.json
 	mv -f $(TMP) $@
 
 # The decomposed model's stellar mass (paper §3.1.2): cored Sersics fitted to the stellar map.
-$(R)/%/light.json: $(R)/%/kappa.fits $(PROFILE_FILE) $(call T,fit-light)
+$(R)/%/light.json: $(R)/%/kappa.fits $(STAMP_LIGHT) $(call T,fit-light)
 	$(RUN) bin/fit-light $< --hdu KAPPA_STARS $(LIGHT_OPTIONS) $(COMMON) \
 	  --residuals $(@D)/.tmp.light-residuals.fits -o $(TMP)
 	mv -f $(@D)/.tmp.light-residuals.fits $(@D)/light-residuals.fits
@@ -103,7 +121,7 @@ $(R)/%/light.json: $(R)/%/kappa.fits $(PROFILE_FILE) $(call T,fit-light)
 # (stars + dark), the subhalo of experiments/datasets.json; truth.json beside it.
 define dataset_rule
 $(R)/$(1)/$(2)/dataset.fits $(R)/$(1)/$(2)/truth.json &: $(R)/$(1)/mge-stars.json $(R)/$(1)/mge-dark.json \
-    $(SIMULATE_SETTINGS) $(DATASETS_FILE) $(PROFILE_FILE) $(call T,simulate)
+    $(SIMULATE_SETTINGS) $(DATASETS_FILE) $(STAMP_SIMULATE) $(call T,simulate)
 	@mkdir -p $(R)/$(1)/$(2)
 	$(LAUNCH) scripts/timed.sh $(R)/$(1)/$(2)/dataset.fits bin/simulate \
 	  --lens $(R)/$(1)/mge-stars.json --lens $(R)/$(1)/mge-dark.json \
@@ -115,20 +133,32 @@ endef
 $(foreach p,$(MAP_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(eval $(call dataset_rule,$(p),$(d)))))
 
 # ---- smooth fits, grid search, refine ---------------------------------------------------
+# The four chains of a dataset start with the same SIE + shear + Sersic search (paper §3.2,
+# Appendix A): it runs once, in first-search/, and each chain copies it (--reuse-from) when
+# its own first search is identical (model, likelihood, sampler settings, seed), as in the
+# shipped pipelines; otherwise the chain runs its own.
+define first_search_rule
+$(R)/$(1)/$(2)/first-search/source_parametric.json: $(R)/$(1)/$(2)/dataset.fits \
+    $(PIPELINES)/parametric-ebpl.json $(STAMP_FIT) $(call T,fit-smooth)
+	@mkdir -p $$(@D)
+	$$(RUN) bin/fit-smooth $$< --model ebpl --source parametric --pipeline $(PIPELINES)/parametric-ebpl.json \
+	  --stop-after source_parametric $(FIT_OPTIONS) $(COMMON) -o $$(@D)
+endef
+
 # $(1) projection, $(2) dataset, $(3) model, $(4) source; $(5) the fit folder.
 define fit_rule
 $(5)/smooth.json: $(R)/$(1)/$(2)/dataset.fits $(PIPELINES)/$(4)-$(3).json $(R)/$(1)/light.json \
-    $(PROFILE_FILE) $(call T,fit-smooth)
+    $(R)/$(1)/$(2)/first-search/source_parametric.json $(STAMP_FIT) $(call T,fit-smooth)
 	@mkdir -p $$(@D)
 	$$(RUN) bin/fit-smooth $$< --model $(3) --source $(4) --pipeline $(PIPELINES)/$(4)-$(3).json \
-	  --stellar $(R)/$(1)/light.json $(FIT_OPTIONS) $(COMMON) -o $$(@D)
+	  --stellar $(R)/$(1)/light.json --reuse-from $(R)/$(1)/$(2)/first-search $(FIT_OPTIONS) $(COMMON) -o $$(@D)
 
 # The no-subhalo refit the cells are measured against (Delta lnL = cell - baseline).
-$(5)/baseline.json: $(5)/smooth.json $(PROFILE_FILE) $(call T,grid-search)
+$(5)/baseline.json: $(5)/smooth.json $(STAMP_GRID) $(call T,grid-search)
 	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $$< --baseline $$(GRID_ALL_OPTIONS) $(COMMON) -o $$(@D)
 
 # One target per cell, so that make -jN (or LAUNCH) runs the cells in parallel.
-$(5)/cells/%.json: $(5)/baseline.json $(PROFILE_FILE) $(call T,grid-search)
+$(5)/cells/%.json: $(5)/baseline.json $(STAMP_GRID) $(call T,grid-search)
 	@mkdir -p $$(@D)
 	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --cell $$* $$(GRID_ALL_OPTIONS) \
 	  $(COMMON) -o $(5)
@@ -139,7 +169,7 @@ $(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(call T,grid
 
 # refine runs only when the grid's maximum Delta lnL is above 5 (paper §3.2.4); otherwise
 # refine.json records that it was skipped and why.
-$(5)/refine.json: $(5)/grid.json $(R)/$(1)/$(2)/truth.json $(PROFILE_FILE) $(call T,refine)
+$(5)/refine.json: $(5)/grid.json $(R)/$(1)/$(2)/truth.json $(STAMP_REFINE) $(call T,refine)
 	$$(RUN) bin/refine $(R)/$(1)/$(2)/dataset.fits $$< --truth $(R)/$(1)/$(2)/truth.json \
 	  --only-if-above $(REFINE_THRESHOLD) $(REFINE_OPTIONS) $(COMMON) -o $$(@D)
 
@@ -168,6 +198,7 @@ fit_folder = $(R)/$(1)/$(2)/$(3)
 # The fits of a dataset: RUN_FITS, or RUN_FITS_<dataset> when the profile sets it.
 fits_of = $(or $(RUN_FITS_$(1)),$(RUN_FITS))
 ALL_FITS = $(sort $(RUN_FITS) $(foreach d,$(RUN_DATASETS),$(RUN_FITS_$(d))))
+$(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(eval $(call first_search_rule,$(p),$(d)))))
 $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),\
   $(eval $(call fit_rule,$(p),$(d),$(word 1,$(subst -, ,$(f))),$(word 2,$(subst -, ,$(f))),$(call fit_folder,$(p),$(d),$(f)))))))
 

@@ -380,6 +380,14 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
                       const io::Provenance& provenance) {
   std::map<std::string, io::Json> finished;
   io::Json last;
+  if (!options.stop_after.empty() &&
+      std::none_of(pipeline.searches.begin(), pipeline.searches.end(),
+                   [&](const SearchSpec& s) { return s.name == options.stop_after; })) {
+    std::string names;
+    for (const auto& s : pipeline.searches) names += (names.empty() ? "" : ", ") + s.name;
+    throw core::InputError(core::Location{pipeline.file, "searches"}, "no search to stop after",
+                           "\"" + options.stop_after + "\"", "one of " + names);
+  }
   for (const auto& search : pipeline.searches) {
     io::Json model = search.model;
     if (has_stellar_placeholder(model)) {
@@ -405,6 +413,7 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
     last = run_search(search.name, model, search.sampling, likelihood_settings(pipeline, search), dataset, options,
                       directory, provenance, adapt ? &*adapt : nullptr);
     finished[search.name] = last;
+    if (search.name == options.stop_after) return last;
   }
   io::Json smooth = last;
   // A last search that fits only the source (every free parameter source.*, the mass fixed):

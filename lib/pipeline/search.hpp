@@ -33,6 +33,10 @@ struct RunOptions {
   double checkpoint_seconds = 60.0;
   bool reuse_finished = true;  // a result file already present for the same inputs is kept
   std::vector<std::string> reuse_from;  // other output folders whose identical finished searches are copied
+  // Non-empty: run the chain up to and including this search, write no smooth.json and
+  // return that search's result (the DAG runs a dataset's shared first search once and the
+  // four chains reuse it).
+  std::string stop_after;
 };
 
 struct DatasetRef {

@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
   tool.app().add_option("--reuse-from", options.reuse_from,
                         "another fit-smooth output folder: identical finished searches (same model, dataset, "
                         "sampler settings and seed) are copied from it instead of rerun; repeatable");
+  tool.app().add_option("--stop-after", options.stop_after,
+                        "run the chain up to this search only (no smooth.json): a dataset's shared first search, "
+                        "which the other chains then take with --reuse-from");
   tool.app().add_option("--checkpoint-seconds", options.checkpoint_seconds, "sampler checkpoint interval")->capture_default_str();
   return tool.run([&] {
     options.seed = tool.common().seed;
@@ -64,6 +67,7 @@ int main(int argc, char** argv) {
     const io::Json smooth = pipeline::run_pipeline(pipeline, ref, stellar_node ? &*stellar_node : nullptr, options,
                                                    directory, tool.provenance());
     tool.progress("max ln L " + core::to_string_exact(smooth["max_log_likelihood"].get<double>()) + ", ln Z " +
-                  core::to_string_exact(smooth["log_evidence"].get<double>()) + "; wrote " + directory + "/smooth.json");
+                  core::to_string_exact(smooth["log_evidence"].get<double>()) + "; wrote " + directory + "/" +
+                  (options.stop_after.empty() ? std::string("smooth") : options.stop_after) + ".json");
   });
 }
