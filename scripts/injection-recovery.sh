@@ -16,11 +16,16 @@
 # INJECTION_SIMULATION_SUB_GRID says otherwise), INJECTION_NOISE_MAP (expected_counts),
 # INJECTION_SEED (1).
 #
-# What the settings do (measured 2026-12-13, 4 x 4 sub-grid, 50 live points): with 18 slices
-# (= free parameters) every eBPL truth is inside its 99% interval at chi^2/N 0.928 (176k
-# calls); with 5 slices the live points stay correlated and the intervals are too narrow
-# (7 of 17 decomposed truths outside) or the search stalls in a local mode (eBPL chi^2/N
-# 1.97). A noise map from the noisy counts (the paper software's) correlates sigma with the
+# What the settings do (measured 2026-12-13, 50 live points): with one slice per free
+# parameter every eBPL truth is inside its 99% interval (chi^2/N 0.928 on the 4 x 4 sub-grid,
+# 176k calls; 0.925 on 2 x 2, 178k calls); with 5 slices the search stalled in a local mode
+# (chi^2/N 1.97); on a 17-D correlated Gaussian 5 slices bias ln Z by +8.5 nats, 17 by -0.5.
+# The decomposed case is not recovered yet (2 x 2 sub-grid): chi^2/N 0.989 and ln L at the
+# truth 9.0 below the maximum (typical for 17 parameters), but the posterior leaves the
+# Psi - kappa_s - r_s - dark e2 ridge under-explored: 7 truths outside their 99% intervals at
+# 50 live points (Mahalanobis^2 of the truth 1556), 6 with 2 slices per parameter (770),
+# 3 at 100 live points (109; expected ~17). So only the eBPL case is a test
+# (tests/e2e/injection_ebpl.sh); `make bench` reports both. A noise map from the noisy counts (the paper software's) correlates sigma with the
 # noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
