@@ -123,24 +123,62 @@ bool NfwSpherical::add_potential(const double* x, const double* y, std::size_t n
 
 NfwElliptical::NfwElliptical(double centre_x, double centre_y, double q, double phi,
                              double kappa_s, double scale_radius,
-                             const DecompositionSettings& settings)
+                             const DecompositionSettings& settings, double window,
+                             const std::optional<DecompositionSettings>& window_settings)
     : centre_x_(centre_x), centre_y_(centre_y), cos_phi_(std::cos(phi * geometry::kDegree)),
-      sin_phi_(std::sin(phi * geometry::kDegree)), q_(q), radial_(kappa_s, scale_radius),
-      decomposition_(decompose(radial_, settings)) {
-  // Decomposed in the major-axis radius; a Gaussian exp(-R^2/(2 sigma^2)) with
-  // R^2 = x'^2 + y'^2/q^2 = (q x'^2 + y'^2/q)/q has circularised width sqrt(q) sigma.
-  std::vector<GaussianComponent> components;
-  const double to_circularised = std::sqrt(q);
-  for (std::size_t j = 0; j < decomposition_.sigmas.size(); ++j) {
-    components.push_back(
-        {decomposition_.amplitudes[j], to_circularised * decomposition_.sigmas[j], q, phi});
+      sin_phi_(std::sin(phi * geometry::kDegree)), q_(q), phi_(phi), radial_(kappa_s, scale_radius),
+      settings_(settings) {
+  // The major-axis radius is at most distance/q; the series needs X = R/r_s < 1.
+  if (window > 0.0) series_ = NfwSeries(q, kappa_s, scale_radius, window / (q * scale_radius));
+  if (!series_.usable()) {
+    if (window > 0.0 && window_settings) settings_ = *window_settings;
+    gaussians();
   }
-  gaussians_ = GaussianSum(centre_x, centre_y, components);
+}
+
+const NfwElliptical::Gaussians& NfwElliptical::gaussians() const {
+  std::call_once(gaussians_built_, [this] {
+    auto built = std::make_unique<Gaussians>();
+    built->decomposition = decompose(radial_, settings_);
+    // Decomposed in the major-axis radius; a Gaussian exp(-R^2/(2 sigma^2)) with
+    // R^2 = x'^2 + y'^2/q^2 = (q x'^2 + y'^2/q)/q has circularised width sqrt(q) sigma.
+    std::vector<GaussianComponent> components;
+    const double to_circularised = std::sqrt(q_);
+    for (std::size_t j = 0; j < built->decomposition.sigmas.size(); ++j) {
+      components.push_back({built->decomposition.amplitudes[j],
+                            to_circularised * built->decomposition.sigmas[j], q_, phi_});
+    }
+    built->sum = GaussianSum(centre_x_, centre_y_, components);
+    gaussians_ = std::move(built);
+  });
+  return *gaussians_;
 }
 
 void NfwElliptical::add_deflections(const double* x, const double* y, std::size_t n,
                                     double* alpha_x, double* alpha_y) const {
-  gaussians_.add_deflections(x, y, n, alpha_x, alpha_y);
+  if (!series_.usable()) {
+    gaussians().sum.add_deflections(x, y, n, alpha_x, alpha_y);
+    return;
+  }
+  constexpr std::size_t B = kNfwSeriesBlock;
+  alignas(64) double xp[B], yp[B], axp[B], ayp[B];
+  for (std::size_t start = 0; start < n; start += B) {
+    const std::size_t m = std::min(B, n - start);
+    for (std::size_t j = 0; j < m; ++j) {
+      const double dx = x[start + j] - centre_x_, dy = y[start + j] - centre_y_;
+      xp[j] = cos_phi_ * dx + sin_phi_ * dy;
+      yp[j] = -sin_phi_ * dx + cos_phi_ * dy;
+    }
+    if (!series_.covers(xp, yp, m)) {  // a ray beyond the window: this block by Gaussians
+      gaussians().sum.add_deflections(x + start, y + start, m, alpha_x + start, alpha_y + start);
+      continue;
+    }
+    series_.frame_deflections(xp, yp, m, axp, ayp);
+    for (std::size_t j = 0; j < m; ++j) {
+      alpha_x[start + j] += cos_phi_ * axp[j] - sin_phi_ * ayp[j];
+      alpha_y[start + j] += sin_phi_ * axp[j] + cos_phi_ * ayp[j];
+    }
+  }
 }
 
 void NfwElliptical::add_convergence(const double* x, const double* y, std::size_t n,
@@ -154,10 +192,11 @@ void NfwElliptical::add_convergence(const double* x, const double* y, std::size_
 }
 
 MassProfilePtr make_nfw(double centre_x, double centre_y, double q, double phi, double kappa_s,
-                        double scale_radius, const DecompositionSettings& settings) {
+                        double scale_radius, const DecompositionSettings& settings, double window,
+                        const std::optional<DecompositionSettings>& window_settings) {
   if (q == 1.0) return std::make_shared<NfwSpherical>(centre_x, centre_y, kappa_s, scale_radius);
   return std::make_shared<NfwElliptical>(centre_x, centre_y, q, phi, kappa_s, scale_radius,
-                                         settings);
+                                         settings, window, window_settings);
 }
 
 }  // namespace sublens::profiles

@@ -12,6 +12,10 @@
 // F about X = 1 (13 terms, coefficients computed with mpmath at 40 digits), exact to 1e-16.
 // Elliptical (q < 1): Gaussian decomposition of 2 kappa_s F(R/r_s) in R (paper: 30 Gaussians,
 // sigma in [0.0005, 30] r_s), each Gaussian given the circularised sigma_c = sqrt(q) sigma.
+// With a deflection window (the rays' farthest distance from the centre) that keeps
+// X = R/r_s below ~0.8, the exact series of profiles/nfw_series.hpp replaces the Gaussians
+// (relative error ~1e-13 instead of ~1e-3, and ~10x faster); rays outside the window, and
+// windows the series cannot serve, fall back to the Gaussians.
 //
 // Singular points: kappa diverges logarithmically and alpha -> 0 at the centre; R is clipped
 // below at kNfwRadialMinimum (PyAutoLens's radial_minimum for NFW-type profiles), so the
@@ -19,10 +23,14 @@
 #pragma once
 
 #include <complex>
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 
 #include "profiles/gaussian.hpp"
 #include "profiles/gaussian_decomposition.hpp"
+#include "profiles/nfw_series.hpp"
 #include "profiles/profile.hpp"
 
 namespace sublens::profiles {
@@ -65,25 +73,44 @@ class NfwSpherical final : public MassProfile {
 
 class NfwElliptical final : public MassProfile {
  public:
+  // `settings`: the Gaussians valid everywhere (the paper's). `window` > 0: deflections are
+  // wanted only within that distance of the centre (arcsec), so the series serves them when it
+  // can, and the Gaussians are built only if a ray outside the window asks for them; when the
+  // series cannot serve the window, `window_settings` (if given) replace `settings` (a
+  // decomposition fitted inside the window: DecompositionSettings::nfw_window).
   NfwElliptical(double centre_x, double centre_y, double q, double phi, double kappa_s,
-                double scale_radius, const DecompositionSettings& settings);
+                double scale_radius, const DecompositionSettings& settings, double window = 0.0,
+                const std::optional<DecompositionSettings>& window_settings = std::nullopt);
   std::string type() const override { return "nfw"; }
   void add_deflections(const double* x, const double* y, std::size_t n, double* alpha_x,
                        double* alpha_y) const override;
   // The exact 2 kappa_s F(R/r_s), not the Gaussian sum.
   void add_convergence(const double* x, const double* y, std::size_t n,
                        double* kappa) const override;
-  const GaussianDecomposition& decomposition() const { return decomposition_; }
+  const GaussianDecomposition& decomposition() const { return gaussians().decomposition; }
+  // True when the deflections inside the window come from the series.
+  bool uses_series() const { return series_.usable(); }
+  const NfwSeries& series() const { return series_; }
 
  private:
-  double centre_x_, centre_y_, cos_phi_, sin_phi_, q_;
+  struct Gaussians {
+    GaussianDecomposition decomposition;
+    GaussianSum sum;
+  };
+  const Gaussians& gaussians() const;  // built once, on first use (thread-safe)
+
+  double centre_x_, centre_y_, cos_phi_, sin_phi_, q_, phi_;
   NfwRadial radial_;
-  GaussianDecomposition decomposition_;
-  GaussianSum gaussians_;
+  DecompositionSettings settings_;
+  NfwSeries series_;
+  mutable std::once_flag gaussians_built_;
+  mutable std::unique_ptr<Gaussians> gaussians_;
 };
 
-// q == 1: NfwSpherical; otherwise NfwElliptical with `settings`.
+// q == 1: NfwSpherical; otherwise NfwElliptical with these arguments.
 MassProfilePtr make_nfw(double centre_x, double centre_y, double q, double phi, double kappa_s,
-                        double scale_radius, const DecompositionSettings& settings);
+                        double scale_radius, const DecompositionSettings& settings,
+                        double window = 0.0,
+                        const std::optional<DecompositionSettings>& window_settings = std::nullopt);
 
 }  // namespace sublens::profiles

@@ -146,11 +146,12 @@ void register_gaussian_family(Registry& registry) {
       const auto& v = spec.values;
       const double cx = get(v, "centre_x"), cy = get(v, "centre_y"), rs = get(v, "scale_radius");
       // The window is about the origin; the decomposition's is about the profile's centre.
-      const DecompositionSettings settings =
-          context.deflection_window > 0.0
-              ? DecompositionSettings::nfw_window(context.numerics, rs, context.deflection_window + std::hypot(cx, cy))
-              : DecompositionSettings::nfw(context.numerics, rs);
-      return make_nfw(cx, cy, get(v, "q"), get(v, "phi"), get(v, "kappa_s"), rs, settings);
+      const double window = context.deflection_window > 0.0 ? context.deflection_window + std::hypot(cx, cy) : 0.0;
+      // Inside the window the exact series when it can serve it, else Gaussians fitted there.
+      std::optional<DecompositionSettings> inside;
+      if (window > 0.0) inside = DecompositionSettings::nfw_window(context.numerics, rs, window);
+      return make_nfw(cx, cy, get(v, "q"), get(v, "phi"), get(v, "kappa_s"), rs,
+                      DecompositionSettings::nfw(context.numerics, rs), window, inside);
     };
     registry.add(std::move(t));
   }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 
 namespace sublens::profiles::detail {
@@ -82,6 +83,36 @@ namespace sublens::profiles::detail {
   r = r * (1.5 - half_x * r * r);
   const double s = x * r;
   return s + 0.5 * r * (x - s * s);
+}
+
+// Principal square root of a + i b (never called at a = b = 0 here). Branch-free.
+[[gnu::always_inline]] inline void complex_sqrt(double a, double b, double& re, double& im) {
+  const double modulus = detail::vsqrt(a * a + b * b);
+  const double root = detail::vsqrt(0.5 * (modulus + std::abs(a)));
+  // Both candidates are finite, so an arithmetic blend replaces the branch (a select of values
+  // from divisions is not if-converted under -ftrapping-math, which stops vectorisation).
+  const double other = 0.5 * std::abs(b) / root;
+  const double im_right = 0.5 * b / root;
+  const double im_left = std::copysign(root, b);
+  const double w = a >= 0.0 ? 1.0 : 0.0;
+  re = w * root + (1.0 - w) * other;
+  im = w * im_right + (1.0 - w) * im_left;
+}
+
+// For zeta = r2 * (base_r + i base_i): v = -zeta/(1+s)^2 and g = 2/(1+s), s = sqrt(1 - zeta).
+[[gnu::always_inline]] inline void pfaff_argument(double r2, double base_r, double base_i, double& vr, double& vi,
+                           double& gr, double& gi) {
+  const double zr = r2 * base_r, zi = r2 * base_i;
+  double sr, si;
+  complex_sqrt(1.0 - zr, -zi, sr, si);
+  const double dr = 1.0 + sr, di = si;
+  const double inv = 1.0 / (dr * dr + di * di);
+  const double ir = dr * inv, ii = -di * inv;  // 1/(1+s)
+  gr = 2.0 * ir;
+  gi = 2.0 * ii;
+  const double i2r = ir * ir - ii * ii, i2i = 2.0 * ir * ii;
+  vr = -(zr * i2r - zi * i2i);
+  vi = -(zr * i2i + zi * i2r);
 }
 
 }  // namespace sublens::profiles::detail

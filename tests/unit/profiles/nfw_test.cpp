@@ -5,12 +5,14 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "core/numerics.hpp"
+#include "geometry/ellipse.hpp"
 #include "io/json.hpp"
 #include "profiles/gaussian_oracle.hpp"
 #include "profiles/registry.hpp"
@@ -228,6 +230,147 @@ TEST(NfwElliptical, WindowedDecompositionInsideTheRays) {
       "q": 0.7, "phi": 10, "kappa_s": 0.05, "scale_radius": 20})", "nfw.json")));
   profiles::ProfileContext whole;
   const auto near = make_mass_profile(spec, context), everywhere = make_mass_profile(spec, whole);
+  const double x = 1.3, y = -0.4;
+  double a[2] = {0, 0}, b[2] = {0, 0};
+  near->add_deflections(&x, &y, 1, &a[0], &a[1]);
+  everywhere->add_deflections(&x, &y, 1, &b[0], &b[1]);
+  EXPECT_NEAR(a[0], b[0], 3e-3 * std::hypot(b[0], b[1]));
+  EXPECT_NEAR(a[1], b[1], 3e-3 * std::hypot(b[0], b[1]));
+}
+
+}  // namespace
+}  // namespace sublens::profiles
+
+namespace sublens::profiles {
+namespace {
+
+// The series of F about X = 0 (nfw_series.hpp) against the closed form.
+TEST(NfwSeries, ConvergenceSeriesMatchesClosedForm) {
+  const NfwSeriesTable& table = nfw_series_table();
+  EXPECT_NEAR(table.alpha[0], std::log(2.0) - 1.0, 1e-16);  // F -> ln(2/X) - 1
+  EXPECT_EQ(table.beta[0], -1.0);
+  for (double X : {1e-4, 0.01, 0.1, 0.3, 0.5, 0.7}) {
+    const double w = X * X, L = std::log(X);
+    double sum = 0, power = 1;
+    for (int k = 0; k < kNfwSeriesMax; ++k, power *= w) sum += (table.alpha[k] + table.beta[k] * L) * power;
+    EXPECT_TRUE(testing::IsClose(sum, nfw_F(X), 2e-15)) << X;
+  }
+}
+
+// Worst relative deflection error of the windowed series against Keeton's quadrature, at
+// radii 1e-3" to the window (golden-angle spread, plus both axes at the window).
+double worst_series(double q, double rs, double window, bool& used_series) {
+  const double cx = -0.05, cy = 0.04, phi = 30.0, kappa_s = 0.05;
+  const NfwElliptical nfw(cx, cy, q, phi, kappa_s, rs, DecompositionSettings::nfw({}, rs), window,
+                          DecompositionSettings::nfw_window({}, rs, window));
+  used_series = nfw.uses_series();
+  // Not NfwRadial: it clips R below 1e-6", which moves ~1e-13 of mass and shows as a 1/r
+  // error at small r, larger than the series' own.
+  auto kappa_xi = [&](double xi) { return 2.0 * kappa_s * nfw_F(std::max(xi, 1e-300) / rs); };
+  std::vector<std::pair<double, double>> offsets;
+  const double golden = 2.39996322972865332;
+  for (int i = 0; i < 40; ++i) {
+    const double r = 1e-3 * std::pow(window / 1e-3, i / 39.0);
+    offsets.push_back({r * std::cos(golden * i), r * std::sin(golden * i)});
+  }
+  const double c = std::cos(phi * geometry::kDegree), s = std::sin(phi * geometry::kDegree);
+  for (double r : {window, 0.5 * window}) {
+    offsets.push_back({r * c, r * s});    // major axis
+    offsets.push_back({-r * s, r * c});   // minor axis
+  }
+  std::vector<double> xs, ys;
+  for (const auto& [dx, dy] : offsets) {
+    xs.push_back(cx + dx);
+    ys.push_back(cy + dy);
+  }
+  std::vector<double> ax(xs.size(), 0.0), ay(xs.size(), 0.0);
+  nfw.add_deflections(xs.data(), ys.data(), xs.size(), ax.data(), ay.data());
+  double worst = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const auto [ox, oy] = testing::keeton_deflection(kappa_xi, cx, cy, q, phi, xs[i], ys[i], 1e-14);
+    worst = std::max(worst, std::hypot(ax[i] - ox, ay[i] - oy) / std::hypot(ox, oy));
+  }
+  return worst;
+}
+
+TEST(NfwSeries, ExactAgainstKeetonQuadratureInsideTheWindow) {
+  // Table 2's r_s (10-50") and a 4.3" window (the likelihood's 3" mask, its sub-grid and
+  // blurring ring, and the centre's offset), for q down to where the series still serves.
+  for (double q : {0.95, 0.85, 0.7, 0.5, 0.35}) {
+    for (double rs : {10.0, 20.0, 50.0}) {
+      bool used = false;
+      const double error = worst_series(q, rs, 4.3, used);
+      if (!used) {
+        std::cout << "q " << q << " rs " << rs << ": Gaussians (series too long)\n";
+        EXPECT_LT(q * rs, 6.0) << "the series should serve Table 2's priors at q " << q;
+        continue;
+      }
+      EXPECT_LT(error, 1e-11) << q << " " << rs;
+      std::cout << "q " << q << " rs " << rs << ": series error " << error << "\n";
+    }
+  }
+}
+
+TEST(NfwSeries, DivergenceIsTwiceTheConvergenceAndCurlFree) {
+  // Independent of the quadrature: alpha = grad psi, so div alpha = 2 kappa and curl alpha = 0.
+  const double cx = 0.02, cy = -0.03, q = 0.6, rs = 12.0;
+  const NfwElliptical nfw(cx, cy, q, -40.0, 0.2, rs, DecompositionSettings::nfw_window({}, rs, 5.0), 5.0);
+  ASSERT_TRUE(nfw.uses_series());
+  auto alpha = [&](double x, double y) {
+    double ax = 0, ay = 0;
+    nfw.add_deflections(&x, &y, 1, &ax, &ay);
+    return std::pair{ax, ay};
+  };
+  for (const auto& [px, py] : testing::oracle_points(12)) {
+    if (std::hypot(px, py) > 4.5) continue;
+    const double x = cx + px, y = cy + py, h = 1e-3 * std::hypot(px, py);
+    auto d = [&](int axis, int component) {
+      auto at = [&](double t) {
+        const auto [ax, ay] = axis == 0 ? alpha(x + t, y) : alpha(x, y + t);
+        return component == 0 ? ax : ay;
+      };
+      return (-at(2 * h) + 8 * at(h) - 8 * at(-h) + at(-2 * h)) / (12 * h);
+    };
+    double kappa = 0;
+    nfw.add_convergence(&x, &y, 1, &kappa);
+    EXPECT_NEAR(d(0, 0) + d(1, 1), 2.0 * kappa, 1e-8 * kappa) << px << " " << py;
+    EXPECT_NEAR(d(0, 1), d(1, 0), 1e-8 * kappa) << px << " " << py;
+  }
+}
+
+TEST(NfwSeries, OutsideTheWindowFallsBackToGaussians) {
+  const double q = 0.7, rs = 15.0, window = 2.0;
+  const NfwElliptical nfw(0.0, 0.0, q, 10.0, 0.1, rs, DecompositionSettings::nfw({}, rs), window,
+                          DecompositionSettings::nfw_window({}, rs, window));
+  ASSERT_TRUE(nfw.uses_series());
+  const NfwRadial radial(0.1, rs);
+  auto kappa_xi = [&](double xi) { return radial.value(xi); };
+  // One ray far outside the window in a block of rays inside it: the block goes by the paper's
+  // 30 Gaussians (~1e-3), not the windowed ones; the series alone would diverge beyond X = 1.
+  std::vector<double> xs(100, 0.5), ys(100, 0.3), ax(100, 0.0), ay(100, 0.0);
+  xs[70] = 30.0;
+  nfw.add_deflections(xs.data(), ys.data(), xs.size(), ax.data(), ay.data());
+  const auto [ox, oy] = testing::keeton_deflection(kappa_xi, 0.0, 0.0, q, 10.0, 30.0, 0.3, 1e-10);
+  EXPECT_TRUE(std::isfinite(ax[70]) && std::isfinite(ay[70]));
+  EXPECT_LT(std::hypot(ax[70] - ox, ay[70] - oy), 3e-3 * std::hypot(ox, oy));
+  // The first block's rays (0-63) still come from the series (exact), the second's (64-99)
+  // from the Gaussians (~1e-3 inside the window).
+  const auto [ix, iy] = testing::keeton_deflection(kappa_xi, 0.0, 0.0, q, 10.0, 0.5, 0.3, 1e-13);
+  EXPECT_NEAR(ax[10], ix, 1e-12 * std::hypot(ix, iy));
+  EXPECT_NEAR(ay[10], iy, 1e-12 * std::hypot(ix, iy));
+  EXPECT_NEAR(ax[99], ix, 3e-3 * std::hypot(ix, iy));
+  EXPECT_NEAR(ay[99], iy, 3e-3 * std::hypot(ix, iy));
+}
+
+TEST(NfwSeries, RegistryUsesTheSeriesWithAWindow) {
+  const auto spec = parse_profile_spec(io::JsonNode(io::parse_json(R"({"type": "nfw", "centre": [0.03, 0.0],
+      "q": 0.8, "phi": 10, "kappa_s": 0.05, "scale_radius": 20})", "nfw.json")));
+  profiles::ProfileContext windowed, whole;
+  windowed.deflection_window = 4.0;
+  const auto near = make_mass_profile(spec, windowed), everywhere = make_mass_profile(spec, whole);
+  EXPECT_TRUE(dynamic_cast<const NfwElliptical&>(*near).uses_series());
+  EXPECT_FALSE(dynamic_cast<const NfwElliptical&>(*everywhere).uses_series());
+  // The paper's 30 Gaussians agree to their own accuracy (~1e-3).
   const double x = 1.3, y = -0.4;
   double a[2] = {0, 0}, b[2] = {0, 0};
   near->add_deflections(&x, &y, 1, &a[0], &a[1]);
