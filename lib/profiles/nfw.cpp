@@ -173,7 +173,12 @@ void NfwElliptical::add_deflections(const double* x, const double* y, std::size_
       gaussians().sum.add_deflections(x + start, y + start, m, alpha_x + start, alpha_y + start);
       continue;
     }
-    series_.frame_deflections(xp, yp, m, axp, ayp);
+    // A short last block is padded with the first ray (inside the window, as just checked).
+    for (std::size_t j = m; j < B; ++j) {
+      xp[j] = xp[0];
+      yp[j] = yp[0];
+    }
+    series_.frame_block(xp, yp, axp, ayp);
     for (std::size_t j = 0; j < m; ++j) {
       alpha_x[start + j] += cos_phi_ * axp[j] - sin_phi_ * ayp[j];
       alpha_y[start + j] += sin_phi_ * axp[j] + cos_phi_ * ayp[j];

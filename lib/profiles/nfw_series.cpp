@@ -137,85 +137,127 @@ bool NfwSeries::covers(const double* xp, const double* yp, std::size_t n) const 
   return inside;
 }
 
-void NfwSeries::frame_deflections(const double* xp_in, const double* yp_in, std::size_t n, double* axp,
-                                  double* ayp) const {
+namespace {
+
+// One pass of the double series over 32 rays: four 8-lane chains kept in registers (arrays of
+// vectors indexed in loops were spilled to the stack by GCC 12, 3x slower).
+[[gnu::always_inline]] inline void series_pass(const double* w, const double* log_x, const double* vr,
+                                               const double* vi, double* tr, double* ti, int terms_v,
+                                               const double* coefficients, const int* offsets,
+                                               const int* p_count, const int* q_count) {
+  Lanes w0, w1, w2, w3, l0, l1, l2, l3, vr0, vr1, vr2, vr3, vi0, vi1, vi2, vi3;
+  std::memcpy(&w0, w, sizeof(Lanes));
+  std::memcpy(&w1, w + kLanes, sizeof(Lanes));
+  std::memcpy(&w2, w + 2 * kLanes, sizeof(Lanes));
+  std::memcpy(&w3, w + 3 * kLanes, sizeof(Lanes));
+  std::memcpy(&l0, log_x, sizeof(Lanes));
+  std::memcpy(&l1, log_x + kLanes, sizeof(Lanes));
+  std::memcpy(&l2, log_x + 2 * kLanes, sizeof(Lanes));
+  std::memcpy(&l3, log_x + 3 * kLanes, sizeof(Lanes));
+  std::memcpy(&vr0, vr, sizeof(Lanes));
+  std::memcpy(&vr1, vr + kLanes, sizeof(Lanes));
+  std::memcpy(&vr2, vr + 2 * kLanes, sizeof(Lanes));
+  std::memcpy(&vr3, vr + 3 * kLanes, sizeof(Lanes));
+  std::memcpy(&vi0, vi, sizeof(Lanes));
+  std::memcpy(&vi1, vi + kLanes, sizeof(Lanes));
+  std::memcpy(&vi2, vi + 2 * kLanes, sizeof(Lanes));
+  std::memcpy(&vi3, vi + 3 * kLanes, sizeof(Lanes));
+  Lanes tr0{}, tr1{}, tr2{}, tr3{}, ti0{}, ti1{}, ti2{}, ti3{};
+  for (int n = terms_v - 1; n >= 0; --n) {
+    const double* cp = coefficients + offsets[n];
+    const int kp = p_count[n], kq = q_count[n];
+    const double* cq = cp + kp;
+    // p_n(w) and q_n(w) by Horner in w.
+    const double p_top = kp > 0 ? cp[kp - 1] : 0.0, q_top = kq > 0 ? cq[kq - 1] : 0.0;
+    Lanes p0 = Lanes{} + p_top, p1 = p0, p2 = p0, p3 = p0;
+    Lanes q0 = Lanes{} + q_top, q1 = q0, q2 = q0, q3 = q0;
+    for (int k = kp - 2; k >= 0; --k) {
+      const double c = cp[k];
+      p0 = p0 * w0 + c;
+      p1 = p1 * w1 + c;
+      p2 = p2 * w2 + c;
+      p3 = p3 * w3 + c;
+    }
+    for (int k = kq - 2; k >= 0; --k) {
+      const double c = cq[k];
+      q0 = q0 * w0 + c;
+      q1 = q1 * w1 + c;
+      q2 = q2 * w2 + c;
+      q3 = q3 * w3 + c;
+    }
+    p0 += l0 * q0;
+    p1 += l1 * q1;
+    p2 += l2 * q2;
+    p3 += l3 * q3;
+    // T = T v + (p_n + ln X q_n), complex.
+    Lanes re;
+    re = tr0 * vr0 - ti0 * vi0 + p0, ti0 = tr0 * vi0 + ti0 * vr0, tr0 = re;
+    re = tr1 * vr1 - ti1 * vi1 + p1, ti1 = tr1 * vi1 + ti1 * vr1, tr1 = re;
+    re = tr2 * vr2 - ti2 * vi2 + p2, ti2 = tr2 * vi2 + ti2 * vr2, tr2 = re;
+    re = tr3 * vr3 - ti3 * vi3 + p3, ti3 = tr3 * vi3 + ti3 * vr3, tr3 = re;
+  }
+  std::memcpy(tr, &tr0, sizeof(Lanes));
+  std::memcpy(tr + kLanes, &tr1, sizeof(Lanes));
+  std::memcpy(tr + 2 * kLanes, &tr2, sizeof(Lanes));
+  std::memcpy(tr + 3 * kLanes, &tr3, sizeof(Lanes));
+  std::memcpy(ti, &ti0, sizeof(Lanes));
+  std::memcpy(ti + kLanes, &ti1, sizeof(Lanes));
+  std::memcpy(ti + 2 * kLanes, &ti2, sizeof(Lanes));
+  std::memcpy(ti + 3 * kLanes, &ti3, sizeof(Lanes));
+}
+
+}  // namespace
+
+void NfwSeries::frame_block(const double (&xp_in)[kBlock], const double (&yp_in)[kBlock],
+                            double (&axp)[kBlock], double (&ayp)[kBlock]) const {
   const double q = q_, cq = (1.0 - q) * (1.0 + q) / (q * q);
   const double inv_rho2 = 1.0 / (q * q * rs_ * rs_);  // w = R^2/(q r_s)^2
   const double scale = 4.0 * kappa_s_ / q;          // alpha* = (2/(q z)) 2 kappa_s g R^2 T
-  const int terms_v = v_terms();
-  const double* coefficients = coefficients_.data();
   alignas(64) double xp[kBlock], yp[kBlock], rho2[kBlock], big_r2[kBlock], w[kBlock], log_x[kBlock];
   alignas(64) double vr[kBlock], vi[kBlock], gr[kBlock], gi[kBlock], tr[kBlock], ti[kBlock];
+  for (std::size_t j = 0; j < kBlock; ++j) {
+    double u = xp_in[j], v = yp_in[j];
+    detail::relocate_to_radial_minimum(u, v, q, kNfwRadialMinimum);
+    xp[j] = u;
+    yp[j] = v;
+    rho2[j] = u * u + v * v;
+    big_r2[j] = q * q * u * u + v * v;
+    w[j] = big_r2[j] * inv_rho2;
+  }
+  for (std::size_t j = 0; j < kBlock; ++j) log_x[j] = 0.5 * detail::vlog(w[j]);
+  for (std::size_t j = 0; j < kBlock; ++j) {
+    // zeta(R) = R^2 base, base = ((1-q^2)/q^2) conj(z)^2/|z|^4.
+    const double u = xp[j], v = yp[j];
+    const double b = cq / (rho2[j] * rho2[j]);
+    detail::pfaff_argument(big_r2[j], b * (u * u - v * v), b * (-2.0 * u * v), vr[j], vi[j], gr[j], gi[j]);
+  }
+  for (std::size_t j0 = 0; j0 < kBlock; j0 += kChains * kLanes) {
+    series_pass(w + j0, log_x + j0, vr + j0, vi + j0, tr + j0, ti + j0, v_terms(), coefficients_.data(),
+                offsets_.data(), p_count_.data(), q_count_.data());
+  }
+  for (std::size_t j = 0; j < kBlock; ++j) {
+    // S/R^2 = 2 kappa_s g T; alpha = (2/q) conj(S) z/|z|^2.
+    const double sr = big_r2[j] * (gr[j] * tr[j] - gi[j] * ti[j]);
+    const double si = big_r2[j] * (gr[j] * ti[j] + gi[j] * tr[j]);
+    const double k = scale / rho2[j];
+    axp[j] = k * (sr * xp[j] + si * yp[j]);
+    ayp[j] = k * (sr * yp[j] - si * xp[j]);
+  }
+}
+
+void NfwSeries::frame_deflections(const double* xp, const double* yp, std::size_t n, double* axp,
+                                  double* ayp) const {
+  alignas(64) double bx[kBlock], by[kBlock], bax[kBlock], bay[kBlock];
   for (std::size_t start = 0; start < n; start += kBlock) {
     const std::size_t m = std::min(kBlock, n - start);
+    // Short blocks are padded with a point on the major axis inside the window.
     for (std::size_t j = 0; j < kBlock; ++j) {
-      // Short blocks are padded with a point on the major axis inside the window.
-      double u = j < m ? xp_in[start + j] : 0.5 * x_max_ * rs_;
-      double v = j < m ? yp_in[start + j] : 0.0;
-      detail::relocate_to_radial_minimum(u, v, q, kNfwRadialMinimum);
-      xp[j] = u;
-      yp[j] = v;
-      const double p2 = u * u + v * v;
-      rho2[j] = p2;
-      big_r2[j] = q * q * u * u + v * v;
-      w[j] = big_r2[j] * inv_rho2;
+      bx[j] = j < m ? xp[start + j] : 0.5 * x_max_ * rs_;
+      by[j] = j < m ? yp[start + j] : 0.0;
     }
-    for (std::size_t j = 0; j < kBlock; ++j) log_x[j] = 0.5 * detail::vlog(w[j]);
-    for (std::size_t j = 0; j < kBlock; ++j) {
-      // zeta(R) = R^2 base, base = ((1-q^2)/q^2) conj(z)^2/|z|^4.
-      const double u = xp[j], v = yp[j];
-      const double b = cq / (rho2[j] * rho2[j]);
-      detail::pfaff_argument(big_r2[j], b * (u * u - v * v), b * (-2.0 * u * v), vr[j], vi[j], gr[j], gi[j]);
-    }
-    // T = sum_n v^n [p_n(w) + ln X q_n(w)], Horner in v outside, in w inside.
-    for (std::size_t j0 = 0; j0 < kBlock; j0 += kChains * kLanes) {
-      Lanes lw[kChains], ll[kChains], lvr[kChains], lvi[kChains], ltr[kChains], lti[kChains];
-      for (std::size_t c = 0; c < kChains; ++c) {
-        const std::size_t at = j0 + c * kLanes;
-        std::memcpy(&lw[c], w + at, sizeof(Lanes));
-        std::memcpy(&ll[c], log_x + at, sizeof(Lanes));
-        std::memcpy(&lvr[c], vr + at, sizeof(Lanes));
-        std::memcpy(&lvi[c], vi + at, sizeof(Lanes));
-        ltr[c] = Lanes{};
-        lti[c] = Lanes{};
-      }
-      for (int nv = terms_v - 1; nv >= 0; --nv) {
-        const double* cp = coefficients + offsets_[nv];
-        const int kp = p_count_[nv], kq = q_count_[nv];
-        const double* cqv = cp + kp;
-        Lanes p[kChains], pq[kChains];
-        for (std::size_t c = 0; c < kChains; ++c) {
-          p[c] = Lanes{} + (kp > 0 ? cp[kp - 1] : 0.0);
-          pq[c] = Lanes{} + (kq > 0 ? cqv[kq - 1] : 0.0);
-        }
-        for (int k = kp - 2; k >= 0; --k) {
-          const double ck = cp[k];
-          for (std::size_t c = 0; c < kChains; ++c) p[c] = p[c] * lw[c] + ck;
-        }
-        for (int k = kq - 2; k >= 0; --k) {
-          const double ck = cqv[k];
-          for (std::size_t c = 0; c < kChains; ++c) pq[c] = pq[c] * lw[c] + ck;
-        }
-        for (std::size_t c = 0; c < kChains; ++c) {
-          const Lanes coefficient = p[c] + ll[c] * pq[c];
-          const Lanes re = ltr[c] * lvr[c] - lti[c] * lvi[c] + coefficient;
-          lti[c] = ltr[c] * lvi[c] + lti[c] * lvr[c];
-          ltr[c] = re;
-        }
-      }
-      for (std::size_t c = 0; c < kChains; ++c) {
-        std::memcpy(tr + j0 + c * kLanes, &ltr[c], sizeof(Lanes));
-        std::memcpy(ti + j0 + c * kLanes, &lti[c], sizeof(Lanes));
-      }
-    }
-    for (std::size_t j = 0; j < m; ++j) {
-      // S/R^2 = 2 kappa_s g T; alpha = (2/q) conj(S) z/|z|^2.
-      const double sr = big_r2[j] * (gr[j] * tr[j] - gi[j] * ti[j]);
-      const double si = big_r2[j] * (gr[j] * ti[j] + gi[j] * tr[j]);
-      const double k = scale / rho2[j];
-      axp[start + j] = k * (sr * xp[j] + si * yp[j]);
-      ayp[start + j] = k * (sr * yp[j] - si * xp[j]);
-    }
+    frame_block(bx, by, bax, bay);
+    std::copy(bax, bax + m, axp + start);
+    std::copy(bay, bay + m, ayp + start);
   }
 }
 

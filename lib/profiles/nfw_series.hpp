@@ -57,6 +57,9 @@ class NfwSeries {
   // must have X <= x_max (the caller checks: see covers()).
   void frame_deflections(const double* xp, const double* yp, std::size_t n, double* axp,
                          double* ayp) const;
+  // The same on one full block (the caller pads), the kernel itself.
+  void frame_block(const double (&xp)[kNfwSeriesBlock], const double (&yp)[kNfwSeriesBlock],
+                   double (&axp)[kNfwSeriesBlock], double (&ayp)[kNfwSeriesBlock]) const;
   // True when every point has X <= x_max.
   bool covers(const double* xp, const double* yp, std::size_t n) const;
 
