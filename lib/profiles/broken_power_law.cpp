@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.hpp"
 
@@ -16,9 +17,10 @@ namespace {
 
 constexpr std::size_t kBlock = 128;
 
-// (e^{eps L} - 1)/eps for a given L = ln r; equals L at eps = 0. Branch-free: a Taylor series
-// of expm1(y)/y for |y| < 1/2 (terms to y^16/17!, < 1e-20), (exp(y) - 1)/y beyond.
-[[gnu::always_inline]] inline double phi_of_log(double log_r, double eps) {
+// Phi = (e^{eps L} - 1)/eps for a given L = ln r; equals L at eps = 0. Branch-free: L times a
+// Taylor series of expm1(y)/y for |y| < 1/2 (terms to y^16/17!, < 1e-20), (exp(y) - 1)/eps
+// beyond (where eps != 0; inv_eps = 1/eps, or 0 at eps = 0).
+[[gnu::always_inline]] inline double phi_of_log(double log_r, double eps, double inv_eps) {
   const double y = eps * log_r;
   // Horner, written out so the ray loop stays free of inner loops (vectorises).
   double p = 1.0 / 355687428096000.0;  // 1/17!
@@ -39,9 +41,8 @@ constexpr std::size_t kBlock = 128;
   p = p * y + 1.0 / 2.0;
   p = p * y + 1.0;
   const double w = std::abs(y) < 0.5 ? 1.0 : 0.0;
-  const double safe_y = w * 1.0 + (1.0 - w) * y;
-  const double large = (detail::vexp(safe_y) - 1.0) / safe_y;
-  return log_r * (w * p + (1.0 - w) * large);
+  const double large = (detail::vexp(y) - 1.0) * inv_eps;
+  return w * (log_r * p) + (1.0 - w) * large;
 }
 
 // Smallest N with |c_N| ratio^N / (1 - ratio * max(1, c_{N+1}/c_N)) <= tolerance for a
@@ -125,7 +126,7 @@ BrokenPowerLaw::BrokenPowerLaw(double centre_x, double centre_y, double q, doubl
   outer_kappa_ = kappa_break_ * std::pow(rb_, t2_);
   // E2 = eps * kB rb^t2 / (2 - t2) = kB rb^t2.
   outer_scale_ = outer_kappa_;
-  phi_break_ = phi_of_log(0.5 * detail::vlog(rb_ * rb_), eps);
+  phi_break_ = phi_of_log(0.5 * detail::vlog(rb_ * rb_), eps, eps != 0.0 ? 1.0 / eps : 0.0);
 
   const double f = (1.0 - q) / (1.0 + q);
   const double t1 = t1_;
@@ -156,7 +157,31 @@ BrokenPowerLaw::BrokenPowerLaw(double centre_x, double centre_y, double q, doubl
   while (inner_coefficients_.size() < terms) inner_coefficients_.push_back(inner_more());
   outer_coefficients_.clear();
   for (std::size_t n = 0; n < terms; ++n) outer_coefficients_.push_back(outer(static_cast<int>(n)));
+  // Outer rays' terms at rb, merged into one series in v(rb):
+  //   C1 rb^(2-t1) F1(rb) - E2 Phi(rb) Fb - E2 (Fb - 1)/eps
+  //   = 2/(1+s_b) sum_n [C1 rb^(2-t1) a_n - E2 (1 + eps Phi(rb)) e_n] v_b^n - E2 Phi(rb).
+  const double m1_break = inner_scale_ * detail::vexp(0.5 * (2.0 - t1_) * detail::vlog(rb_ * rb_));
+  for (std::size_t n = 0; n < terms; ++n) {
+    break_coefficients_.push_back(m1_break * inner_coefficients_[n] -
+                                  outer_scale_ * (1.0 + eps * phi_break_) * outer_coefficients_[n]);
+  }
 }
+
+namespace {
+
+using Lanes = double __attribute__((vector_size(64)));
+using LaneMask = long __attribute__((vector_size(64)));
+constexpr std::size_t kLanes = sizeof(Lanes) / sizeof(double);
+static_assert(kBlock % (2 * kLanes) == 0, "a block is a whole number of two-chain passes");
+
+Lanes load(const double* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof(Lanes));
+  return v;
+}
+void store(double* p, Lanes v) { std::memcpy(p, &v, sizeof(Lanes)); }
+
+}  // namespace
 
 void BrokenPowerLaw::add_deflections(const double* x, const double* y, std::size_t n,
                                      double* alpha_x, double* alpha_y) const {
@@ -172,97 +197,116 @@ void BrokenPowerLaw::add_deflections(const double* x, const double* y, std::size
   const double eps = 2.0 - t2_;
   const double inner_half_exponent = 0.5 * (2.0 - t1_);
   const double tiny = 1e-300;
-  const std::size_t terms = inner_coefficients_.size();
+  const int terms = static_cast<int>(inner_coefficients_.size());
   const double* a = inner_coefficients_.data();
   const double* e = outer_coefficients_.data();
+  const double* b = break_coefficients_.data();
+  const double e2 = outer_scale_, e2_phi_break = outer_scale_ * phi_break_, two_over_q = 2.0 / q;
 
-  double xp[kBlock], yp[kBlock], rho2[kBlock], m1[kBlock], phi2[kBlock];
-  double r1sq[kBlock], r2sq[kBlock], base_r[kBlock], base_i[kBlock];
-  // Pfaff arguments v and prefactors 2/(1+s) at r1 = min(R, rb), r2 = max(R, rb), rb.
-  double v1r[kBlock], v1i[kBlock], g1r[kBlock], g1i[kBlock];
-  double v2r[kBlock], v2i[kBlock], g2r[kBlock], g2i[kBlock];
-  double vbr[kBlock], vbi[kBlock], gbr[kBlock], gbi[kBlock];
-  double p1r[kBlock], p1i[kBlock], p2r[kBlock], p2i[kBlock], pbr[kBlock], pbi[kBlock];
+  // Only two Pfaff arguments per ray: v(R) and v(rb) (header). Series A runs at v(R) with the
+  // a_n for inner rays and at v(rb) with the merged break coefficients b_n for outer rays;
+  // series B is H at v(R), used by outer rays only.
+  const double inv_eps = eps != 0.0 ? 1.0 / eps : 0.0, rmin2 = rmin * rmin;
+  alignas(64) double xp[kBlock], yp[kBlock], inv_rho2[kBlock], big_r2[kBlock], log_r2[kBlock];
+  alignas(64) double m1[kBlock], phi2[kBlock], base_r[kBlock], base_i[kBlock], inner[kBlock];
+  alignas(64) double vr[kBlock], vi[kBlock], gr[kBlock], gi[kBlock];
+  alignas(64) double vbr[kBlock], vbi[kBlock], gbr[kBlock], gbi[kBlock];
+  alignas(64) double par[kBlock], pai[kBlock], pbr[kBlock], pbi[kBlock];
 
   for (std::size_t start = 0; start < n; start += kBlock) {
     const std::size_t m = std::min(kBlock, n - start);
-    for (std::size_t j = 0; j < m; ++j) {
+    // Full blocks (constant trip counts vectorise): a short one is padded with its first ray.
+    double closest = 1e300;
+    for (std::size_t j = 0; j < kBlock; ++j) {
+      const std::size_t at = start + (j < m ? j : 0);
       double u, v;
-      frame_.to_frame(x[start + j], y[start + j], u, v);
-      detail::relocate_to_radial_minimum(u, v, q, rmin);
+      frame_.to_frame(x[at], y[at], u, v);
       xp[j] = u;
       yp[j] = v;
-      const double p2 = u * u + v * v;  // |z|^2
-      rho2[j] = p2;
-      const double big_r2 = q * q * u * u + v * v;
+      closest = std::min(closest, u * u + v * v / (q * q));
+    }
+    // Rays within radial_minimum of the centre are rare: move them only in blocks that have one.
+    if (closest < rmin2) {
+      for (std::size_t j = 0; j < kBlock; ++j) detail::relocate_to_radial_minimum(xp[j], yp[j], q, rmin);
+    }
+    for (std::size_t j = 0; j < kBlock; ++j) {
+      const double u = xp[j], v = yp[j];
+      const double inv_p2 = 1.0 / (u * u + v * v);  // 1/|z|^2
+      inv_rho2[j] = inv_p2;
+      const double r2 = std::max(q * q * u * u + v * v, tiny);
+      big_r2[j] = r2;
+      inner[j] = r2 <= rb2 ? 1.0 : 0.0;
       // zeta(r) = r^2 * base, base = ((1-q^2)/q^2) conj(z)^2/|z|^4.
-      const double scale = cq / (p2 * p2);
-      r1sq[j] = std::max(std::min(big_r2, rb2), tiny);
-      r2sq[j] = std::max(big_r2, rb2);
+      const double scale = cq * inv_p2 * inv_p2;
       base_r[j] = scale * (u * u - v * v);
       base_i[j] = scale * (-2.0 * u * v);
     }
     // Separate short loops: one long body defeats GCC's if-conversion and vectorisation.
-    for (std::size_t j = 0; j < m; ++j) {
-      detail::pfaff_argument(r1sq[j], base_r[j], base_i[j], v1r[j], v1i[j], g1r[j], g1i[j]);
+    for (std::size_t j = 0; j < kBlock; ++j) {
+      detail::pfaff_argument(big_r2[j], base_r[j], base_i[j], vr[j], vi[j], gr[j], gi[j]);
     }
-    for (std::size_t j = 0; j < m; ++j) {
-      detail::pfaff_argument(r2sq[j], base_r[j], base_i[j], v2r[j], v2i[j], g2r[j], g2i[j]);
-    }
-    for (std::size_t j = 0; j < m; ++j) {
+    for (std::size_t j = 0; j < kBlock; ++j) {
       detail::pfaff_argument(rb2, base_r[j], base_i[j], vbr[j], vbi[j], gbr[j], gbi[j]);
     }
-    for (std::size_t j = 0; j < m; ++j) {
-      m1[j] = inner_scale_ * detail::vexp(inner_half_exponent * detail::vlog(r1sq[j]));
+    double any_inner = 0.0;
+    for (std::size_t j = 0; j < kBlock; ++j) {
+      log_r2[j] = detail::vlog(big_r2[j]);
+      any_inner += inner[j];
     }
-    for (std::size_t j = 0; j < m; ++j) {
-      phi2[j] = phi_of_log(0.5 * detail::vlog(r2sq[j]), eps);
+    // m1 = C1 R^(2-t1) only matters for inner rays (rare: R <= rb).
+    if (any_inner > 0.0) {
+      for (std::size_t j = 0; j < kBlock; ++j) m1[j] = inner_scale_ * detail::vexp(inner_half_exponent * log_r2[j]);
+    } else {
+      std::fill(m1, m1 + kBlock, 0.0);
     }
-    for (std::size_t j = 0; j < m; ++j) {
-      p1r[j] = a[terms - 1];
-      p1i[j] = 0.0;
-      p2r[j] = pbr[j] = e[terms - 1];
-      p2i[j] = pbi[j] = 0.0;
-    }
-    // One Horner pass for the three series: G_t1(v1), H(v2), H(vb).
-    for (std::size_t k = terms - 1; k-- > 0;) {
-      const double ak = a[k], ek = e[k];
-      for (std::size_t j = 0; j < m; ++j) {
-        double re = p1r[j] * v1r[j] - p1i[j] * v1i[j] + ak;
-        double im = p1r[j] * v1i[j] + p1i[j] * v1r[j];
-        p1r[j] = re;
-        p1i[j] = im;
-        re = p2r[j] * v2r[j] - p2i[j] * v2i[j] + ek;
-        im = p2r[j] * v2i[j] + p2i[j] * v2r[j];
-        p2r[j] = re;
-        p2i[j] = im;
-        re = pbr[j] * vbr[j] - pbi[j] * vbi[j] + ek;
-        im = pbr[j] * vbi[j] + pbi[j] * vbr[j];
-        pbr[j] = re;
-        pbi[j] = im;
+    for (std::size_t j = 0; j < kBlock; ++j) phi2[j] = phi_of_log(0.5 * log_r2[j], eps, inv_eps);
+    // Horner over the terms with the accumulators in registers: two 8-lane chains per series.
+    for (std::size_t j0 = 0; j0 < kBlock; j0 += 2 * kLanes) {
+      const std::size_t j1 = j0 + kLanes;
+      const LaneMask in0 = load(inner + j0) > 0.0, in1 = load(inner + j1) > 0.0;
+      // Series A's argument: v(R) for inner rays, v(rb) for outer ones.
+      const Lanes ar0 = in0 ? load(vr + j0) : load(vbr + j0), ai0 = in0 ? load(vi + j0) : load(vbi + j0);
+      const Lanes ar1 = in1 ? load(vr + j1) : load(vbr + j1), ai1 = in1 ? load(vi + j1) : load(vbi + j1);
+      const Lanes br0 = load(vr + j0), bi0 = load(vi + j0), br1 = load(vr + j1), bi1 = load(vi + j1);
+      const Lanes a_top = Lanes{} + a[terms - 1], b_top = Lanes{} + b[terms - 1];
+      Lanes pa_r0 = in0 ? a_top : b_top, pa_i0{}, pa_r1 = in1 ? a_top : b_top, pa_i1{};
+      Lanes pb_r0 = Lanes{} + e[terms - 1], pb_i0{}, pb_r1 = pb_r0, pb_i1{};
+      for (int k = terms - 2; k >= 0; --k) {
+        const Lanes ak = Lanes{} + a[k], bk = Lanes{} + b[k];
+        const double ek = e[k];
+        const Lanes c0 = in0 ? ak : bk, c1 = in1 ? ak : bk;
+        Lanes re;
+        re = pa_r0 * ar0 - pa_i0 * ai0 + c0, pa_i0 = pa_r0 * ai0 + pa_i0 * ar0, pa_r0 = re;
+        re = pa_r1 * ar1 - pa_i1 * ai1 + c1, pa_i1 = pa_r1 * ai1 + pa_i1 * ar1, pa_r1 = re;
+        re = pb_r0 * br0 - pb_i0 * bi0 + ek, pb_i0 = pb_r0 * bi0 + pb_i0 * br0, pb_r0 = re;
+        re = pb_r1 * br1 - pb_i1 * bi1 + ek, pb_i1 = pb_r1 * bi1 + pb_i1 * br1, pb_r1 = re;
       }
+      store(par + j0, pa_r0);
+      store(pai + j0, pa_i0);
+      store(par + j1, pa_r1);
+      store(pai + j1, pa_i1);
+      store(pbr + j0, pb_r0);
+      store(pbi + j0, pb_i0);
+      store(pbr + j1, pb_r1);
+      store(pbi + j1, pb_i1);
     }
     for (std::size_t j = 0; j < m; ++j) {
-      // F1 = 2/(1+s1) G_t1(v1).
-      const double f1r = g1r[j] * p1r[j] - g1i[j] * p1i[j];
-      const double f1i = g1r[j] * p1i[j] + g1i[j] * p1r[j];
-      // (F - 1)/eps = 2/(1+s) H(v), F = 1 + eps (F - 1)/eps.
-      const double h2r = g2r[j] * p2r[j] - g2i[j] * p2i[j];
-      const double h2i = g2r[j] * p2i[j] + g2i[j] * p2r[j];
-      const double hbr = gbr[j] * pbr[j] - gbi[j] * pbi[j];
-      const double hbi = gbr[j] * pbi[j] + gbi[j] * pbr[j];
-      const double f2r = 1.0 + eps * h2r, f2i = eps * h2i;
-      const double fbr = 1.0 + eps * hbr, fbi = eps * hbi;
-      // Outer bracket: Phi(r2) F2 - Phi(rb) Fb + (F2 - 1)/eps - (Fb - 1)/eps (0 for inner rays).
-      const double outer_r = phi2[j] * f2r - phi_break_ * fbr + (h2r - hbr);
-      const double outer_i = phi2[j] * f2i - phi_break_ * fbi + (h2i - hbi);
-      // Inner rays have r2 = rb, so the bracket is zero up to rounding; the rounding (of Phi(rb)
-      // here against phi_break_) would swamp the inner term ~ R^(2-t1) at small R: mask it.
-      const double outer_weight = r2sq[j] > rb2 ? outer_scale_ : 0.0;
-      const double sr = m1[j] * f1r + outer_weight * outer_r;
-      const double si = m1[j] * f1i + outer_weight * outer_i;
+      // Inner rays: S = m1(R) F1(R), F1 = 2/(1+s) G_t1(v(R)).
+      const double f1r = gr[j] * par[j] - gi[j] * pai[j];
+      const double f1i = gr[j] * pai[j] + gi[j] * par[j];
+      // Outer rays: S = 2/(1+s_b) A(v(rb)) - E2 Phi(rb) + E2 [Phi(R) + (1 + eps Phi(R)) h(R)],
+      // h = 2/(1+s) H(v(R)) = (F(R) - 1)/eps: the eBPL's outer bracket with every rb term
+      // merged into A's coefficients b_n (constructor).
+      const double hr = gr[j] * pbr[j] - gi[j] * pbi[j];
+      const double hi = gr[j] * pbi[j] + gi[j] * pbr[j];
+      const double grow = 1.0 + eps * phi2[j];
+      const double outer_r = gbr[j] * par[j] - gbi[j] * pai[j] - e2_phi_break + e2 * (phi2[j] + grow * hr);
+      const double outer_i = gbr[j] * pai[j] + gbi[j] * par[j] + e2 * grow * hi;
+      const double w = inner[j];
+      const double sr = w * (m1[j] * f1r) + (1.0 - w) * outer_r;
+      const double si = w * (m1[j] * f1i) + (1.0 - w) * outer_i;
       // alpha* = (2/q) S conj(z)/|z|^2, so alpha = (2/q) conj(S) z/|z|^2.
-      const double k = 2.0 / (q * rho2[j]);
+      const double k = two_over_q * inv_rho2[j];
       const double axp = k * (sr * xp[j] + si * yp[j]);
       const double ayp = k * (sr * yp[j] - si * xp[j]);
       alpha_x[start + j] += c * axp - s * ayp;

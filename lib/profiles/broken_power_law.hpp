@@ -73,6 +73,7 @@ class BrokenPowerLaw final : public MassProfile {
   double phi_break_ = 0;     // Phi(rb) = (rb^eps - 1)/eps
   std::vector<double> inner_coefficients_;   // a_n(t1)
   std::vector<double> outer_coefficients_;   // e_n = (a_n(t2) - 1)/eps, same length
+  std::vector<double> break_coefficients_;   // outer rays' rb terms merged (constructor)
   std::shared_ptr<const PowerLaw> single_;   // break_radius = 0: the single power law
 };
 

@@ -85,14 +85,29 @@ namespace sublens::profiles::detail {
   return s + 0.5 * r * (x - s * s);
 }
 
+// sqrt(x) as vsqrt, and 1/sqrt(x) from the same Newton iteration (no division).
+[[gnu::always_inline]] inline void vsqrt_and_inverse(double x, double& root, double& inverse) {
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  double r = std::bit_cast<double>(0x5FE6EB50C7B537A9ull - (bits >> 1));
+  const double half_x = 0.5 * x;
+  r = r * (1.5 - half_x * r * r);
+  r = r * (1.5 - half_x * r * r);
+  r = r * (1.5 - half_x * r * r);
+  r = r * (1.5 - half_x * r * r);
+  const double s = x * r;
+  root = s + 0.5 * r * (x - s * s);
+  inverse = r;
+}
+
 // Principal square root of a + i b (never called at a = b = 0 here). Branch-free.
 [[gnu::always_inline]] inline void complex_sqrt(double a, double b, double& re, double& im) {
   const double modulus = detail::vsqrt(a * a + b * b);
-  const double root = detail::vsqrt(0.5 * (modulus + std::abs(a)));
+  double root, inverse_root;
+  vsqrt_and_inverse(0.5 * (modulus + std::abs(a)), root, inverse_root);
   // Both candidates are finite, so an arithmetic blend replaces the branch (a select of values
   // from divisions is not if-converted under -ftrapping-math, which stops vectorisation).
-  const double other = 0.5 * std::abs(b) / root;
-  const double im_right = 0.5 * b / root;
+  const double other = 0.5 * std::abs(b) * inverse_root;
+  const double im_right = 0.5 * b * inverse_root;
   const double im_left = std::copysign(root, b);
   const double w = a >= 0.0 ? 1.0 : 0.0;
   re = w * root + (1.0 - w) * other;
