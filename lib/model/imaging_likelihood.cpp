@@ -1,5 +1,6 @@
 #include "model/imaging_likelihood.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -71,15 +72,12 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
   }
 }
 
-void ImagingLikelihood::deflections(const profiles::ProfileContext& model_context,
-                                    const std::vector<profiles::ProfileSpec>& mass, double* alpha_x,
-                                    double* alpha_y) const {
+std::vector<ImagingLikelihood::MassTerm> ImagingLikelihood::mass_terms(
+    const profiles::ProfileContext& model_context, const std::vector<profiles::ProfileSpec>& mass) const {
   // Deflections are only ever asked at these rays: decompositions may be fitted inside them.
   profiles::ProfileContext context = model_context;
   context.deflection_window = ray_radius_max_;
   const std::size_t n = ray_x_.size();
-  std::fill(alpha_x, alpha_x + n, 0.0);
-  std::fill(alpha_y, alpha_y + n, 0.0);
   {
     std::lock_guard<std::mutex> lock(cache_mutex_);
     if (linear_cache_.size() < mass.size()) {
@@ -88,6 +86,7 @@ void ImagingLikelihood::deflections(const profiles::ProfileContext& model_contex
       }
     }
   }
+  std::vector<MassTerm> terms;
   for (std::size_t i = 0; i < mass.size(); ++i) {
     const profiles::ProfileSpec& spec = mass[i];
     if (is_linear_in_mass_to_light(spec)) {
@@ -102,15 +101,31 @@ void ImagingLikelihood::deflections(const profiles::ProfileContext& model_contex
         cache.usable = true;
       });
       if (cache.usable && same_except_mass_to_light(spec, cache.key)) {
-        const double psi = spec.values.at("mass_to_light");
-        for (std::size_t k = 0; k < n; ++k) {
-          alpha_x[k] += psi * cache.alpha_x[k];
-          alpha_y[k] += psi * cache.alpha_y[k];
-        }
+        terms.push_back({nullptr, &cache, spec.values.at("mass_to_light")});
         continue;
       }
     }
-    profiles::make_mass_profile(spec, context)->add_deflections(ray_x_.data(), ray_y_.data(), n, alpha_x, alpha_y);
+    terms.push_back({profiles::make_mass_profile(spec, context), nullptr, 0.0});
+  }
+  return terms;
+}
+
+void ImagingLikelihood::deflections(const std::vector<MassTerm>& terms, std::size_t start, std::size_t count,
+                                    double* alpha_x, double* alpha_y) const {
+  std::fill(alpha_x, alpha_x + count, 0.0);
+  std::fill(alpha_y, alpha_y + count, 0.0);
+  for (const MassTerm& term : terms) {
+    if (term.cache) {
+      const double psi = term.mass_to_light;
+      const double* cx = term.cache->alpha_x.data() + start;
+      const double* cy = term.cache->alpha_y.data() + start;
+      for (std::size_t k = 0; k < count; ++k) {
+        alpha_x[k] += psi * cx[k];
+        alpha_y[k] += psi * cy[k];
+      }
+    } else {
+      term.profile->add_deflections(ray_x_.data() + start, ray_y_.data() + start, count, alpha_x, alpha_y);
+    }
   }
 }
 
@@ -119,18 +134,25 @@ void ImagingLikelihood::model_image(const profiles::ProfileContext& context,
                                     const std::vector<profiles::ProfileSpec>& source,
                                     std::vector<double>& out) const {
   const std::size_t n = ray_x_.size();
-  thread_local std::vector<double> alpha_x, alpha_y, intensity, binned;
-  alpha_x.resize(n);
-  alpha_y.resize(n);
+  const std::vector<MassTerm> terms = mass_terms(context, mass);
+  std::vector<profiles::LightProfilePtr> lights;
+  for (const auto& spec : source) lights.push_back(profiles::make_light_profile(spec, context));
+  thread_local std::vector<double> intensity, binned;
   intensity.assign(n, 0.0);
-  deflections(context, mass, alpha_x.data(), alpha_y.data());
-  // beta = theta - alpha, reusing the deflection buffers.
-  for (std::size_t k = 0; k < n; ++k) {
-    alpha_x[k] = ray_x_[k] - alpha_x[k];
-    alpha_y[k] = ray_y_[k] - alpha_y[k];
-  }
-  for (const auto& spec : source) {
-    profiles::make_light_profile(spec, context)->add_intensity(alpha_x.data(), alpha_y.data(), n, intensity.data());
+  // Deflections, traced positions and source light one block of rays at a time, so that the
+  // profiles' passes over the rays stay in L1 (over all 53k rays at once each pass went
+  // through memory: ~10% of an eBPL likelihood).
+  constexpr std::size_t kRays = 1024;
+  alignas(64) double bx[kRays], by[kRays];
+  for (std::size_t start = 0; start < n; start += kRays) {
+    const std::size_t m = std::min(kRays, n - start);
+    deflections(terms, start, m, bx, by);
+    // beta = theta - alpha, in place.
+    for (std::size_t k = 0; k < m; ++k) {
+      bx[k] = ray_x_[start + k] - bx[k];
+      by[k] = ray_y_[start + k] - by[k];
+    }
+    for (const auto& light : lights) light->add_intensity(bx, by, m, intensity.data() + start);
   }
   const std::size_t mask_pixels = mask_grid_.pixel_count(), blurring_pixels = blurring_grid_.pixel_count();
   binned.resize(mask_pixels + blurring_pixels);

@@ -22,6 +22,7 @@
 #include "io/json.hpp"
 #include "lensing/grid.hpp"
 #include "model/parameterisation.hpp"
+#include "profiles/profile.hpp"
 
 namespace sublens::model {
 
@@ -63,9 +64,18 @@ class ImagingLikelihood {
   const imaging::Mask& mask() const { return mask_; }
 
  private:
-  // alpha at every ray (mask sub-grid then blurring sub-grid), with the linear-in-M/L cache.
-  void deflections(const profiles::ProfileContext& context, const std::vector<profiles::ProfileSpec>& mass,
-                   double* alpha_x, double* alpha_y) const;
+  struct LinearCache;
+  // One mass profile of a call: built, or the linear-in-M/L cache scaled by mass_to_light.
+  struct MassTerm {
+    profiles::MassProfilePtr profile;
+    const LinearCache* cache = nullptr;
+    double mass_to_light = 0;
+  };
+  std::vector<MassTerm> mass_terms(const profiles::ProfileContext& context,
+                                   const std::vector<profiles::ProfileSpec>& mass) const;
+  // alpha at rays [start, start + count) (mask sub-grid then blurring sub-grid).
+  void deflections(const std::vector<MassTerm>& terms, std::size_t start, std::size_t count, double* alpha_x,
+                   double* alpha_y) const;
   // The blurred model on the mask pixels.
   void model_image(const profiles::ProfileContext& context, const std::vector<profiles::ProfileSpec>& mass,
                    const std::vector<profiles::ProfileSpec>& source, std::vector<double>& out) const;

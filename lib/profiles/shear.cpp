@@ -1,3 +1,7 @@
+// GCC's -O2 "very cheap" cost model leaves loops with a remainder scalar: the dynamic model
+// for this file (the likelihood calls shear on every ray).
+#pragma GCC optimize("vect-cost-model=dynamic")
+
 #include "profiles/shear.hpp"
 
 #include <cmath>
