@@ -6,7 +6,9 @@
 #include "profiles/broken_power_law.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "core/error.hpp"
@@ -17,32 +19,40 @@ namespace {
 
 constexpr std::size_t kBlock = 128;
 
-// Phi = (e^{eps L} - 1)/eps for a given L = ln r; equals L at eps = 0. Branch-free: L times a
-// Taylor series of expm1(y)/y for |y| < 1/2 (terms to y^16/17!, < 1e-20), (exp(y) - 1)/eps
-// beyond (where eps != 0; inv_eps = 1/eps, or 0 at eps = 0).
+// Phi = (e^{eps L} - 1)/eps for a given L = ln r; equals L at eps = 0 (inv_eps = 1/eps, or 0
+// at eps = 0). Branch-free expm1: y = k ln2 + r (Cody-Waite, |r| <= ln2/2), expm1(y) =
+// 2^k expm1(r) + (2^k - 1), expm1(r) by its Taylor polynomial to r^14/14! (< 2e-19 relative);
+// exact where it matters (k = 0, small y), no cancellation beyond (|y| > ln2/2).
 [[gnu::always_inline]] inline double phi_of_log(double log_r, double eps, double inv_eps) {
-  const double y = eps * log_r;
+  constexpr double kLog2e = 1.44269504088896340736;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kShifter = 6755399441055744.0;  // 1.5 * 2^52: rounds to an integer
+  double y = eps * log_r;
+  y = y < -700.0 ? -700.0 : (y > 700.0 ? 700.0 : y);
+  const double shifted = y * kLog2e + kShifter;
+  const double k = shifted - kShifter;
+  const std::int64_t ki = std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kShifter);
+  const double r = (y - k * kLn2Hi) - k * kLn2Lo;
   // Horner, written out so the ray loop stays free of inner loops (vectorises).
-  double p = 1.0 / 355687428096000.0;  // 1/17!
-  p = p * y + 1.0 / 20922789888000.0;
-  p = p * y + 1.0 / 1307674368000.0;
-  p = p * y + 1.0 / 87178291200.0;
-  p = p * y + 1.0 / 6227020800.0;
-  p = p * y + 1.0 / 479001600.0;
-  p = p * y + 1.0 / 39916800.0;
-  p = p * y + 1.0 / 3628800.0;
-  p = p * y + 1.0 / 362880.0;
-  p = p * y + 1.0 / 40320.0;
-  p = p * y + 1.0 / 5040.0;
-  p = p * y + 1.0 / 720.0;
-  p = p * y + 1.0 / 120.0;
-  p = p * y + 1.0 / 24.0;
-  p = p * y + 1.0 / 6.0;
-  p = p * y + 1.0 / 2.0;
-  p = p * y + 1.0;
-  const double w = std::abs(y) < 0.5 ? 1.0 : 0.0;
-  const double large = (detail::vexp(y) - 1.0) * inv_eps;
-  return w * (log_r * p) + (1.0 - w) * large;
+  double p = 1.0 / 87178291200.0;  // 1/14!
+  p = p * r + 1.0 / 6227020800.0;
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r * r + r;  // expm1(r)
+  const double scale = std::bit_cast<double>(std::bit_cast<std::int64_t>(1.0) + (ki << 52));  // 2^k
+  const double expm1_y = scale * p + (scale - 1.0);
+  const double w = eps == 0.0 ? 1.0 : 0.0;
+  return w * log_r + (1.0 - w) * (expm1_y * inv_eps);
 }
 
 // Smallest N with |c_N| ratio^N / (1 - ratio * max(1, c_{N+1}/c_N)) <= tolerance for a
