@@ -4,7 +4,10 @@
 //   likelihood/decomposed_cored_sersic        3 cored-Sersic stars (cached at Psi = 1, scaled)
 //                                             + elliptical nfw + shear, cored Sersic source
 //   likelihood/part/*                          the stages on the same rays: deflections of the
-//                                             lens, the source light, the PSF blurring
+//                                             lens, the source light, the PSF blurring; the
+//                                             elliptical NFW by its exact series (nfw_series,
+//                                             its terms) and, for comparison, by the 12-15
+//                                             windowed Gaussians it replaced
 // Dataset: simulate's Table 1 settings (0.05" pixels, 9x9 PSF of sigma 0.05", S/N 80) with the
 // image grown to hold the 3" mask; likelihood mask radius 3", 2x2 sub-grid.
 // Goals (issue 6): eBPL <= 1 ms, decomposed <= 2 ms; anchor PyAutoLens ~10 ms per parametric
@@ -24,6 +27,7 @@
 #include "lensing/grid.hpp"
 #include "lensing/lens_model.hpp"
 #include "model/imaging_likelihood.hpp"
+#include "profiles/nfw.hpp"
 #include "profiles/registry.hpp"
 
 namespace {
@@ -150,7 +154,33 @@ int main() {
       for (const auto& p : profiles) p->add_deflections(grid.x(), grid.y(), n, ax.data(), ay.data());
       sink += ax[n / 2];
     });
-    report("likelihood/part/deflections_" + name, t, field("rays", static_cast<double>(n)));
+    std::string extra = field("rays", static_cast<double>(n));
+    for (const auto& p : profiles) {
+      if (const auto* nfw = dynamic_cast<const profiles::NfwElliptical*>(p.get())) {
+        // 1 = the exact series of profiles/nfw_series.hpp, 0 = Gaussians.
+        extra += field("nfw_series", nfw->uses_series() ? 1.0 : 0.0) +
+                 field("nfw_series_terms", nfw->uses_series() ? nfw->series().terms() : 0.0);
+      }
+    }
+    report("likelihood/part/deflections_" + name, t, extra);
+  }
+  // The elliptical NFW as before the series: Gaussians fitted inside the window (for comparison).
+  {
+    const auto& v = mass_decomposed[3].values;
+    const double rs = v.at("scale_radius");
+    const profiles::NfwElliptical gaussians(v.at("centre_x"), v.at("centre_y"), v.at("q"), v.at("phi"),
+                                            v.at("kappa_s"), rs,
+                                            profiles::DecompositionSettings::nfw_window(context.numerics, rs,
+                                                                                        windowed.deflection_window));
+    const Timing t = median_seconds(15, 10, [&] {
+      std::fill(ax.begin(), ax.end(), 0.0);
+      std::fill(ay.begin(), ay.end(), 0.0);
+      gaussians.add_deflections(grid.x(), grid.y(), n, ax.data(), ay.data());
+      sink += ax[n / 2];
+    });
+    report("likelihood/part/deflections_nfw_windowed_gaussians", t,
+           field("rays", static_cast<double>(n)) +
+               field("gaussians", static_cast<double>(gaussians.decomposition().sigmas.size())));
   }
   const auto source_profile = profiles::make_light_profile(light[0], context);
   const Timing t_source = median_seconds(15, 10, [&] {
