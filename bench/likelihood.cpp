@@ -1,6 +1,7 @@
 // Parametric-source imaging likelihood on a Table 1 dataset (issue 6 item 6): one JSON object
 // per line with the median seconds of one evaluation on one core, and its breakdown.
 //   likelihood/ebpl_shear_cored_sersic        broken_power_law + shear, cored Sersic source
+//   likelihood/ebpl_shear_cored_sersic_blurring_1x1   the same with the blurring ring at 1x1
 //   likelihood/decomposed_cored_sersic        3 cored-Sersic stars (cached at Psi = 1, scaled)
 //                                             + elliptical nfw + shear, cored Sersic source
 //   likelihood/part/*                          the stages on the same rays: deflections of the
@@ -124,6 +125,18 @@ int main() {
   const Timing t_ebpl = median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_ebpl, light); });
   report("likelihood/ebpl_shear_cored_sersic", t_ebpl,
          sizes + field("goal_s", 1e-3) + field("speedup_vs_pyautolens", 10e-3 / t_ebpl.cpu));
+  // The blurring ring at 1x1 (LikelihoodSettings::blurring_sub_grid, PyAutoLens's choice; not
+  // the default): its time, and how far its ln L moves from the default's.
+  model::LikelihoodSettings ring_settings = settings;
+  ring_settings.blurring_sub_grid = 1;
+  const model::ImagingLikelihood ring_likelihood(mock.dataset, ring_settings);
+  const double ln_l = likelihood.log_likelihood(context, mass_ebpl, light);
+  const double ln_l_ring = ring_likelihood.log_likelihood(context, mass_ebpl, light);
+  const Timing t_ring =
+      median_seconds(15, 20, [&] { sink += ring_likelihood.log_likelihood(context, mass_ebpl, light); });
+  report("likelihood/ebpl_shear_cored_sersic_blurring_1x1", t_ring,
+         field("rays", static_cast<double>(ring_likelihood.ray_count())) + field("delta_ln_l", ln_l_ring - ln_l) +
+             field("goal_s", 1e-3));
   const Timing t_dec =
       median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_decomposed, light); });
   report("likelihood/decomposed_cored_sersic", t_dec,

@@ -29,9 +29,16 @@ bool same_except_mass_to_light(const profiles::ProfileSpec& a, const profiles::P
 
 LikelihoodSettings LikelihoodSettings::from_json(const io::JsonNode& node, bool allow_extra) {
   LikelihoodSettings settings;
-  if (!allow_extra) node.reject_unknown_keys({"mask_radius", "sub_grid"});
+  if (!allow_extra) node.reject_unknown_keys({"mask_radius", "sub_grid", "blurring_sub_grid"});
   settings.mask_radius = node.number_or("mask_radius", settings.mask_radius);
   if (node.has("sub_grid")) settings.sub_grid = static_cast<int>(node.at("sub_grid").integer());
+  if (node.has("blurring_sub_grid")) {
+    settings.blurring_sub_grid = static_cast<int>(node.at("blurring_sub_grid").integer());
+    if (settings.blurring_sub_grid < 1 || settings.blurring_sub_grid > 16) {
+      throw core::DataError(node.where(), "blurring_sub_grid out of range", std::to_string(settings.blurring_sub_grid),
+                            "1 to 16");
+    }
+  }
   if (!(settings.mask_radius > 0)) {
     throw core::DataError(node.where(), "mask_radius must be positive", core::to_string_exact(settings.mask_radius));
   }
@@ -41,7 +48,11 @@ LikelihoodSettings LikelihoodSettings::from_json(const io::JsonNode& node, bool 
   return settings;
 }
 
-io::Json LikelihoodSettings::to_json() const { return {{"mask_radius", mask_radius}, {"sub_grid", sub_grid}}; }
+io::Json LikelihoodSettings::to_json() const {
+  io::Json json = {{"mask_radius", mask_radius}, {"sub_grid", sub_grid}};
+  if (blurring_sub_grid > 0) json["blurring_sub_grid"] = blurring_sub_grid;  // written only when set
+  return json;
+}
 
 ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const LikelihoodSettings& settings)
     : settings_(settings), ny_(dataset.ny()), nx_(dataset.nx()), pixel_scale_(dataset.pixel_scale) {
@@ -50,7 +61,8 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
   convolver_ = std::make_unique<imaging::Convolver>(mask_, dataset.psf);
   const lensing::ImageShape shape{ny_, nx_, pixel_scale_};
   mask_grid_ = lensing::ImageGrid::from_pixels(shape, convolver_->mask_pixels(), settings.sub_grid);
-  blurring_grid_ = lensing::ImageGrid::from_pixels(shape, convolver_->blurring_pixels(), settings.sub_grid);
+  blurring_grid_ = lensing::ImageGrid::from_pixels(
+      shape, convolver_->blurring_pixels(), settings.blurring_sub_grid > 0 ? settings.blurring_sub_grid : settings.sub_grid);
   if (mask_grid_.pixel_count() == 0) {
     throw core::DataError(core::Location{"", "mask"}, "the mask leaves no pixels",
                           "mask radius " + core::to_string_exact(settings.mask_radius) + "\"",

@@ -29,7 +29,13 @@ namespace sublens::model {
 struct LikelihoodSettings {
   double mask_radius = 3.0;  // arcsec, circular about (0, 0), intersected with the dataset MASK
   int sub_grid = 2;          // sub-pixels per side for fitting (4 for simulation)
-  // Reads {"mask_radius": .., "sub_grid": ..}; unknown keys are refused unless `allow_extra`.
+  // Sub-pixels per side of the blurring ring (the pixels outside the mask whose light the PSF
+  // spills into it); 0 = sub_grid. PyAutoLens traces that ring at 1x1: ~11% fewer rays for a
+  // 3" mask at 2x2, at the cost of the ring's sub-pixel averaging (it then no longer matches
+  // simulate's forward model exactly).
+  int blurring_sub_grid = 0;
+  // Reads {"mask_radius": .., "sub_grid": .., "blurring_sub_grid": ..}; unknown keys are refused
+  // unless `allow_extra`.
   static LikelihoodSettings from_json(const io::JsonNode& node, bool allow_extra = true);
   io::Json to_json() const;
 };

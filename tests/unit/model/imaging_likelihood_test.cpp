@@ -73,3 +73,30 @@ TEST(ImagingLikelihood, StellarMassToLightCacheEqualsDirectEvaluation) {
 
 }  // namespace
 }  // namespace sublens::model
+
+namespace sublens::model {
+namespace {
+
+TEST(ImagingLikelihood, BlurringRingAtOneByOneTracesFewerRaysAndBarelyMovesLnL) {
+  imaging::Simulation mock = small_mock(3);
+  LikelihoodSettings settings;
+  settings.mask_radius = 1.5;
+  const ImagingLikelihood standard(mock.dataset, settings);
+  settings.blurring_sub_grid = 1;
+  const ImagingLikelihood ring(mock.dataset, settings);
+  // The mask's rays unchanged (2x2), the ring's one per pixel instead of four.
+  const std::size_t ring_pixels = (standard.ray_count() - 4 * standard.pixel_count()) / 4;
+  EXPECT_EQ(ring.ray_count(), 4 * standard.pixel_count() + ring_pixels);
+  const auto& context = mock.model.context();
+  const double a = standard.log_likelihood(context, mock.model.mass_specs(), mock.model.source_specs());
+  const double b = ring.log_likelihood(context, mock.model.mass_specs(), mock.model.source_specs());
+  EXPECT_NE(a, b);
+  EXPECT_LT(std::abs(a - b), 1.0);  // the ring only reaches the mask through the PSF's wings
+  // Written to JSON only when set, and read back.
+  EXPECT_FALSE(LikelihoodSettings{}.to_json().contains("blurring_sub_grid"));
+  const io::Json json = settings.to_json();
+  EXPECT_EQ(LikelihoodSettings::from_json(io::JsonNode(json, "settings.json", ""), false).blurring_sub_grid, 1);
+}
+
+}  // namespace
+}  // namespace sublens::model

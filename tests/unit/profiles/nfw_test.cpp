@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -360,6 +361,29 @@ TEST(NfwSeries, OutsideTheWindowFallsBackToGaussians) {
   EXPECT_NEAR(ay[10], iy, 1e-12 * std::hypot(ix, iy));
   EXPECT_NEAR(ax[99], ix, 3e-3 * std::hypot(ix, iy));
   EXPECT_NEAR(ay[99], iy, 3e-3 * std::hypot(ix, iy));
+}
+
+TEST(NfwSeries, LazyGaussiansAreBuiltOnceUnderConcurrentCalls) {
+  // The likelihood's profiles are shared by the sampler's threads: the first ray outside the
+  // window builds the Gaussians once (std::call_once), and every thread sees the same numbers.
+  const double rs = 12.0, window = 2.0;
+  const NfwElliptical nfw(0.0, 0.0, 0.75, 25.0, 0.1, rs, DecompositionSettings::nfw({}, rs), window);
+  ASSERT_TRUE(nfw.uses_series());
+  std::vector<double> xs, ys;
+  for (int i = 0; i < 300; ++i) {
+    xs.push_back(0.1 * i - 5.0);  // through the window and beyond it
+    ys.push_back(0.3 - 0.002 * i);
+  }
+  std::vector<std::vector<double>> ax(4, std::vector<double>(xs.size(), 0.0)), ay = ax;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] { nfw.add_deflections(xs.data(), ys.data(), xs.size(), ax[t].data(), ay[t].data()); });
+  }
+  for (auto& thread : threads) thread.join();
+  for (int t = 1; t < 4; ++t) {
+    EXPECT_EQ(ax[t], ax[0]);
+    EXPECT_EQ(ay[t], ay[0]);
+  }
 }
 
 TEST(NfwSeries, RegistryUsesTheSeriesWithAWindow) {
