@@ -139,7 +139,8 @@ void register_gaussian_family(Registry& registry) {
     ProfileType t;
     t.type = "nfw";
     t.description = "NFW, kappa = 2 kappa_s F(R/r_s), R = sqrt(x'^2 + y'^2/q^2); q = 1 analytic, "
-                    "q < 1 by Gaussian decomposition";
+                    "q < 1 by an exact series inside the deflection window (X = R/r_s < ~0.8), by Gaussian "
+                    "decomposition elsewhere";
     t.parameters = {required("kappa_s", 0.0, kInfinity, "", "kappa_s = rho_s r_s / Sigma_cr"),
                     required("scale_radius", kPositive, kInfinity, "arcsec", "r_s")};
     t.make_mass = [](const ProfileSpec& spec, const ProfileContext& context) -> MassProfilePtr {
