@@ -1,10 +1,14 @@
 // Parametric-source imaging likelihood on a Table 1 dataset (issue 6 item 6): one JSON object
 // per line with the median seconds of one evaluation on one core, and its breakdown.
 //   likelihood/ebpl_shear_cored_sersic        broken_power_law + shear, cored Sersic source
+//   likelihood/ebpl_shear_cored_sersic_blurring_1x1   the same with the blurring ring at 1x1
 //   likelihood/decomposed_cored_sersic        3 cored-Sersic stars (cached at Psi = 1, scaled)
 //                                             + elliptical nfw + shear, cored Sersic source
 //   likelihood/part/*                          the stages on the same rays: deflections of the
-//                                             lens, the source light, the PSF blurring
+//                                             lens, the source light, the PSF blurring; the
+//                                             elliptical NFW by its exact series (nfw_series,
+//                                             its terms) and, for comparison, by the 12-15
+//                                             windowed Gaussians it replaced
 // Dataset: simulate's Table 1 settings (0.05" pixels, 9x9 PSF of sigma 0.05", S/N 80) with the
 // image grown to hold the 3" mask; likelihood mask radius 3", 2x2 sub-grid.
 // Goals (issue 6): eBPL <= 1 ms, decomposed <= 2 ms; anchor PyAutoLens ~10 ms per parametric
@@ -24,6 +28,7 @@
 #include "lensing/grid.hpp"
 #include "lensing/lens_model.hpp"
 #include "model/imaging_likelihood.hpp"
+#include "profiles/nfw.hpp"
 #include "profiles/registry.hpp"
 
 namespace {
@@ -120,6 +125,18 @@ int main() {
   const Timing t_ebpl = median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_ebpl, light); });
   report("likelihood/ebpl_shear_cored_sersic", t_ebpl,
          sizes + field("goal_s", 1e-3) + field("speedup_vs_pyautolens", 10e-3 / t_ebpl.cpu));
+  // The blurring ring at 1x1 (LikelihoodSettings::blurring_sub_grid, PyAutoLens's choice; not
+  // the default): its time, and how far its ln L moves from the default's.
+  model::LikelihoodSettings ring_settings = settings;
+  ring_settings.blurring_sub_grid = 1;
+  const model::ImagingLikelihood ring_likelihood(mock.dataset, ring_settings);
+  const double ln_l = likelihood.log_likelihood(context, mass_ebpl, light);
+  const double ln_l_ring = ring_likelihood.log_likelihood(context, mass_ebpl, light);
+  const Timing t_ring =
+      median_seconds(15, 20, [&] { sink += ring_likelihood.log_likelihood(context, mass_ebpl, light); });
+  report("likelihood/ebpl_shear_cored_sersic_blurring_1x1", t_ring,
+         field("rays", static_cast<double>(ring_likelihood.ray_count())) + field("delta_ln_l", ln_l_ring - ln_l) +
+             field("goal_s", 1e-3));
   const Timing t_dec =
       median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_decomposed, light); });
   report("likelihood/decomposed_cored_sersic", t_dec,
@@ -150,7 +167,33 @@ int main() {
       for (const auto& p : profiles) p->add_deflections(grid.x(), grid.y(), n, ax.data(), ay.data());
       sink += ax[n / 2];
     });
-    report("likelihood/part/deflections_" + name, t, field("rays", static_cast<double>(n)));
+    std::string extra = field("rays", static_cast<double>(n));
+    for (const auto& p : profiles) {
+      if (const auto* nfw = dynamic_cast<const profiles::NfwElliptical*>(p.get())) {
+        // 1 = the exact series of profiles/nfw_series.hpp, 0 = Gaussians.
+        extra += field("nfw_series", nfw->uses_series() ? 1.0 : 0.0) +
+                 field("nfw_series_terms", nfw->uses_series() ? nfw->series().terms() : 0.0);
+      }
+    }
+    report("likelihood/part/deflections_" + name, t, extra);
+  }
+  // The elliptical NFW as before the series: Gaussians fitted inside the window (for comparison).
+  {
+    const auto& v = mass_decomposed[3].values;
+    const double rs = v.at("scale_radius");
+    const profiles::NfwElliptical gaussians(v.at("centre_x"), v.at("centre_y"), v.at("q"), v.at("phi"),
+                                            v.at("kappa_s"), rs,
+                                            profiles::DecompositionSettings::nfw_window(context.numerics, rs,
+                                                                                        windowed.deflection_window));
+    const Timing t = median_seconds(15, 10, [&] {
+      std::fill(ax.begin(), ax.end(), 0.0);
+      std::fill(ay.begin(), ay.end(), 0.0);
+      gaussians.add_deflections(grid.x(), grid.y(), n, ax.data(), ay.data());
+      sink += ax[n / 2];
+    });
+    report("likelihood/part/deflections_nfw_windowed_gaussians", t,
+           field("rays", static_cast<double>(n)) +
+               field("gaussians", static_cast<double>(gaussians.decomposition().sigmas.size())));
   }
   const auto source_profile = profiles::make_light_profile(light[0], context);
   const Timing t_source = median_seconds(15, 10, [&] {

@@ -22,13 +22,20 @@
 #include "io/json.hpp"
 #include "lensing/grid.hpp"
 #include "model/parameterisation.hpp"
+#include "profiles/profile.hpp"
 
 namespace sublens::model {
 
 struct LikelihoodSettings {
   double mask_radius = 3.0;  // arcsec, circular about (0, 0), intersected with the dataset MASK
   int sub_grid = 2;          // sub-pixels per side for fitting (4 for simulation)
-  // Reads {"mask_radius": .., "sub_grid": ..}; unknown keys are refused unless `allow_extra`.
+  // Sub-pixels per side of the blurring ring (the pixels outside the mask whose light the PSF
+  // spills into it); 0 = sub_grid. PyAutoLens traces that ring at 1x1: ~11% fewer rays for a
+  // 3" mask at 2x2, at the cost of the ring's sub-pixel averaging (it then no longer matches
+  // simulate's forward model exactly).
+  int blurring_sub_grid = 0;
+  // Reads {"mask_radius": .., "sub_grid": .., "blurring_sub_grid": ..}; unknown keys are refused
+  // unless `allow_extra`.
   static LikelihoodSettings from_json(const io::JsonNode& node, bool allow_extra = true);
   io::Json to_json() const;
 };
@@ -63,9 +70,18 @@ class ImagingLikelihood {
   const imaging::Mask& mask() const { return mask_; }
 
  private:
-  // alpha at every ray (mask sub-grid then blurring sub-grid), with the linear-in-M/L cache.
-  void deflections(const profiles::ProfileContext& context, const std::vector<profiles::ProfileSpec>& mass,
-                   double* alpha_x, double* alpha_y) const;
+  struct LinearCache;
+  // One mass profile of a call: built, or the linear-in-M/L cache scaled by mass_to_light.
+  struct MassTerm {
+    profiles::MassProfilePtr profile;
+    const LinearCache* cache = nullptr;
+    double mass_to_light = 0;
+  };
+  std::vector<MassTerm> mass_terms(const profiles::ProfileContext& context,
+                                   const std::vector<profiles::ProfileSpec>& mass) const;
+  // alpha at rays [start, start + count) (mask sub-grid then blurring sub-grid).
+  void deflections(const std::vector<MassTerm>& terms, std::size_t start, std::size_t count, double* alpha_x,
+                   double* alpha_y) const;
   // The blurred model on the mask pixels.
   void model_image(const profiles::ProfileContext& context, const std::vector<profiles::ProfileSpec>& mass,
                    const std::vector<profiles::ProfileSpec>& source, std::vector<double>& out) const;

@@ -139,18 +139,20 @@ void register_gaussian_family(Registry& registry) {
     ProfileType t;
     t.type = "nfw";
     t.description = "NFW, kappa = 2 kappa_s F(R/r_s), R = sqrt(x'^2 + y'^2/q^2); q = 1 analytic, "
-                    "q < 1 by Gaussian decomposition";
+                    "q < 1 by an exact series inside the deflection window (X = R/r_s < ~0.8), by Gaussian "
+                    "decomposition elsewhere";
     t.parameters = {required("kappa_s", 0.0, kInfinity, "", "kappa_s = rho_s r_s / Sigma_cr"),
                     required("scale_radius", kPositive, kInfinity, "arcsec", "r_s")};
     t.make_mass = [](const ProfileSpec& spec, const ProfileContext& context) -> MassProfilePtr {
       const auto& v = spec.values;
       const double cx = get(v, "centre_x"), cy = get(v, "centre_y"), rs = get(v, "scale_radius");
       // The window is about the origin; the decomposition's is about the profile's centre.
-      const DecompositionSettings settings =
-          context.deflection_window > 0.0
-              ? DecompositionSettings::nfw_window(context.numerics, rs, context.deflection_window + std::hypot(cx, cy))
-              : DecompositionSettings::nfw(context.numerics, rs);
-      return make_nfw(cx, cy, get(v, "q"), get(v, "phi"), get(v, "kappa_s"), rs, settings);
+      const double window = context.deflection_window > 0.0 ? context.deflection_window + std::hypot(cx, cy) : 0.0;
+      // Inside the window the exact series when it can serve it, else Gaussians fitted there.
+      std::optional<DecompositionSettings> inside;
+      if (window > 0.0) inside = DecompositionSettings::nfw_window(context.numerics, rs, window);
+      return make_nfw(cx, cy, get(v, "q"), get(v, "phi"), get(v, "kappa_s"), rs,
+                      DecompositionSettings::nfw(context.numerics, rs), window, inside);
     };
     registry.add(std::move(t));
   }
