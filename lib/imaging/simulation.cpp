@@ -197,6 +197,12 @@ Simulation simulate(const lensing::LensModel& lens_in, const SimulationSettings&
                     "neither the model nor the settings have one", "a light profile");
   }
   lensing::LensModel lens = source_from_model ? lens_in : lens_in.with_source(s.source);
+  // Every ray lies within the (search or final) image's half-diagonal: the same deflection
+  // window the imaging likelihood gives its model, so the data are made by the profiles a fit
+  // uses (for the elliptical NFW the exact series, not the 30-Gaussian decomposition).
+  const double field_half_width =
+      std::max(s.size > 0 ? 0.5 * s.size * s.pixel_scale : 0.0, s.size == 0 ? s.search_half_width : 0.0);
+  lens = lens.with_deflection_window(std::sqrt(2.0) * field_half_width + s.pixel_scale);
   lensing::RayTracingSettings tracing;
   tracing.threads = threads;
   tracing.min_rays_per_thread = 50000;  // simulate traces 1e5-1e6 rays once: worth 2 threads

@@ -206,6 +206,13 @@ LensModel LensModel::read(const std::string& path, SourcePolicy policy) {
   return from_json(io::JsonNode(document), policy);
 }
 
+LensModel LensModel::with_deflection_window(double radius) const {
+  if (!has_specs()) return *this;
+  profiles::ProfileContext context = context_;
+  context.deflection_window = radius;
+  return LensModel(context, mass_specs_, source_specs_);
+}
+
 LensModel LensModel::with_source(std::vector<profiles::ProfileSpec> source) const {
   if (mass_specs_.size() != mass_.size()) {
     LensModel model = *this;

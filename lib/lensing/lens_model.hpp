@@ -68,6 +68,11 @@ class LensModel {
   // The same lens with every source profile's brightness multiplied by `factor` (the
   // "intensity" parameter of each spec; profiles without specs are wrapped).
   LensModel with_source_scaled(double factor) const;
+  // The same model with its profiles rebuilt for deflections asked only within `radius`
+  // arcsec of the origin (ProfileContext::deflection_window: the elliptical NFW is then exact
+  // there, by its series, as in the imaging likelihood). Models without specs are returned as
+  // they are.
+  LensModel with_deflection_window(double radius) const;
   // The same model with one more mass profile (e.g. a subhalo).
   LensModel with_extra_mass(const profiles::ProfileSpec& spec) const;
 

@@ -10,6 +10,8 @@
 #include "lensing/point_list.hpp"
 #include "lensing/test_profiles.hpp"
 #include "lensing/tracer.hpp"
+#include "profiles/nfw.hpp"
+#include "profiles/gaussian_oracle.hpp"
 #include "support/test_support.hpp"
 
 namespace sublens::lensing {
@@ -281,6 +283,39 @@ TEST(LensingModel, CombinesPartsAndRefusesMismatchedRedshifts) {
   double ax2, ay2;
   again.deflections(&x, &y, 1, &ax2, &ay2);
   EXPECT_EQ(ax2, ax[2]);
+}
+
+}  // namespace
+}  // namespace sublens::lensing
+
+namespace sublens::lensing {
+namespace {
+
+// with_deflection_window: the profiles rebuilt for rays within the window, so the elliptical
+// NFW is its exact series there (as in the imaging likelihood), where without a window it is
+// the paper's 30 Gaussians (errors ~1e-3). simulate uses it, so data and fits share profiles.
+TEST(LensModel, DeflectionWindowMakesTheEllipticalNfwExactInsideIt) {
+  const std::string text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+      "mass": [{"type": "nfw", "centre": [0.01, 0.02], "q": 0.85, "phi": 50.0, "kappa_s": 0.06, "scale_radius": 20.0}]})";
+  const io::JsonDocument document = io::parse_json(text, "nfw.json");
+  const LensModel plain = LensModel::from_json(io::JsonNode(document));
+  const LensModel windowed = plain.with_deflection_window(4.0);
+  const profiles::NfwRadial radial(0.06, 20.0);
+  auto kappa_xi = [&](double xi) { return radial.value(xi); };
+  double worst_plain = 0, worst_windowed = 0;
+  for (int i = 0; i < 24; ++i) {
+    const double r = 0.05 * std::pow(3.5 / 0.05, i / 23.0), angle = 2.39996 * i;
+    const double x = 0.01 + r * std::cos(angle), y = 0.02 + r * std::sin(angle);
+    const auto [ox, oy] = testing::keeton_deflection(kappa_xi, 0.01, 0.02, 0.85, 50.0, x, y, 1e-12);
+    double ax = 0, ay = 0;
+    plain.deflections(&x, &y, 1, &ax, &ay);
+    worst_plain = std::max(worst_plain, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+    windowed.deflections(&x, &y, 1, &ax, &ay);
+    worst_windowed = std::max(worst_windowed, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+  }
+  EXPECT_LT(worst_windowed, 1e-9);
+  EXPECT_GT(worst_plain, 1e-5);  // the decomposition: what simulate used before
+  EXPECT_EQ(windowed.to_json(), plain.to_json());
 }
 
 }  // namespace
