@@ -1,5 +1,6 @@
 #include "inversion/problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -122,6 +123,29 @@ InversionProblem::InversionProblem(ImagePlane image, InversionSettings settings)
         blurring_scatter_.index[slot] = static_cast<int>(i);
         blurring_scatter_.value[slot] = blurring_.value[q];
       }
+  }
+
+  // The stamping frame: the masked pixels' bounding box plus a kernel half-size each side.
+  {
+    int xmin = im.nx, xmax = -1, ymin = im.ny, ymax = -1;
+    for (int flat : im.masked_pixels) {
+      xmin = std::min(xmin, flat % im.nx), xmax = std::max(xmax, flat % im.nx);
+      ymin = std::min(ymin, flat / im.nx), ymax = std::max(ymax, flat / im.nx);
+    }
+    PsfFrame& frame = psf_frame_;
+    frame.nx = xmax - xmin + 1 + 2 * hx;
+    frame.ny = ymax - ymin + 1 + 2 * hy;
+    frame.frame_to_masked.assign(static_cast<std::size_t>(frame.nx) * frame.ny, -1);
+    frame.position.resize(n);
+    frame.frame_x.resize(n);
+    frame.frame_y.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int fx = im.masked_pixels[i] % im.nx - xmin + hx, fy = im.masked_pixels[i] / im.nx - ymin + hy;
+      frame.frame_x[i] = fx;
+      frame.frame_y[i] = fy;
+      frame.position[i] = fy * frame.nx + fx;
+      frame.frame_to_masked[frame.position[i]] = static_cast<int>(i);
+    }
   }
 
   // Edge pixels: an 8-neighbour outside the mask (or the image).

@@ -69,6 +69,19 @@ class InversionProblem {
   // The same operator in scatter form: row k lists (masked pixel i, K weight), the pixels
   // that light at k reaches.
   const SparseRows& blurring_scatter() const { return blurring_scatter_; }
+
+  // The same operator as dense stamps on a zero-padded frame over the mask's bounding box
+  // grown by the kernel half-sizes: light w at masked pixel k adds w K[a][b] to frame cell
+  // frame_position[k] + (a - hy) stride + (b - hx), contiguous in b (unit-stride axpys
+  // instead of an index list per tap); frame_to_masked maps a frame cell back to its
+  // masked pixel (-1 outside the mask, where the light is dropped).
+  struct PsfFrame {
+    int nx = 0, ny = 0;                // frame size; stride = nx
+    std::vector<int> position;        // per masked pixel: frame cell
+    std::vector<int> frame_x, frame_y;  // per masked pixel: frame column and row
+    std::vector<int> frame_to_masked;  // per frame cell
+  };
+  const PsfFrame& psf_frame() const { return psf_frame_; }
   // 1 / sigma^2 per masked pixel.
   const std::vector<double>& inverse_variance() const { return inverse_variance_; }
   // sum_i ln(2 pi sigma_i^2).
@@ -86,6 +99,7 @@ class InversionProblem {
   std::vector<int> flat_to_masked_;
   std::vector<double> pixel_x_, pixel_y_, sub_x_, sub_y_;
   SparseRows blurring_, blurring_scatter_;
+  PsfFrame psf_frame_;
   std::vector<double> inverse_variance_;
   double noise_normalisation_ = 0;
   std::vector<int> edge_pixels_;

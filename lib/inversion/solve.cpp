@@ -30,9 +30,9 @@ struct InversionWorkspace::Impl {
   std::vector<int> slot;                   // sized to the source pixel count
   std::vector<double> source_sum;          // per source pixel: the current M row's sum
   std::vector<int> source_stamp, source_touched;
-  std::vector<double> accumulator;         // per masked pixel: the current column's sum
-  std::vector<int> stamp, touched;         // per masked pixel: last column seen; its rows
   SparseRows mapping_columns;              // M transposed (rows = source pixels)
+  std::vector<double> frame;               // PSF stamping frame (problem.psf_frame())
+  std::vector<int> row_min, row_max;       // per frame row: the current column's x extent
   SparseRows blurred_columns;              // B transposed
   std::vector<int> hint;                   // per masked pixel: last mesh vertex / triangle
   SparseRows mapping, blurred;
@@ -156,45 +156,72 @@ void transpose(const SparseRows& a, int columns, SparseRows& out) {
     }
 }
 
-// B = P M, one source pixel (column) at a time: its image M[:, j] is convolved by stamping
-// the kernel (scatter form) around each of its pixels. Within one stamp all targets differ,
-// so the accumulations pipeline (the row-gather form chains stores to the same source pixel
-// and was 3x slower). B's rows, needed for F, come from a transpose with sorted columns.
+// B = P M, one source pixel (column) at a time: each entry (k, w) of M[:, j] stamps w K
+// onto a dense zero frame (problem.psf_frame(): one unit-stride axpy per kernel row, no
+// index lists), then the frame cells the stamps reached are read back, masked ones
+// appended to B[:, j], and zeroed. Each B[i, j] sums the products w K in ascending k, as
+// the index-list scatter did, so B is unchanged bit for bit (exact zeros are not stored).
+// The read-back covers, per frame row, the span of the stamps that reach it (per-row
+// extents of the column's pixels, grown by the kernel half-width).
+// B's rows, needed for F, come from a transpose with sorted columns.
 void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w) {
-  const SparseRows& p = problem.blurring_scatter();
+  const InversionProblem::PsfFrame& frame = problem.psf_frame();
+  const ImagePlane& im = problem.image();
   const int n = problem.pixel_count();
   const int s_count = static_cast<int>(w.slot.size());
   transpose(w.mapping, s_count, w.mapping_columns);
   const SparseRows& m = w.mapping_columns;
   SparseRows& bc = w.blurred_columns;
-  w.accumulator.assign(n, 0.0);
-  w.stamp.assign(n, -1);
-  w.touched.resize(n + 1);
-  double* acc = w.accumulator.data();
-  int* stamp = w.stamp.data();
-  int* touched = w.touched.data();
+  const int stride = frame.nx, kx = im.psf_nx, ky = im.psf_ny, hx = kx / 2, hy = ky / 2;
+  w.frame.assign(static_cast<std::size_t>(frame.nx) * frame.ny, 0.0);
+  w.row_min.assign(frame.ny, frame.nx);
+  w.row_max.assign(frame.ny, -1);
+  double* f = w.frame.data();
+  int* row_min = w.row_min.data();
+  int* row_max = w.row_max.data();
+  const double* kernel = im.psf.data();
+  const int* to_masked = frame.frame_to_masked.data();
   bc.start.assign(1, 0);
-  bc.index.clear();
-  bc.value.clear();
+  bc.index.resize(0);
+  bc.value.resize(0);
+  bc.index.reserve(static_cast<std::size_t>(m.index.size()) * kx * ky / 2);
+  bc.value.reserve(bc.index.capacity());
   for (int j = 0; j < s_count; ++j) {
-    int count = 0;
+    int y_lo = frame.ny, y_hi = -1;
     for (int r = m.start[j]; r < m.start[j + 1]; ++r) {
       const int k = m.index[r];
       const double weight = m.value[r];
-      for (int q = p.start[k]; q < p.start[k + 1]; ++q) {
-        const int i = p.index[q];
-        acc[i] += p.value[q] * weight;
-        touched[count] = i;
-        count += stamp[i] != j;
-        stamp[i] = j;
+      const int fx = frame.frame_x[k], fy = frame.frame_y[k];
+      double* corner = f + frame.position[k] - hy * stride - hx;
+      for (int a = 0; a < ky; ++a) {
+        double* row = corner + a * stride;
+        const double* krow = kernel + a * kx;
+        for (int b = 0; b < kx; ++b) row[b] += weight * krow[b];
+      }
+      row_min[fy] = std::min(row_min[fy], fx);
+      row_max[fy] = std::max(row_max[fy], fx);
+      y_lo = std::min(y_lo, fy);
+      y_hi = std::max(y_hi, fy);
+    }
+    for (int y = y_lo - hy; y <= y_hi + hy; ++y) {
+      int x_lo = frame.nx, x_hi = -1;
+      for (int source = std::max(y_lo, y - hy); source <= std::min(y_hi, y + hy); ++source) {
+        x_lo = std::min(x_lo, row_min[source]);
+        x_hi = std::max(x_hi, row_max[source]);
+      }
+      if (x_hi < 0) continue;
+      double* row = f + static_cast<std::size_t>(y) * stride;
+      const int* masked = to_masked + static_cast<std::size_t>(y) * stride;
+      for (int x = x_lo - hx; x <= x_hi + hx; ++x) {
+        const double v = row[x];
+        if (v != 0.0 && masked[x] >= 0) {
+          bc.index.push_back(masked[x]);
+          bc.value.push_back(v);
+        }
+        row[x] = 0.0;
       }
     }
-    for (int c = 0; c < count; ++c) {
-      const int i = touched[c];
-      bc.index.push_back(i);
-      bc.value.push_back(acc[i]);
-      acc[i] = 0.0;
-    }
+    for (int y = y_lo; y <= y_hi; ++y) row_min[y] = frame.nx, row_max[y] = -1;
     bc.start.push_back(static_cast<int>(bc.index.size()));
   }
   transpose(bc, n, w.blurred);

@@ -107,6 +107,12 @@ SourceMesh::SourceMesh(const double* x, const double* y, int count, double coinc
     neighbours_[k] = edges[k].second;
   }
   for (int v = 0; v < count; ++v) neighbour_start_[v + 1] += neighbour_start_[v];
+  neighbour_x_.resize(neighbours_.size());
+  neighbour_y_.resize(neighbours_.size());
+  for (std::size_t k = 0; k < neighbours_.size(); ++k) {
+    neighbour_x_[k] = x_[neighbours_[k]];
+    neighbour_y_[k] = y_[neighbours_[k]];
+  }
   max_walk_steps_ = 4 * count + 16;
 }
 
@@ -127,13 +133,14 @@ int SourceMesh::nearest(double px, double py, int hint) const {
   for (int step = 0; step < max_walk_steps_; ++step) {
     int best = -1;
     double best_d2 = d2;
+    // The neighbours' coordinates sit beside the neighbour list: contiguous loads, no
+    // dependent index load per candidate.
     for (int k = neighbour_start_[v]; k < neighbour_start_[v + 1]; ++k) {
-      const int u = neighbours_[k];
-      const double ux = x_[u] - px, uy = y_[u] - py, u2 = ux * ux + uy * uy;
-      if (u2 < best_d2) best_d2 = u2, best = u;
+      const double ux = neighbour_x_[k] - px, uy = neighbour_y_[k] - py, u2 = ux * ux + uy * uy;
+      if (u2 < best_d2) best_d2 = u2, best = k;
     }
     if (best < 0) return v;
-    v = best;
+    v = neighbours_[best];
     d2 = best_d2;
   }
   return nearest_brute_force(px, py);  // unreachable on a valid Delaunay graph

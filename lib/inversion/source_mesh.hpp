@@ -59,6 +59,7 @@ class SourceMesh {
 
   std::vector<double> x_, y_;
   std::vector<int> neighbour_start_, neighbours_;
+  std::vector<double> neighbour_x_, neighbour_y_;  // coordinates of neighbours_[k]
   std::vector<int> triangle_vertices_, triangle_neighbours_;
   std::vector<int> vertex_triangle_;
   std::vector<int> hull_edges_;  // pairs (a, b)

@@ -6,9 +6,11 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <thread>
 
 #include <Eigen/Dense>
@@ -203,6 +205,59 @@ TEST(InversionSolve, BlurredMappingEqualsDirectConvolutionOfEachColumn) {
       ASSERT_TRUE(IsClose(b(i, j), expected, 1e-12, 1e-15));
     }
   }
+}
+
+// The frame stamping of B = P M on an awkward geometry: an annular mask (rows with two
+// runs, source pixels imaged on both sides of the hole), masked pixels listed in a
+// scrambled order, and a non-square asymmetric kernel (5 wide, 3 tall) with a zero tap.
+// Every column of B against a direct convolution on the full grid, written here.
+TEST(InversionSolve, BlurredMappingOnAnAnnulusWithANonSquareKernel) {
+  const Lens lens;
+  ImagePlane image;
+  image.nx = 30;
+  image.ny = 26;
+  image.pixel_scale = 0.1;
+  auto offset = [](int index, int size) { return (index - 0.5 * (size - 1)) * 0.1; };
+  for (int flat : circular_mask(image.nx, image.ny, image.pixel_scale, 1.3))
+    if (std::hypot(offset(flat % image.nx, image.nx), offset(flat / image.nx, image.ny)) > 0.45)
+      image.masked_pixels.push_back(flat);
+  std::mt19937_64 rng(11);
+  std::shuffle(image.masked_pixels.begin(), image.masked_pixels.end(), rng);
+  image.psf_nx = 5;
+  image.psf_ny = 3;
+  image.psf = {0.01, 0.03, 0.05, 0.02, 0.0, 0.04, 0.12, 0.30, 0.10, 0.03, 0.02, 0.06, 0.15, 0.05, 0.02};
+  image.data.assign(image.masked_pixels.size(), 0.0);
+  image.noise.assign(image.masked_pixels.size(), 0.1);
+  InversionSettings settings;
+  settings.sub_grid = 3;
+  const InversionProblem problem(image, settings);
+  const testing::Traced t = testing::trace_all(problem, lens, 12);
+  const MappingOperators ops = mapping_operators(problem, t.x.data(), t.y.data(), t.centres);
+  const Eigen::MatrixXd m = to_dense(ops.mapping, t.centres.size());
+  const Eigen::MatrixXd b = to_dense(ops.blurred, t.centres.size());
+  const ImagePlane& im = problem.image();
+  std::vector<int> masked(im.nx * im.ny, -1);
+  for (int i = 0; i < problem.pixel_count(); ++i) masked[im.masked_pixels[i]] = i;
+  int multiply_covered_rows = 0;  // B columns that span both sides of the hole on one row
+  for (int j = 0; j < m.cols(); ++j) {
+    std::vector<double> full(im.nx * im.ny, 0.0);
+    for (int i = 0; i < m.rows(); ++i) full[im.masked_pixels[i]] = m(i, j);
+    double left = 0, right = 0;
+    for (int i = 0; i < m.rows(); ++i) {
+      const int ix = im.masked_pixels[i] % im.nx, iy = im.masked_pixels[i] / im.nx;
+      double expected = 0;
+      for (int ky = 0; ky < im.psf_ny; ++ky)
+        for (int kx = 0; kx < im.psf_nx; ++kx) {
+          const int sx = ix - (kx - 2), sy = iy - (ky - 1);
+          if (sx >= 0 && sy >= 0 && sx < im.nx && sy < im.ny && masked[sy * im.nx + sx] >= 0)
+            expected += im.psf[ky * im.psf_nx + kx] * full[sy * im.nx + sx];
+        }
+      ASSERT_TRUE(IsClose(b(i, j), expected, 1e-13, 1e-16)) << "pixel " << i << " column " << j;
+      (ix < im.nx / 2 ? left : right) += b(i, j);
+    }
+    multiply_covered_rows += left > 0 && right > 0;
+  }
+  EXPECT_GT(multiply_covered_rows, 0);  // the geometry does exercise wide row extents
 }
 
 TEST(InversionSolve, NoiselessDataReconstructedToTheNoiseLevel) {
