@@ -33,7 +33,7 @@ struct InversionWorkspace::Impl {
   SparseRows mapping_columns;              // M transposed (rows = source pixels)
   std::vector<double> frame;               // PSF stamping frame (problem.psf_frame())
   std::vector<int> row_min, row_max;       // per frame row: the current column's x extent
-  SparseRows blurred_columns;              // B transposed
+  SparseRows blurred_columns;              // B transposed (entries: start.back())
   std::vector<int> hint;                   // per masked pixel: last mesh vertex / triangle
   SparseRows mapping, blurred;
   Eigen::MatrixXd curvature;               // dense lower triangle of F (+ H)
@@ -140,13 +140,15 @@ void build_mapping(const InversionProblem& problem, const double* sx, const doub
   }
 }
 
-// Rows of a transposed. Entries of each output row come out in ascending column order.
+// Rows of a transposed (a has a.start.back() entries). Entries of each output row come
+// out in ascending column order.
 void transpose(const SparseRows& a, int columns, SparseRows& out) {
+  const std::size_t nnz = a.start.back();  // a.index/value may be longer
   out.start.assign(columns + 1, 0);
-  for (int j : a.index) ++out.start[j + 1];
+  for (std::size_t k = 0; k < nnz; ++k) ++out.start[a.index[k] + 1];
   for (int j = 0; j < columns; ++j) out.start[j + 1] += out.start[j];
-  out.index.resize(a.index.size());
-  out.value.resize(a.index.size());
+  out.index.resize(nnz);
+  out.value.resize(nnz);
   std::vector<int> fill(out.start.begin(), out.start.end() - 1);
   for (int i = 0; i < a.rows(); ++i)
     for (int k = a.start[i]; k < a.start[i + 1]; ++k) {
@@ -182,10 +184,7 @@ void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w)
   const double* kernel = im.psf.data();
   const int* to_masked = frame.frame_to_masked.data();
   bc.start.assign(1, 0);
-  bc.index.resize(0);
-  bc.value.resize(0);
-  bc.index.reserve(static_cast<std::size_t>(m.index.size()) * kx * ky / 2);
-  bc.value.reserve(bc.index.capacity());
+  int count = 0;  // entries of B so far; bc.index/value are grown ahead of it
   for (int j = 0; j < s_count; ++j) {
     int y_lo = frame.ny, y_hi = -1;
     for (int r = m.start[j]; r < m.start[j + 1]; ++r) {
@@ -193,6 +192,9 @@ void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w)
       const double weight = m.value[r];
       const int fx = frame.frame_x[k], fy = frame.frame_y[k];
       double* corner = f + frame.position[k] - hy * stride - hx;
+      // Scalar on purpose: consecutive stamps overlap, and vector stores followed by
+      // overlapping misaligned vector loads defeat store-to-load forwarding (measured 1.8
+      // against 1.2 ms with 8-wide padded rows).
       for (int a = 0; a < ky; ++a) {
         double* row = corner + a * stride;
         const double* krow = kernel + a * kx;
@@ -212,18 +214,26 @@ void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w)
       if (x_hi < 0) continue;
       double* row = f + static_cast<std::size_t>(y) * stride;
       const int* masked = to_masked + static_cast<std::size_t>(y) * stride;
-      for (int x = x_lo - hx; x <= x_hi + hx; ++x) {
+      const int x0 = x_lo - hx, x1 = x_hi + hx;
+      if (bc.index.size() < static_cast<std::size_t>(count + x1 - x0 + 1)) {
+        bc.index.resize(2 * (count + x1 - x0 + 1));
+        bc.value.resize(bc.index.size());
+      }
+      int* out_index = bc.index.data();
+      double* out_value = bc.value.data();
+      // Branch-free append: every cell is written, kept only when masked and non-zero.
+      for (int x = x0; x <= x1; ++x) {
         const double v = row[x];
-        if (v != 0.0 && masked[x] >= 0) {
-          bc.index.push_back(masked[x]);
-          bc.value.push_back(v);
-        }
+        out_index[count] = masked[x];
+        out_value[count] = v;
+        count += (v != 0.0) & (masked[x] >= 0);
         row[x] = 0.0;
       }
     }
     for (int y = y_lo; y <= y_hi; ++y) row_min[y] = frame.nx, row_max[y] = -1;
-    bc.start.push_back(static_cast<int>(bc.index.size()));
+    bc.start.push_back(count);
   }
+  // bc.index/value keep their (grown) size across calls; bc.start.back() is the count.
   transpose(bc, n, w.blurred);
 }
 
