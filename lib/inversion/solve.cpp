@@ -175,7 +175,10 @@ void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w)
   const SparseRows& m = w.mapping_columns;
   SparseRows& bc = w.blurred_columns;
   const int stride = frame.nx, kx = im.psf_nx, ky = im.psf_ny, hx = kx / 2, hy = ky / 2;
-  w.frame.assign(static_cast<std::size_t>(frame.nx) * frame.ny, 0.0);
+  // The frame is all zero between calls (the read-back zeroes every cell a stamp reached),
+  // so it is cleared only when first made or resized.
+  if (w.frame.size() != static_cast<std::size_t>(frame.nx) * frame.ny)
+    w.frame.assign(static_cast<std::size_t>(frame.nx) * frame.ny, 0.0);
   w.row_min.assign(frame.ny, frame.nx);
   w.row_max.assign(frame.ny, -1);
   double* f = w.frame.data();

@@ -6,6 +6,10 @@
 #include <string>
 #include <utility>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
@@ -113,6 +117,21 @@ SourceMesh::SourceMesh(const double* x, const double* y, int count, double coinc
     neighbour_x_[k] = x_[neighbours_[k]];
     neighbour_y_[k] = y_[neighbours_[k]];
   }
+  // The same lists in 8-lane chunks, padded with +inf (never nearer), for nearest().
+  chunk_start_.assign(count + 1, 0);
+  for (int v = 0; v < count; ++v)
+    chunk_start_[v + 1] = chunk_start_[v] + (neighbour_start_[v + 1] - neighbour_start_[v] + 7) / 8;
+  const std::size_t lanes = 8 * static_cast<std::size_t>(chunk_start_[count]);
+  chunk_x_.assign(lanes, std::numeric_limits<double>::infinity());
+  chunk_y_.assign(lanes, std::numeric_limits<double>::infinity());
+  chunk_vertex_.assign(lanes, -1);
+  for (int v = 0; v < count; ++v)
+    for (int k = neighbour_start_[v]; k < neighbour_start_[v + 1]; ++k) {
+      const std::size_t lane = 8 * static_cast<std::size_t>(chunk_start_[v]) + (k - neighbour_start_[v]);
+      chunk_x_[lane] = neighbour_x_[k];
+      chunk_y_[lane] = neighbour_y_[k];
+      chunk_vertex_[lane] = neighbours_[k];
+    }
   max_walk_steps_ = 4 * count + 16;
 }
 
@@ -126,23 +145,52 @@ int SourceMesh::nearest_brute_force(double px, double py) const {
   return best;
 }
 
+// Squared distance, written with an explicit fma so that the scalar and the 8-lane paths
+// below round identically (and so pick the same vertex in every tie).
+static inline double distance2(double ax, double ay, double px, double py) {
+  const double dx = ax - px, dy = ay - py;
+  return std::fma(dx, dx, dy * dy);
+}
+
 int SourceMesh::nearest(double px, double py, int hint) const {
   int v = (hint >= 0 && hint < size()) ? hint : 0;
-  double dx = x_[v] - px, dy = y_[v] - py;
-  double d2 = dx * dx + dy * dy;
+  double d2 = distance2(x_[v], y_[v], px, py);
+#if defined(__AVX512F__)
+  // Eight neighbours per step (lists padded with +inf): the first neighbour at the smallest
+  // distance, if strictly nearer, as the scalar loop picks it.
+  const __m512d qx = _mm512_set1_pd(px), qy = _mm512_set1_pd(py);
+  for (int step = 0; step < max_walk_steps_; ++step) {
+    int best = -1;
+    double best_d2 = d2;
+    for (int c = chunk_start_[v]; c < chunk_start_[v + 1]; ++c) {
+      const __m512d ux = _mm512_sub_pd(_mm512_load_pd(chunk_x_.data() + 8 * c), qx);
+      const __m512d uy = _mm512_sub_pd(_mm512_load_pd(chunk_y_.data() + 8 * c), qy);
+      const __m512d u2 = _mm512_fmadd_pd(ux, ux, _mm512_mul_pd(uy, uy));
+      if (_mm512_cmp_pd_mask(u2, _mm512_set1_pd(best_d2), _CMP_LT_OQ)) {
+        best_d2 = _mm512_reduce_min_pd(u2);
+        const unsigned lanes = _mm512_cmp_pd_mask(u2, _mm512_set1_pd(best_d2), _CMP_EQ_OQ);
+        best = 8 * c + __builtin_ctz(lanes);
+      }
+    }
+    if (best < 0) return v;
+    v = chunk_vertex_[best];
+    d2 = best_d2;
+  }
+#else
   for (int step = 0; step < max_walk_steps_; ++step) {
     int best = -1;
     double best_d2 = d2;
     // The neighbours' coordinates sit beside the neighbour list: contiguous loads, no
     // dependent index load per candidate.
     for (int k = neighbour_start_[v]; k < neighbour_start_[v + 1]; ++k) {
-      const double ux = neighbour_x_[k] - px, uy = neighbour_y_[k] - py, u2 = ux * ux + uy * uy;
+      const double u2 = distance2(neighbour_x_[k], neighbour_y_[k], px, py);
       if (u2 < best_d2) best_d2 = u2, best = k;
     }
     if (best < 0) return v;
     v = neighbours_[best];
     d2 = best_d2;
   }
+#endif
   return nearest_brute_force(px, py);  // unreachable on a valid Delaunay graph
 }
 

@@ -13,6 +13,8 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <new>
 #include <vector>
 
 namespace sublens::inversion {
@@ -60,6 +62,20 @@ class SourceMesh {
   std::vector<double> x_, y_;
   std::vector<int> neighbour_start_, neighbours_;
   std::vector<double> neighbour_x_, neighbour_y_;  // coordinates of neighbours_[k]
+  // Vertex v's neighbours in 8-lane chunks [chunk_start_[v], chunk_start_[v+1]), padded
+  // with +inf coordinates and vertex -1; 64-byte aligned for aligned vector loads.
+  template <class T>
+  struct Aligned64 {
+    using value_type = T;
+    Aligned64() = default;
+    template <class U>
+    Aligned64(const Aligned64<U>&) {}
+    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+    void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+    bool operator==(const Aligned64&) const { return true; }
+  };
+  std::vector<int> chunk_start_, chunk_vertex_;
+  std::vector<double, Aligned64<double>> chunk_x_, chunk_y_;
   std::vector<int> triangle_vertices_, triangle_neighbours_;
   std::vector<int> vertex_triangle_;
   std::vector<int> hull_edges_;  // pairs (a, b)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include <Eigen/Dense>
@@ -49,6 +50,45 @@ TEST(InversionMesh, NearestWalkFindsTheBruteForceNearestCentre) {
   }
 }
 
+
+// Hubs of high degree (a centre inside rings of 9 to 23 points: 1 to 3 chunks of eight
+// neighbours in the vectorised walk, with padded lanes) and queries that tie exactly
+// (on the perpendicular bisector of two centres: the walk must still end on a nearest one).
+TEST(InversionMesh, NearestWalkOnHighDegreeVerticesAndExactTies) {
+  Points c;
+  for (int hub = 0; hub < 4; ++hub) {
+    const double cx = 3.0 * (hub % 2), cy = 3.0 * (hub / 2);
+    const int ring = 9 + 5 * hub + (hub == 3 ? -1 : 0);  // 9, 14, 19, 23
+    c.x.push_back(cx);
+    c.y.push_back(cy);
+    for (int k = 0; k < ring; ++k) {
+      const double angle = 2 * std::numbers::pi * (k + 0.3 * hub) / ring;
+      c.x.push_back(cx + std::cos(angle));
+      c.y.push_back(cy + std::sin(angle));
+    }
+  }
+  const SourceMesh mesh(c.x.data(), c.y.data(), c.size(), 1e-12);
+  int max_degree = 0;
+  for (int v = 0; v < mesh.size(); ++v)
+    max_degree = std::max(max_degree, mesh.neighbour_start()[v + 1] - mesh.neighbour_start()[v]);
+  EXPECT_GE(max_degree, 17);  // some vertex needs three chunks
+  Points q = random_points(4000, 5, 1.0);
+  for (double& x : q.x) x = 1.5 + 2.4 * x;
+  for (double& y : q.y) y = 1.5 + 2.4 * y;
+  q.x.push_back(0.5), q.y.push_back(0.0);  // exactly equidistant from hub 0 (0, 0) and its ring point (1, 0)
+  int hint = 0;
+  for (int k = 0; k < q.size(); ++k) {
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < c.size(); ++j)
+      best_d2 = std::min(best_d2, std::pow(q.x[k] - c.x[j], 2) + std::pow(q.y[k] - c.y[j], 2));
+    for (int start : {hint, (k * 13) % c.size()}) {
+      const int got = mesh.nearest(q.x[k], q.y[k], start);
+      const double got_d2 = std::pow(q.x[k] - c.x[got], 2) + std::pow(q.y[k] - c.y[got], 2);
+      ASSERT_LE(got_d2, best_d2 * (1 + 1e-14)) << "query " << k << " from " << start;
+      hint = got;
+    }
+  }
+}
 TEST(InversionMesh, NeighboursAreSymmetricAndFormAPlanarTriangulation) {
   const Points c = random_points(200, 3);
   const SourceMesh mesh(c.x.data(), c.y.data(), c.size(), 1e-12);
