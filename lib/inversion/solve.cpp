@@ -435,14 +435,32 @@ InversionResult solve(const InversionProblem& problem, const double* traced_x,
     const int begin = b.start[i], end = b.start[i + 1];
     const double wi = inverse_variance[i];
     const double wd = wi * data[i];
-    for (int p = begin; p < end; ++p) {
+    // Row entries are sorted, so q >= p gives rows >= jp in column jp. Two columns per pass
+    // share the loads of (index, value) and halve the loop exits (mispredicted, as the trip
+    // count shrinks by one each time); each F entry still sums the same products in the
+    // same order of i.
+    int p = begin;
+    for (; p + 1 < end; p += 2) {
+      const int ja = b.index[p], jb = b.index[p + 1];
+      const double ba = b.value[p], bb = b.value[p + 1];
+      w.data_vector[ja] += wd * ba;
+      w.data_vector[jb] += wd * bb;
+      const double wa = wi * ba, wb = wi * bb;
+      double* column_a = f + static_cast<std::size_t>(ja) * s_count;
+      double* column_b = f + static_cast<std::size_t>(jb) * s_count;
+      column_a[ja] += wa * ba;
+      for (int q = p + 1; q < end; ++q) {
+        const int jq = b.index[q];
+        const double bq = b.value[q];
+        column_a[jq] += wa * bq;
+        column_b[jq] += wb * bq;
+      }
+    }
+    if (p < end) {
       const int jp = b.index[p];
       const double bp = b.value[p];
       w.data_vector[jp] += wd * bp;
-      const double wb = wi * bp;
-      // Row entries are sorted, so q >= p gives rows >= jp in column jp.
-      double* column = f + static_cast<std::size_t>(jp) * s_count;
-      for (int q = p; q < end; ++q) column[b.index[q]] += wb * b.value[q];
+      f[static_cast<std::size_t>(jp) * s_count + jp] += wi * bp * bp;
     }
   }
   times.curvature = elapsed_ms(clock);
