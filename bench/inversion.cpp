@@ -117,13 +117,26 @@ void run(const std::string& name, inv::InversionSettings settings) {
     return median(v);
   };
   const double total = stage(&inv::StageTimes::total);
+  // Sizes of M, B and the fill of F (the pattern of B^T B: pairs of source pixels sharing a
+  // B row), which decide the costs of blurring, curvature and factorisation.
+  const inv::MappingOperators ops = inv::mapping_operators(problem, sx.data(), sy.data(), centres);
+  const int s_count = centres.size();
+  std::vector<char> coupled(static_cast<std::size_t>(s_count) * s_count, 0);
+  for (int i = 0; i < ops.blurred.rows(); ++i)
+    for (int p = ops.blurred.start[i]; p < ops.blurred.start[i + 1]; ++p)
+      for (int q = ops.blurred.start[i]; q < ops.blurred.start[i + 1]; ++q)
+        coupled[static_cast<std::size_t>(ops.blurred.index[p]) * s_count + ops.blurred.index[q]] = 1;
+  long f_nonzeros = 0;
+  for (char c : coupled) f_nonzeros += c;
   std::printf(
       "{\"name\":\"inversion/%s\",\"pixels\":%d,\"sub_pixels\":%d,\"source_pixels\":%d,"
+      "\"nnz_mapping\":%zu,\"nnz_blurred\":%zu,\"curvature_density\":%.4f,"
       "\"repeats\":%d,\"median_ms\":{\"tracing_sis\":%.3f,\"relocation\":%.3f,\"mesh\":%.3f,"
       "\"mapping\":%.3f,\"blurring\":%.3f,\"curvature\":%.3f,\"regularisation\":%.3f,"
       "\"factorisation\":%.3f,\"determinants\":%.3f,\"evidence\":%.3f,\"total\":%.3f},"
-      "\"ratio_to_goal_10ms\":%.3f,\"log_evidence\":%.6f}\n",
-      name.c_str(), problem.pixel_count(), problem.sub_pixel_count(), centres.size(), kRepeats,
+      "\"ratio_to_goal_10ms\":%.3f,\"log_evidence\":%.9f}\n",
+      name.c_str(), problem.pixel_count(), problem.sub_pixel_count(), centres.size(), ops.mapping.index.size(),
+      ops.blurred.index.size(), static_cast<double>(f_nonzeros) / (static_cast<double>(s_count) * s_count), kRepeats,
       median(trace_ms), stage(&inv::StageTimes::relocation), stage(&inv::StageTimes::mesh),
       stage(&inv::StageTimes::mapping), stage(&inv::StageTimes::blurring),
       stage(&inv::StageTimes::curvature), stage(&inv::StageTimes::regularisation),
@@ -223,7 +236,7 @@ void run_likelihood(const char* interpolation) {
               "\"relocation\":%.3f,\"mesh\":%.3f,\"mapping\":%.3f,\"blurring\":%.3f,\"curvature\":%.3f,"
               "\"regularisation\":%.3f,\"factorisation\":%.3f,\"determinants\":%.3f,\"evidence\":%.3f,"
               "\"inversion_total\":%.3f,\"log_likelihood_call\":%.3f},\"ratio_to_goal_10ms\":%.3f,"
-              "\"log_evidence\":%.6f}\n",
+              "\"log_evidence\":%.9f}\n",
               interpolation, problem.pixel_count(), sub, likelihood.mesh_centres().size(), kRepeats,
               median(trace_ms), stage(&inv::StageTimes::relocation), stage(&inv::StageTimes::mesh),
               stage(&inv::StageTimes::mapping), stage(&inv::StageTimes::blurring),
