@@ -231,25 +231,28 @@ Barycentric SourceMesh::interpolate(double px, double py, int& triangle_hint) co
   int t = (triangle_hint >= 0 && triangle_hint < triangle_count()) ? triangle_hint : 0;
   // Visibility walk; it terminates on a Delaunay triangulation. Starting the edge tests at a
   // rotating offset avoids the (round-off) cycles of a fixed order.
-  for (int step = 0; step < max_walk_steps_; ++step) {
+  static constexpr int kNext[5] = {1, 2, 0, 1, 2};  // (e + 1) % 3 = kNext[e], (e + 2) % 3 = kNext[e + 1]
+  int rotation = 0;                                  // step % 3
+  for (int step = 0; step < max_walk_steps_; ++step, rotation = rotation == 2 ? 0 : rotation + 1) {
     const int* v = &triangle_vertices_[3 * t];
     int exit_edge = -1;
+    double area[3];  // twice the signed sub-triangle areas opposite each vertex
     for (int r = 0; r < 3; ++r) {
-      const int e = (r + step) % 3;
-      const int a = v[(e + 1) % 3], b = v[(e + 2) % 3];
-      if (orient(x_[a], y_[a], x_[b], y_[b], px, py) < 0) {
+      const int e = r + rotation < 3 ? r + rotation : r + rotation - 3;
+      const int a = v[kNext[e]], b = v[kNext[e + 1]];
+      area[e] = orient(x_[a], y_[a], x_[b], y_[b], px, py);
+      if (area[e] < 0) {
         exit_edge = e;
         break;
       }
     }
-    if (exit_edge < 0) {  // inside (or on the boundary of) t
+    if (exit_edge < 0) {  // inside (or on the boundary of) t: the tests' areas are the weights
       triangle_hint = t;
       Barycentric out;
       double total = 0;
       for (int e = 0; e < 3; ++e) {
-        const int a = v[(e + 1) % 3], b = v[(e + 2) % 3];
         out.vertex[e] = v[e];
-        out.weight[e] = std::max(0.0, orient(x_[a], y_[a], x_[b], y_[b], px, py));
+        out.weight[e] = std::max(0.0, area[e]);
         total += out.weight[e];
       }
       if (!(total > 0)) return hull_projection(px, py);  // a zero-area sliver
