@@ -109,22 +109,6 @@ InversionProblem::InversionProblem(ImagePlane image, InversionSettings settings)
     blurring_.start[i + 1] = static_cast<int>(blurring_.index.size());
   }
 
-  // Scatter form (the transpose), built by a counting sort over the gather rows.
-  blurring_scatter_.start.assign(n + 1, 0);
-  for (int k : blurring_.index) ++blurring_scatter_.start[k + 1];
-  for (std::size_t k = 0; k < n; ++k) blurring_scatter_.start[k + 1] += blurring_scatter_.start[k];
-  blurring_scatter_.index.resize(blurring_.index.size());
-  blurring_scatter_.value.resize(blurring_.index.size());
-  {
-    std::vector<int> fill(blurring_scatter_.start.begin(), blurring_scatter_.start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int q = blurring_.start[i]; q < blurring_.start[i + 1]; ++q) {
-        const int slot = fill[blurring_.index[q]]++;
-        blurring_scatter_.index[slot] = static_cast<int>(i);
-        blurring_scatter_.value[slot] = blurring_.value[q];
-      }
-  }
-
   // The stamping frame: the masked pixels' bounding box plus a kernel half-size each side.
   {
     int xmin = im.nx, xmax = -1, ymin = im.ny, ymax = -1;

@@ -66,9 +66,6 @@ class InversionProblem {
   // Blurring operator as gather rows: row i lists (masked pixel k, K weight) with
   // blurred[i] = sum_k K * unblurred[k].
   const SparseRows& blurring() const { return blurring_; }
-  // The same operator in scatter form: row k lists (masked pixel i, K weight), the pixels
-  // that light at k reaches.
-  const SparseRows& blurring_scatter() const { return blurring_scatter_; }
 
   // The same operator as dense stamps on a zero-padded frame over the mask's bounding box
   // grown by the kernel half-sizes: light w at masked pixel k adds w K[a][b] to frame cell
@@ -98,7 +95,7 @@ class InversionProblem {
   InversionSettings settings_;
   std::vector<int> flat_to_masked_;
   std::vector<double> pixel_x_, pixel_y_, sub_x_, sub_y_;
-  SparseRows blurring_, blurring_scatter_;
+  SparseRows blurring_;
   PsfFrame psf_frame_;
   std::vector<double> inverse_variance_;
   double noise_normalisation_ = 0;

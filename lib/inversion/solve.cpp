@@ -162,7 +162,8 @@ void transpose(const SparseRows& a, int columns, SparseRows& out) {
 // onto a dense zero frame (problem.psf_frame(): one unit-stride axpy per kernel row, no
 // index lists), then the frame cells the stamps reached are read back, masked ones
 // appended to B[:, j], and zeroed. Each B[i, j] sums the products w K in ascending k, as
-// the index-list scatter did, so B is unchanged bit for bit (exact zeros are not stored).
+// the earlier index-list scatter did, so B is unchanged bit for bit (exact zeros are not
+// stored).
 // The read-back covers, per frame row, the span of the stamps that reach it (per-row
 // extents of the column's pixels, grown by the kernel half-width).
 // B's rows, needed for F, come from a transpose with sorted columns.
