@@ -1,5 +1,6 @@
 #include "inversion/problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -108,20 +109,27 @@ InversionProblem::InversionProblem(ImagePlane image, InversionSettings settings)
     blurring_.start[i + 1] = static_cast<int>(blurring_.index.size());
   }
 
-  // Scatter form (the transpose), built by a counting sort over the gather rows.
-  blurring_scatter_.start.assign(n + 1, 0);
-  for (int k : blurring_.index) ++blurring_scatter_.start[k + 1];
-  for (std::size_t k = 0; k < n; ++k) blurring_scatter_.start[k + 1] += blurring_scatter_.start[k];
-  blurring_scatter_.index.resize(blurring_.index.size());
-  blurring_scatter_.value.resize(blurring_.index.size());
+  // The stamping frame: the masked pixels' bounding box plus a kernel half-size each side.
   {
-    std::vector<int> fill(blurring_scatter_.start.begin(), blurring_scatter_.start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int q = blurring_.start[i]; q < blurring_.start[i + 1]; ++q) {
-        const int slot = fill[blurring_.index[q]]++;
-        blurring_scatter_.index[slot] = static_cast<int>(i);
-        blurring_scatter_.value[slot] = blurring_.value[q];
-      }
+    int xmin = im.nx, xmax = -1, ymin = im.ny, ymax = -1;
+    for (int flat : im.masked_pixels) {
+      xmin = std::min(xmin, flat % im.nx), xmax = std::max(xmax, flat % im.nx);
+      ymin = std::min(ymin, flat / im.nx), ymax = std::max(ymax, flat / im.nx);
+    }
+    PsfFrame& frame = psf_frame_;
+    frame.nx = xmax - xmin + 1 + 2 * hx;
+    frame.ny = ymax - ymin + 1 + 2 * hy;
+    frame.frame_to_masked.assign(static_cast<std::size_t>(frame.nx) * frame.ny, -1);
+    frame.position.resize(n);
+    frame.frame_x.resize(n);
+    frame.frame_y.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int fx = im.masked_pixels[i] % im.nx - xmin + hx, fy = im.masked_pixels[i] / im.nx - ymin + hy;
+      frame.frame_x[i] = fx;
+      frame.frame_y[i] = fy;
+      frame.position[i] = fy * frame.nx + fx;
+      frame.frame_to_masked[frame.position[i]] = static_cast<int>(i);
+    }
   }
 
   // Edge pixels: an 8-neighbour outside the mask (or the image).

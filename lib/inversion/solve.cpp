@@ -30,10 +30,10 @@ struct InversionWorkspace::Impl {
   std::vector<int> slot;                   // sized to the source pixel count
   std::vector<double> source_sum;          // per source pixel: the current M row's sum
   std::vector<int> source_stamp, source_touched;
-  std::vector<double> accumulator;         // per masked pixel: the current column's sum
-  std::vector<int> stamp, touched;         // per masked pixel: last column seen; its rows
   SparseRows mapping_columns;              // M transposed (rows = source pixels)
-  SparseRows blurred_columns;              // B transposed
+  std::vector<double> frame;               // PSF stamping frame (problem.psf_frame())
+  std::vector<int> row_min, row_max;       // per frame row: the current column's x extent
+  SparseRows blurred_columns;              // B transposed (entries: start.back())
   std::vector<int> hint;                   // per masked pixel: last mesh vertex / triangle
   SparseRows mapping, blurred;
   Eigen::MatrixXd curvature;               // dense lower triangle of F (+ H)
@@ -140,13 +140,15 @@ void build_mapping(const InversionProblem& problem, const double* sx, const doub
   }
 }
 
-// Rows of a transposed. Entries of each output row come out in ascending column order.
+// Rows of a transposed (a has a.start.back() entries). Entries of each output row come
+// out in ascending column order.
 void transpose(const SparseRows& a, int columns, SparseRows& out) {
+  const std::size_t nnz = a.start.back();  // a.index/value may be longer
   out.start.assign(columns + 1, 0);
-  for (int j : a.index) ++out.start[j + 1];
+  for (std::size_t k = 0; k < nnz; ++k) ++out.start[a.index[k] + 1];
   for (int j = 0; j < columns; ++j) out.start[j + 1] += out.start[j];
-  out.index.resize(a.index.size());
-  out.value.resize(a.index.size());
+  out.index.resize(nnz);
+  out.value.resize(nnz);
   std::vector<int> fill(out.start.begin(), out.start.end() - 1);
   for (int i = 0; i < a.rows(); ++i)
     for (int k = a.start[i]; k < a.start[i + 1]; ++k) {
@@ -156,47 +158,86 @@ void transpose(const SparseRows& a, int columns, SparseRows& out) {
     }
 }
 
-// B = P M, one source pixel (column) at a time: its image M[:, j] is convolved by stamping
-// the kernel (scatter form) around each of its pixels. Within one stamp all targets differ,
-// so the accumulations pipeline (the row-gather form chains stores to the same source pixel
-// and was 3x slower). B's rows, needed for F, come from a transpose with sorted columns.
+// B = P M, one source pixel (column) at a time: each entry (k, w) of M[:, j] stamps w K
+// onto a dense zero frame (problem.psf_frame(): one unit-stride axpy per kernel row, no
+// index lists), then the frame cells the stamps reached are read back, masked ones
+// appended to B[:, j], and zeroed. Each B[i, j] sums the products w K in ascending k, as
+// the earlier index-list scatter did, so B is unchanged bit for bit (exact zeros are not
+// stored).
+// The read-back covers, per frame row, the span of the stamps that reach it (per-row
+// extents of the column's pixels, grown by the kernel half-width).
+// B's rows, needed for F, come from a transpose with sorted columns.
 void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w) {
-  const SparseRows& p = problem.blurring_scatter();
+  const InversionProblem::PsfFrame& frame = problem.psf_frame();
+  const ImagePlane& im = problem.image();
   const int n = problem.pixel_count();
   const int s_count = static_cast<int>(w.slot.size());
   transpose(w.mapping, s_count, w.mapping_columns);
   const SparseRows& m = w.mapping_columns;
   SparseRows& bc = w.blurred_columns;
-  w.accumulator.assign(n, 0.0);
-  w.stamp.assign(n, -1);
-  w.touched.resize(n + 1);
-  double* acc = w.accumulator.data();
-  int* stamp = w.stamp.data();
-  int* touched = w.touched.data();
+  const int stride = frame.nx, kx = im.psf_nx, ky = im.psf_ny, hx = kx / 2, hy = ky / 2;
+  // The frame is all zero between calls (the read-back zeroes every cell a stamp reached),
+  // so it is cleared only when first made or resized.
+  if (w.frame.size() != static_cast<std::size_t>(frame.nx) * frame.ny)
+    w.frame.assign(static_cast<std::size_t>(frame.nx) * frame.ny, 0.0);
+  w.row_min.assign(frame.ny, frame.nx);
+  w.row_max.assign(frame.ny, -1);
+  double* f = w.frame.data();
+  int* row_min = w.row_min.data();
+  int* row_max = w.row_max.data();
+  const double* kernel = im.psf.data();
+  const int* to_masked = frame.frame_to_masked.data();
   bc.start.assign(1, 0);
-  bc.index.clear();
-  bc.value.clear();
+  int count = 0;  // entries of B so far; bc.index/value are grown ahead of it
   for (int j = 0; j < s_count; ++j) {
-    int count = 0;
+    int y_lo = frame.ny, y_hi = -1;
     for (int r = m.start[j]; r < m.start[j + 1]; ++r) {
       const int k = m.index[r];
       const double weight = m.value[r];
-      for (int q = p.start[k]; q < p.start[k + 1]; ++q) {
-        const int i = p.index[q];
-        acc[i] += p.value[q] * weight;
-        touched[count] = i;
-        count += stamp[i] != j;
-        stamp[i] = j;
+      const int fx = frame.frame_x[k], fy = frame.frame_y[k];
+      double* corner = f + frame.position[k] - hy * stride - hx;
+      // Scalar on purpose: consecutive stamps overlap, and vector stores followed by
+      // overlapping misaligned vector loads defeat store-to-load forwarding (measured 1.8
+      // against 1.2 ms with 8-wide padded rows).
+      for (int a = 0; a < ky; ++a) {
+        double* row = corner + a * stride;
+        const double* krow = kernel + a * kx;
+        for (int b = 0; b < kx; ++b) row[b] += weight * krow[b];
+      }
+      row_min[fy] = std::min(row_min[fy], fx);
+      row_max[fy] = std::max(row_max[fy], fx);
+      y_lo = std::min(y_lo, fy);
+      y_hi = std::max(y_hi, fy);
+    }
+    for (int y = y_lo - hy; y <= y_hi + hy; ++y) {
+      int x_lo = frame.nx, x_hi = -1;
+      for (int source = std::max(y_lo, y - hy); source <= std::min(y_hi, y + hy); ++source) {
+        x_lo = std::min(x_lo, row_min[source]);
+        x_hi = std::max(x_hi, row_max[source]);
+      }
+      if (x_hi < 0) continue;
+      double* row = f + static_cast<std::size_t>(y) * stride;
+      const int* masked = to_masked + static_cast<std::size_t>(y) * stride;
+      const int x0 = x_lo - hx, x1 = x_hi + hx;
+      if (bc.index.size() < static_cast<std::size_t>(count + x1 - x0 + 1)) {
+        bc.index.resize(2 * (count + x1 - x0 + 1));
+        bc.value.resize(bc.index.size());
+      }
+      int* out_index = bc.index.data();
+      double* out_value = bc.value.data();
+      // Branch-free append: every cell is written, kept only when masked and non-zero.
+      for (int x = x0; x <= x1; ++x) {
+        const double v = row[x];
+        out_index[count] = masked[x];
+        out_value[count] = v;
+        count += (v != 0.0) & (masked[x] >= 0);
+        row[x] = 0.0;
       }
     }
-    for (int c = 0; c < count; ++c) {
-      const int i = touched[c];
-      bc.index.push_back(i);
-      bc.value.push_back(acc[i]);
-      acc[i] = 0.0;
-    }
-    bc.start.push_back(static_cast<int>(bc.index.size()));
+    for (int y = y_lo; y <= y_hi; ++y) row_min[y] = frame.nx, row_max[y] = -1;
+    bc.start.push_back(count);
   }
+  // bc.index/value keep their (grown) size across calls; bc.start.back() is the count.
   transpose(bc, n, w.blurred);
 }
 
@@ -395,14 +436,32 @@ InversionResult solve(const InversionProblem& problem, const double* traced_x,
     const int begin = b.start[i], end = b.start[i + 1];
     const double wi = inverse_variance[i];
     const double wd = wi * data[i];
-    for (int p = begin; p < end; ++p) {
+    // Row entries are sorted, so q >= p gives rows >= jp in column jp. Two columns per pass
+    // share the loads of (index, value) and halve the loop exits (mispredicted, as the trip
+    // count shrinks by one each time); each F entry still sums the same products in the
+    // same order of i.
+    int p = begin;
+    for (; p + 1 < end; p += 2) {
+      const int ja = b.index[p], jb = b.index[p + 1];
+      const double ba = b.value[p], bb = b.value[p + 1];
+      w.data_vector[ja] += wd * ba;
+      w.data_vector[jb] += wd * bb;
+      const double wa = wi * ba, wb = wi * bb;
+      double* column_a = f + static_cast<std::size_t>(ja) * s_count;
+      double* column_b = f + static_cast<std::size_t>(jb) * s_count;
+      column_a[ja] += wa * ba;
+      for (int q = p + 1; q < end; ++q) {
+        const int jq = b.index[q];
+        const double bq = b.value[q];
+        column_a[jq] += wa * bq;
+        column_b[jq] += wb * bq;
+      }
+    }
+    if (p < end) {
       const int jp = b.index[p];
       const double bp = b.value[p];
       w.data_vector[jp] += wd * bp;
-      const double wb = wi * bp;
-      // Row entries are sorted, so q >= p gives rows >= jp in column jp.
-      double* column = f + static_cast<std::size_t>(jp) * s_count;
-      for (int q = p; q < end; ++q) column[b.index[q]] += wb * b.value[q];
+      f[static_cast<std::size_t>(jp) * s_count + jp] += wi * bp * bp;
     }
   }
   times.curvature = elapsed_ms(clock);

@@ -1,3 +1,9 @@
+// GCC 12 reports a false -Wmaybe-uninitialized inside its own AVX-512 reduction intrinsics
+// (_mm512_reduce_min_pd; GCC bug 105593).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include "inversion/source_mesh.hpp"
 
 #include <algorithm>
@@ -5,6 +11,10 @@
 #include <limits>
 #include <string>
 #include <utility>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -99,14 +109,42 @@ SourceMesh::SourceMesh(const double* x, const double* y, int count, double coinc
     edges.emplace_back(a, b);
     edges.emplace_back(b, a);
   }
-  std::sort(edges.begin(), edges.end());
+  // Neighbour lists in ascending order: a two-pass counting sort of the (distinct) pairs,
+  // by the second vertex then stably by the first (the order std::sort gives, at a fifth
+  // of its cost for ~6k pairs).
+  std::vector<int> by_second(count + 1, 0), by_second_order(edges.size());
+  for (const auto& e : edges) ++by_second[e.second + 1];
+  for (int v = 0; v < count; ++v) by_second[v + 1] += by_second[v];
+  for (std::size_t k = 0; k < edges.size(); ++k) by_second_order[by_second[edges[k].second]++] = static_cast<int>(k);
   neighbour_start_.assign(count + 1, 0);
-  neighbours_.resize(edges.size());
-  for (std::size_t k = 0; k < edges.size(); ++k) {
-    ++neighbour_start_[edges[k].first + 1];
-    neighbours_[k] = edges[k].second;
-  }
+  for (const auto& e : edges) ++neighbour_start_[e.first + 1];
   for (int v = 0; v < count; ++v) neighbour_start_[v + 1] += neighbour_start_[v];
+  neighbours_.resize(edges.size());
+  {
+    std::vector<int> fill(neighbour_start_.begin(), neighbour_start_.end() - 1);
+    for (int k : by_second_order) neighbours_[fill[edges[k].first]++] = edges[k].second;
+  }
+  neighbour_x_.resize(neighbours_.size());
+  neighbour_y_.resize(neighbours_.size());
+  for (std::size_t k = 0; k < neighbours_.size(); ++k) {
+    neighbour_x_[k] = x_[neighbours_[k]];
+    neighbour_y_[k] = y_[neighbours_[k]];
+  }
+  // The same lists in 8-lane chunks, padded with +inf (never nearer), for nearest().
+  chunk_start_.assign(count + 1, 0);
+  for (int v = 0; v < count; ++v)
+    chunk_start_[v + 1] = chunk_start_[v] + (neighbour_start_[v + 1] - neighbour_start_[v] + 7) / 8;
+  const std::size_t lanes = 8 * static_cast<std::size_t>(chunk_start_[count]);
+  chunk_x_.assign(lanes, std::numeric_limits<double>::infinity());
+  chunk_y_.assign(lanes, std::numeric_limits<double>::infinity());
+  chunk_vertex_.assign(lanes, -1);
+  for (int v = 0; v < count; ++v)
+    for (int k = neighbour_start_[v]; k < neighbour_start_[v + 1]; ++k) {
+      const std::size_t lane = 8 * static_cast<std::size_t>(chunk_start_[v]) + (k - neighbour_start_[v]);
+      chunk_x_[lane] = neighbour_x_[k];
+      chunk_y_[lane] = neighbour_y_[k];
+      chunk_vertex_[lane] = neighbours_[k];
+    }
   max_walk_steps_ = 4 * count + 16;
 }
 
@@ -120,22 +158,52 @@ int SourceMesh::nearest_brute_force(double px, double py) const {
   return best;
 }
 
+// Squared distance, written with an explicit fma so that the scalar and the 8-lane paths
+// below round identically (and so pick the same vertex in every tie).
+static inline double distance2(double ax, double ay, double px, double py) {
+  const double dx = ax - px, dy = ay - py;
+  return std::fma(dx, dx, dy * dy);
+}
+
 int SourceMesh::nearest(double px, double py, int hint) const {
   int v = (hint >= 0 && hint < size()) ? hint : 0;
-  double dx = x_[v] - px, dy = y_[v] - py;
-  double d2 = dx * dx + dy * dy;
+  double d2 = distance2(x_[v], y_[v], px, py);
+#if defined(__AVX512F__)
+  // Eight neighbours per step (lists padded with +inf): the first neighbour at the smallest
+  // distance, if strictly nearer, as the scalar loop picks it.
+  const __m512d qx = _mm512_set1_pd(px), qy = _mm512_set1_pd(py);
   for (int step = 0; step < max_walk_steps_; ++step) {
     int best = -1;
     double best_d2 = d2;
-    for (int k = neighbour_start_[v]; k < neighbour_start_[v + 1]; ++k) {
-      const int u = neighbours_[k];
-      const double ux = x_[u] - px, uy = y_[u] - py, u2 = ux * ux + uy * uy;
-      if (u2 < best_d2) best_d2 = u2, best = u;
+    for (int c = chunk_start_[v]; c < chunk_start_[v + 1]; ++c) {
+      const __m512d ux = _mm512_sub_pd(_mm512_load_pd(chunk_x_.data() + 8 * c), qx);
+      const __m512d uy = _mm512_sub_pd(_mm512_load_pd(chunk_y_.data() + 8 * c), qy);
+      const __m512d u2 = _mm512_fmadd_pd(ux, ux, _mm512_mul_pd(uy, uy));
+      if (_mm512_cmp_pd_mask(u2, _mm512_set1_pd(best_d2), _CMP_LT_OQ)) {
+        best_d2 = _mm512_reduce_min_pd(u2);
+        const unsigned lanes = _mm512_cmp_pd_mask(u2, _mm512_set1_pd(best_d2), _CMP_EQ_OQ);
+        best = 8 * c + __builtin_ctz(lanes);
+      }
     }
     if (best < 0) return v;
-    v = best;
+    v = chunk_vertex_[best];
     d2 = best_d2;
   }
+#else
+  for (int step = 0; step < max_walk_steps_; ++step) {
+    int best = -1;
+    double best_d2 = d2;
+    // The neighbours' coordinates sit beside the neighbour list: contiguous loads, no
+    // dependent index load per candidate.
+    for (int k = neighbour_start_[v]; k < neighbour_start_[v + 1]; ++k) {
+      const double u2 = distance2(neighbour_x_[k], neighbour_y_[k], px, py);
+      if (u2 < best_d2) best_d2 = u2, best = k;
+    }
+    if (best < 0) return v;
+    v = neighbours_[best];
+    d2 = best_d2;
+  }
+#endif
   return nearest_brute_force(px, py);  // unreachable on a valid Delaunay graph
 }
 
@@ -163,25 +231,28 @@ Barycentric SourceMesh::interpolate(double px, double py, int& triangle_hint) co
   int t = (triangle_hint >= 0 && triangle_hint < triangle_count()) ? triangle_hint : 0;
   // Visibility walk; it terminates on a Delaunay triangulation. Starting the edge tests at a
   // rotating offset avoids the (round-off) cycles of a fixed order.
-  for (int step = 0; step < max_walk_steps_; ++step) {
+  static constexpr int kNext[5] = {1, 2, 0, 1, 2};  // (e + 1) % 3 = kNext[e], (e + 2) % 3 = kNext[e + 1]
+  int rotation = 0;                                  // step % 3
+  for (int step = 0; step < max_walk_steps_; ++step, rotation = rotation == 2 ? 0 : rotation + 1) {
     const int* v = &triangle_vertices_[3 * t];
     int exit_edge = -1;
+    double area[3];  // twice the signed sub-triangle areas opposite each vertex
     for (int r = 0; r < 3; ++r) {
-      const int e = (r + step) % 3;
-      const int a = v[(e + 1) % 3], b = v[(e + 2) % 3];
-      if (orient(x_[a], y_[a], x_[b], y_[b], px, py) < 0) {
+      const int e = r + rotation < 3 ? r + rotation : r + rotation - 3;
+      const int a = v[kNext[e]], b = v[kNext[e + 1]];
+      area[e] = orient(x_[a], y_[a], x_[b], y_[b], px, py);
+      if (area[e] < 0) {
         exit_edge = e;
         break;
       }
     }
-    if (exit_edge < 0) {  // inside (or on the boundary of) t
+    if (exit_edge < 0) {  // inside (or on the boundary of) t: the tests' areas are the weights
       triangle_hint = t;
       Barycentric out;
       double total = 0;
       for (int e = 0; e < 3; ++e) {
-        const int a = v[(e + 1) % 3], b = v[(e + 2) % 3];
         out.vertex[e] = v[e];
-        out.weight[e] = std::max(0.0, orient(x_[a], y_[a], x_[b], y_[b], px, py));
+        out.weight[e] = std::max(0.0, area[e]);
         total += out.weight[e];
       }
       if (!(total > 0)) return hull_projection(px, py);  // a zero-area sliver
