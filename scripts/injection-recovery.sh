@@ -24,7 +24,9 @@
 # truth 9.0 below the maximum (typical for 17 parameters), but the posterior leaves the
 # Psi - kappa_s - r_s - dark e2 ridge under-explored: 7 truths outside their 99% intervals at
 # 50 live points (Mahalanobis^2 of the truth 1556), 6 with 2 slices per parameter (770),
-# 3 at 100 live points (109; expected ~17). So only the eBPL case is a test
+# 3 at 100 live points (109; expected ~17); with the exact NFW series in simulation and fit
+# (the runs above had 30 Gaussians in simulate and 13 windowed ones in the fit) still 7 at 50
+# live points: the mismatch was not the cause. So only the eBPL case is a test
 # (tests/e2e/injection_ebpl.sh); `make bench` reports both. A noise map from the noisy counts (the paper software's) correlates sigma with the
 # noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
