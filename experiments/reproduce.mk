@@ -81,6 +81,12 @@ STAMP_SIMULATE := $(call stamp,simulate,SEED)
 STAMP_FIT := $(call stamp,fit,FIT_OPTIONS SEED THREADS)
 STAMP_GRID := $(call stamp,grid,GRID_ALL_OPTIONS SEED THREADS)
 STAMP_REFINE := $(call stamp,refine,REFINE_OPTIONS REFINE_THRESHOLD SEED THREADS)
+# The shared first search depends on that search alone (and the pipeline's likelihood), not on
+# the rest of the eBPL pipeline file, so an edit of the eBPL mass search reruns only its chain.
+FIRST_SEARCH_SETTINGS := $(shell $(PYTHON) -c 'import json, sys; p = json.load(open(sys.argv[1])); \
+  print(json.dumps({"likelihood": p.get("likelihood"), "search": p["searches"][0]}, sort_keys=True).replace(chr(39), ""))' \
+  $(PIPELINES)/parametric-ebpl.json 2>/dev/null)
+STAMP_FIRST_SEARCH := $(call stamp,first-search,FIRST_SEARCH_SETTINGS FIT_OPTIONS SEED THREADS)
 
 # Intermediate files (particles, maps, cells) are kept: they are results.
 .SECONDARY:
@@ -139,7 +145,7 @@ $(foreach p,$(MAP_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(eval $(call dataset
 # shipped pipelines; otherwise the chain runs its own.
 define first_search_rule
 $(R)/$(1)/$(2)/first-search/source_parametric.json: $(R)/$(1)/$(2)/dataset.fits \
-    $(PIPELINES)/parametric-ebpl.json $(STAMP_FIT) $(call T,fit-smooth)
+    $(STAMP_FIRST_SEARCH) $(call T,fit-smooth)
 	@mkdir -p $$(@D)
 	$$(RUN) bin/fit-smooth $$< --model ebpl --source parametric --pipeline $(PIPELINES)/parametric-ebpl.json \
 	  --stop-after source_parametric $(FIT_OPTIONS) $(COMMON) -o $$(@D)

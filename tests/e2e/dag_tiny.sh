@@ -40,7 +40,8 @@ echo "dag_tiny: ${#files[@]} outputs match the reference"
 for file in report.md claims.md timings.md figures/fig1_kappa_profiles.png figures/fig4_flowchart.png; do
   [[ -s "$results/$file" ]] || fail "missing $file"
 done
-for fit in "$results"/p1/*/*-*/; do
+for fit in "$results"/p1/*/*-parametric/ "$results"/p1/*/*-pixelised/; do
+  [[ -d "$fit" ]] || continue
   for file in smooth.json baseline.json grid.json refine.json fig5_residuals.png fig6_delta_l.png fig7_corner.png; do
     [[ -s "$fit$file" ]] || fail "missing ${fit#$results/}$file"
   done
@@ -48,7 +49,16 @@ for fit in "$results"/p1/*/*-*/; do
     grep -q '^wall_s=[0-9.]* max_rss_kb=[0-9]* exit=0 cmd=' "$fit$file.time" || fail "no timing record for ${fit#$results/}$file"
   done
 done
-fits=$(find "$results/p1" -mindepth 2 -maxdepth 2 -type d -name '*-*' | wc -l)
+fits=$(find "$results/p1" -mindepth 2 -maxdepth 2 -type d \( -name '*-parametric' -o -name '*-pixelised' \) | wc -l)
+# A dataset's shared first search ran once and its chains copied it.
+for first in "$results"/p1/*/first-search/source_parametric.json; do
+  [[ -s "$first" ]] || fail "missing the shared first search ${first#$results/}"
+done
+for fit in "$results"/p1/*/*-parametric/; do
+  first="$(dirname "$fit")/first-search/source_parametric.json"
+  "$PYTHON" -c 'import json, sys; a, b = (json.load(open(f)) for f in sys.argv[1:]); sys.exit(a["max_log_likelihood"] != b["max_log_likelihood"] or a["calls"] != b["calls"])' \
+    "$first" "${fit}source_parametric.json" || fail "${fit#$results/} did not take the shared first search"
+done
 grep -q "grid-search cell | $((9 * fits)) |" "$results/timings.md" || fail "timings.md does not count the 9 cells of each of the $fits grids"
 grep -qE "^\| C1 .*\| (reproduced|not reproduced|not run) \|" "$results/report.md" || fail "report.md has no claims table"
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
