@@ -12,6 +12,7 @@
 #include <cstring>
 
 #include "core/error.hpp"
+#include "profiles/vector_math.hpp"
 
 namespace sublens::profiles {
 
@@ -24,31 +25,10 @@ constexpr std::size_t kBlock = 128;
 // 2^k expm1(r) + (2^k - 1), expm1(r) by its Taylor polynomial to r^14/14! (< 2e-19 relative);
 // exact where it matters (k = 0, small y), no cancellation beyond (|y| > ln2/2).
 [[gnu::always_inline]] inline double phi_of_log(double log_r, double eps, double inv_eps) {
-  constexpr double kLog2e = 1.44269504088896340736;
-  constexpr double kLn2Hi = 6.93147180369123816490e-01;
-  constexpr double kLn2Lo = 1.90821492927058770002e-10;
-  constexpr double kShifter = 6755399441055744.0;  // 1.5 * 2^52: rounds to an integer
-  double y = eps * log_r;
-  y = y < -700.0 ? -700.0 : (y > 700.0 ? 700.0 : y);
-  const double shifted = y * kLog2e + kShifter;
-  const double k = shifted - kShifter;
-  const std::int64_t ki = std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kShifter);
-  const double r = (y - k * kLn2Hi) - k * kLn2Lo;
-  // Horner, written out so the ray loop stays free of inner loops (vectorises).
-  double p = 1.0 / 87178291200.0;  // 1/14!
-  p = p * r + 1.0 / 6227020800.0;
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r * r + r;  // expm1(r)
+  const detail::ReducedExp reduced = detail::reduce_exp(eps * log_r);
+  const double r = reduced.r;
+  const std::int64_t ki = reduced.k;
+  const double p = detail::exp_taylor_tail(r) * r * r + r;  // expm1(r)
   const double scale = std::bit_cast<double>(std::bit_cast<std::int64_t>(1.0) + (ki << 52));  // 2^k
   const double expm1_y = scale * p + (scale - 1.0);
   const double w = eps == 0.0 ? 1.0 : 0.0;

@@ -38,9 +38,13 @@ namespace sublens::profiles::detail {
   return e * kLn2Hi + (2.0 * s + (2.0 * s * s2 * p + e * kLn2Lo));
 }
 
-// Branch-free exp for |x| <= 700 (clamped outside), ~1-2 ulp; vectorises.
-// x = k ln2 + r (Cody-Waite split), |r| <= ln2/2, exp(r) by its Taylor polynomial of degree 14.
-[[gnu::always_inline]] inline double vexp(double x) {
+// The Cody-Waite reduction x = k ln2 + r, |r| <= ln2/2 (x clamped to [-700, 700]), k also as
+// the integer for the exponent bits; shared by vexp and the eBPL's expm1 (phi_of_log).
+struct ReducedExp {
+  double r;
+  std::int64_t k;
+};
+[[gnu::always_inline]] inline ReducedExp reduce_exp(double x) {
   constexpr double kLog2e = 1.44269504088896340736;
   constexpr double kLn2Hi = 6.93147180369123816490e-01;
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
@@ -50,7 +54,12 @@ namespace sublens::profiles::detail {
   const double k = shifted - kShifter;
   const std::int64_t ki =
       std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kShifter);
-  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
+  return {(x - k * kLn2Hi) - k * kLn2Lo, ki};
+}
+
+// (exp(r) - 1 - r) / r^2 on |r| <= ln2/2: Horner on the Taylor coefficients 1/14! .. 1/2,
+// written out so ray loops stay free of inner loops (vectorises).
+[[gnu::always_inline]] inline double exp_taylor_tail(double r) {
   double p = 1.0 / 87178291200.0;  // 1/14!
   p = p * r + 1.0 / 6227020800.0;
   p = p * r + 1.0 / 479001600.0;
@@ -63,29 +72,25 @@ namespace sublens::profiles::detail {
   p = p * r + 1.0 / 120.0;
   p = p * r + 1.0 / 24.0;
   p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
+  return p * r + 0.5;
+}
+
+// Branch-free exp for |x| <= 700 (clamped outside), ~1-2 ulp; vectorises.
+// exp(x) = 2^k exp(r), exp(r) by its Taylor polynomial of degree 14.
+[[gnu::always_inline]] inline double vexp(double x) {
+  const ReducedExp reduced = reduce_exp(x);
+  const double r = reduced.r;
+  double p = exp_taylor_tail(r);
   p = p * r + 1.0;
   p = p * r + 1.0;
-  return std::bit_cast<double>(std::bit_cast<std::int64_t>(p) + (ki << 52));
+  return std::bit_cast<double>(std::bit_cast<std::int64_t>(p) + (reduced.k << 52));
 }
 
 // Branch-free square root for finite x > 0 (normal numbers), ~1 ulp; vectorises. (std::sqrt
 // keeps a branch per call for errno under the project's flags, which stops vectorisation.)
 // A bit-trick guess of 1/sqrt(x) (error < 3.5%), four Newton steps (error squares each time),
-// then sqrt = x r with one Heron correction from the residual.
-[[gnu::always_inline]] inline double vsqrt(double x) {
-  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
-  double r = std::bit_cast<double>(0x5FE6EB50C7B537A9ull - (bits >> 1));
-  const double half_x = 0.5 * x;
-  r = r * (1.5 - half_x * r * r);
-  r = r * (1.5 - half_x * r * r);
-  r = r * (1.5 - half_x * r * r);
-  r = r * (1.5 - half_x * r * r);
-  const double s = x * r;
-  return s + 0.5 * r * (x - s * s);
-}
-
-// sqrt(x) as vsqrt, and 1/sqrt(x) from the same Newton iteration (no division).
+// then sqrt = x r with one Heron correction from the residual; 1/sqrt(x) is the Newton
+// iterate itself (no division).
 [[gnu::always_inline]] inline void vsqrt_and_inverse(double x, double& root, double& inverse) {
   const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
   double r = std::bit_cast<double>(0x5FE6EB50C7B537A9ull - (bits >> 1));
@@ -97,6 +102,12 @@ namespace sublens::profiles::detail {
   const double s = x * r;
   root = s + 0.5 * r * (x - s * s);
   inverse = r;
+}
+
+[[gnu::always_inline]] inline double vsqrt(double x) {
+  double root, inverse;
+  vsqrt_and_inverse(x, root, inverse);
+  return root;
 }
 
 // Principal square root of a + i b (never called at a = b = 0 here). Branch-free.
