@@ -186,6 +186,17 @@ namespace {
 // The windowed decomposition (ProfileContext::deflection_window): fitted only inside the rays'
 // radius, it must be about as accurate there as the paper's 30 Gaussians over the whole range
 // (within 3x), with half the Gaussians. Table 2's scale radii (10-50"), a 4" window.
+// A windowed profile against the whole-plane one at (1.3, -0.4), inside the window: the
+// deflections agree to `relative` of the reference's modulus.
+void expect_same_deflection_at_one_point(const MassProfile& windowed, const MassProfile& whole, double relative) {
+  const double x = 1.3, y = -0.4;
+  double a[2] = {0, 0}, b[2] = {0, 0};
+  windowed.add_deflections(&x, &y, 1, &a[0], &a[1]);
+  whole.add_deflections(&x, &y, 1, &b[0], &b[1]);
+  EXPECT_NEAR(a[0], b[0], relative * std::hypot(b[0], b[1]));
+  EXPECT_NEAR(a[1], b[1], relative * std::hypot(b[0], b[1]));
+}
+
 double worst_elliptical_inside(double q, double rs, double window, const DecompositionSettings& settings) {
   const double cx = -0.05, cy = 0.04, phi = 30.0, kappa_s = 0.05;
   const NfwElliptical nfw(cx, cy, q, phi, kappa_s, rs, settings);
@@ -231,12 +242,7 @@ TEST(NfwElliptical, WindowedDecompositionInsideTheRays) {
       "q": 0.7, "phi": 10, "kappa_s": 0.05, "scale_radius": 20})", "nfw.json")));
   profiles::ProfileContext whole;
   const auto near = make_mass_profile(spec, context), everywhere = make_mass_profile(spec, whole);
-  const double x = 1.3, y = -0.4;
-  double a[2] = {0, 0}, b[2] = {0, 0};
-  near->add_deflections(&x, &y, 1, &a[0], &a[1]);
-  everywhere->add_deflections(&x, &y, 1, &b[0], &b[1]);
-  EXPECT_NEAR(a[0], b[0], 3e-3 * std::hypot(b[0], b[1]));
-  EXPECT_NEAR(a[1], b[1], 3e-3 * std::hypot(b[0], b[1]));
+  expect_same_deflection_at_one_point(*near, *everywhere, 3e-3);
 }
 
 }  // namespace
@@ -395,12 +401,7 @@ TEST(NfwSeries, RegistryUsesTheSeriesWithAWindow) {
   EXPECT_TRUE(dynamic_cast<const NfwElliptical&>(*near).uses_series());
   EXPECT_FALSE(dynamic_cast<const NfwElliptical&>(*everywhere).uses_series());
   // The paper's 30 Gaussians agree to their own accuracy (~1e-3).
-  const double x = 1.3, y = -0.4;
-  double a[2] = {0, 0}, b[2] = {0, 0};
-  near->add_deflections(&x, &y, 1, &a[0], &a[1]);
-  everywhere->add_deflections(&x, &y, 1, &b[0], &b[1]);
-  EXPECT_NEAR(a[0], b[0], 3e-3 * std::hypot(b[0], b[1]));
-  EXPECT_NEAR(a[1], b[1], 3e-3 * std::hypot(b[0], b[1]));
+  expect_same_deflection_at_one_point(*near, *everywhere, 3e-3);
 }
 
 }  // namespace
