@@ -64,8 +64,8 @@ build: $(TOOL_BINS) bin/unit-tests $(BENCH_BINS)
 GIT_COMMIT := $(shell git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)
 build/generated/git_commit.hpp: FORCE
 	@mkdir -p $(@D)
-	@echo '#pragma once' > $@.new; echo '#define SUBLENS_GIT_COMMIT "$(GIT_COMMIT)"' >> $@.new
-	@if cmp -s $@.new $@; then rm $@.new; else mv $@.new $@; fi
+	@t=$@.new.$$$$; echo '#pragma once' > $$t; echo '#define SUBLENS_GIT_COMMIT "$(GIT_COMMIT)"' >> $$t; \
+	  if cmp -s $$t $@; then rm -f $$t; else mv -f $$t $@; fi
 .PHONY: FORCE
 FORCE:
 

@@ -67,11 +67,12 @@ GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(GRID_OPTIONS)
 # A step depends on its own settings, not on the whole profile file: $(call stamp,NAME,VARS)
 # is $(R)/.settings/NAME holding VARS' values, rewritten only when they change (so an edit of
 # REFINE_OPTIONS reruns the refines, not the galaxy). A stamp made for the first time is dated
-# 1970: the results already there are taken to be of the current settings.
-stamp = $(R)/.settings/$(1)$(shell mkdir -p $(R)/.settings && f=$(R)/.settings/$(1) && \
-  printf '%s\n' $(foreach v,$(2),'$(v)=$($(v))') > $$f.new && \
-  if [ ! -e $$f ]; then mv -f $$f.new $$f && touch -d @0 $$f; \
-  elif cmp -s $$f.new $$f; then rm -f $$f.new; else mv -f $$f.new $$f; fi)
+# 1970: the results already there are taken to be of the current settings. The temporary name
+# carries the shell's pid, so make runs started side by side in one tree do not collide.
+stamp = $(R)/.settings/$(1)$(shell mkdir -p $(R)/.settings && f=$(R)/.settings/$(1) && t=$$f.new.$$$$ && \
+  printf '%s\n' $(foreach v,$(2),'$(v)=$($(v))') > $$t && \
+  if [ ! -e $$f ]; then touch -d @0 $$t && mv -f $$t $$f; \
+  elif cmp -s $$t $$f; then rm -f $$t; else mv -f $$t $$f; fi)
 STAMP_GALAXY := $(call stamp,galaxy,GALAXY_OPTIONS SEED)
 STAMP_KAPPA := $(call stamp,kappa,KAPPA_OPTIONS SEED)
 STAMP_MGE_STARS := $(call stamp,mge-stars,MGE_STARS_OPTIONS SEED)
