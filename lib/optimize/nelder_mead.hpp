@@ -17,14 +17,21 @@ namespace sublens::optimize {
 
 struct NelderMeadSettings {
   std::int64_t max_calls = 2000;
-  double f_tolerance = 1e-3;  // stop when max f - min f over the simplex falls below this
+  double f_tolerance = 1e-3;  // a simplex has converged when max f - min f falls below this
+  // A converged simplex is restarted around its best vertex with the initial steps while calls
+  // remain, until a restart gains less than this. In 10-30 dimensions the simplex collapses
+  // onto a subspace and "converges" far from the minimum (a full-size eBPL baseline stopped
+  // after 2,303 of 5,000 calls, 150-200 nats below maxima its grid cells reached); restarting
+  // is the standard remedy (Kelley 1999, SIAM J. Optim. 10, 43). Negative: no restarts.
+  double restart_gain = 0.01;
 };
 
 struct NelderMeadResult {
   std::vector<double> x;
   double f = 0;
   std::int64_t calls = 0;
-  bool converged = false;  // the f spread fell below the tolerance
+  bool converged = false;  // the last simplex's f spread fell below the tolerance
+  int restarts = 0;        // simplexes rebuilt after converging
 };
 
 // Minimises f from `start` with an initial simplex of per-coordinate steps `step` (a vertex

@@ -43,6 +43,113 @@ profiles::ProfileContext context_of(const model::ModelParameterisation& model) {
   return context;
 }
 
+// The likelihood of one search: the model, its parametric or pixelised likelihood and the
+// priors of its free parameters, built once and called by the sampler and the polish.
+struct SearchEvaluator {
+  model::ModelParameterisation model;
+  std::unique_ptr<model::PixelisedLikelihood> pixelised;
+  std::unique_ptr<model::ImagingLikelihood> parametric;
+  std::vector<sampler::Prior> priors;
+
+  double operator()(const std::vector<double>& theta) const {
+    return pixelised ? pixelised->log_likelihood(model, theta.data()) : parametric->log_likelihood(model, theta.data());
+  }
+  std::vector<std::string> names() const { return pixelised ? pixelised->names(model) : model.names(); }
+};
+
+std::unique_ptr<SearchEvaluator> make_evaluator(const std::string& name, const io::Json& model_json,
+                                                const model::LikelihoodSettings& likelihood_settings,
+                                                const DatasetRef& dataset, const std::string& directory,
+                                                const AdaptImage* adapt) {
+  auto evaluator = std::unique_ptr<SearchEvaluator>(new SearchEvaluator{
+      model::ModelParameterisation::from_json(io::JsonNode(model_json, directory + "/" + name, "model")), nullptr,
+      nullptr, {}});
+  const model::ModelParameterisation& model = evaluator->model;
+  // A pixelised source (model "source": {"type": "pixelised", ...}) is fitted by the evidence
+  // of a source inversion, whose regularisation priors follow the model's free parameters.
+  if (model::PixelisedSourceSpec::is_pixelised(model.source_json())) {
+    evaluator->pixelised = std::make_unique<model::PixelisedLikelihood>(*dataset.dataset, model, likelihood_settings);
+    if (adapt) {
+      configure_likelihood(*evaluator->pixelised, *adapt);
+    } else if (evaluator->pixelised->source().needs_adapt_image()) {
+      throw core::InputError(core::Location{directory + "/" + name, "adapt_image_from"},
+                             "search " + name + ": the brightness mesh / adaptive regularisation needs an adapt image",
+                             "none", "\"adapt_image_from\": an earlier search of the pipeline");
+    }
+  } else {
+    evaluator->parametric = std::make_unique<model::ImagingLikelihood>(*dataset.dataset, likelihood_settings);
+  }
+  const std::vector<model::FreeParameter> free_parameters =
+      evaluator->pixelised ? evaluator->pixelised->free_parameters(model) : model.free_parameters();
+  for (const auto& parameter : free_parameters) {
+    evaluator->priors.push_back(
+        sampler::parse_prior(io::JsonNode(parameter.prior, parameter.where.file, parameter.where.item)));
+  }
+  if (evaluator->priors.empty()) {
+    throw core::DataError(core::Location{directory + "/" + name, "model"}, "the search has no free parameters");
+  }
+  return evaluator;
+}
+
+// The unit-cube coordinate of a value under a prior (from_unit is monotonic: bisection).
+double to_unit(const sampler::Prior& prior, double value) {
+  double lo = 0.0, hi = 1.0;
+  for (int k = 0; k < 60; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (prior.from_unit(mid) < value ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+struct Polished {
+  std::vector<double> theta;
+  double log_likelihood = 0;
+  optimize::NelderMeadResult run;
+};
+
+// Nelder-Mead (with restarts) on ln L in the unit cube of the free parameters, from `start`
+// (a full parameter vector) with per-free-parameter unit steps; points the likelihood rejects
+// count as +inf. ΔL is a difference of maxima, so both sides of it are polished.
+Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<double>& start,
+                        const std::vector<double>& unit_step, std::int64_t calls) {
+  std::vector<std::size_t> free;
+  for (std::size_t i = 0; i < evaluate.priors.size(); ++i) {
+    if (!evaluate.priors[i].is_fixed()) free.push_back(i);
+  }
+  std::vector<double> unit_start, step;
+  for (std::size_t k = 0; k < free.size(); ++k) {
+    unit_start.push_back(to_unit(evaluate.priors[free[k]], start[free[k]]));
+    step.push_back(unit_step[free[k]]);
+  }
+  auto theta_of = [&](const std::vector<double>& unit) {
+    std::vector<double> theta = start;
+    for (std::size_t k = 0; k < free.size(); ++k) theta[free[k]] = evaluate.priors[free[k]].from_unit(unit[k]);
+    return theta;
+  };
+  optimize::NelderMeadSettings nm;
+  nm.max_calls = calls;
+  Polished out;
+  out.run = optimize::nelder_mead_unit_cube(
+      [&](const std::vector<double>& unit) {
+        try {
+          const double value = evaluate(theta_of(unit));
+          return std::isfinite(value) ? -value : std::numeric_limits<double>::infinity();
+        } catch (const core::NumericalError&) {
+          return std::numeric_limits<double>::infinity();
+        }
+      },
+      unit_start, step, nm);
+  out.theta = theta_of(out.run.x);
+  out.log_likelihood = -out.run.f;
+  return out;
+}
+
+io::Json named(const std::vector<std::string>& names, const std::vector<double>& values) {
+  io::Json out = io::Json::object();
+  for (std::size_t p = 0; p < names.size() && p < values.size(); ++p) out[names[p]] = values[p];
+  return out;
+}
+
 }  // namespace
 
 io::Json AdaptImage::to_json() const {
@@ -189,33 +296,12 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
     }
   }
 
-  const model::ModelParameterisation model =
-      model::ModelParameterisation::from_json(io::JsonNode(model_json, directory + "/" + name, "model"));
-  // A pixelised source (model "source": {"type": "pixelised", ...}) is fitted by the evidence
-  // of a source inversion, whose regularisation priors follow the model's free parameters.
-  std::unique_ptr<model::PixelisedLikelihood> pixelised;
-  std::unique_ptr<model::ImagingLikelihood> parametric;
-  if (model::PixelisedSourceSpec::is_pixelised(model.source_json())) {
-    pixelised = std::make_unique<model::PixelisedLikelihood>(*dataset.dataset, model, likelihood_settings);
-    if (adapt) {
-      configure_likelihood(*pixelised, *adapt);
-    } else if (pixelised->source().needs_adapt_image()) {
-      throw core::InputError(core::Location{directory + "/" + name, "adapt_image_from"},
-                             "search " + name + ": the brightness mesh / adaptive regularisation needs an adapt image",
-                             "none", "\"adapt_image_from\": an earlier search of the pipeline");
-    }
-  } else {
-    parametric = std::make_unique<model::ImagingLikelihood>(*dataset.dataset, likelihood_settings);
-  }
-  const std::vector<model::FreeParameter> free_parameters =
-      pixelised ? pixelised->free_parameters(model) : model.free_parameters();
-  std::vector<sampler::Prior> priors;
-  for (const auto& parameter : free_parameters) {
-    priors.push_back(sampler::parse_prior(io::JsonNode(parameter.prior, parameter.where.file, parameter.where.item)));
-  }
-  if (priors.empty()) {
-    throw core::DataError(core::Location{directory + "/" + name, "model"}, "the search has no free parameters");
-  }
+  const std::unique_ptr<SearchEvaluator> evaluator =
+      make_evaluator(name, model_json, likelihood_settings, dataset, directory, adapt);
+  const model::ModelParameterisation& model = evaluator->model;
+  const std::unique_ptr<model::PixelisedLikelihood>& pixelised = evaluator->pixelised;
+  const std::unique_ptr<model::ImagingLikelihood>& parametric = evaluator->parametric;
+  const std::vector<sampler::Prior>& priors = evaluator->priors;
 
   sampler::Settings settings;
   settings.live_points = live_points;
@@ -231,9 +317,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.checkpoint_path = (fs::path(directory) / (name + ".checkpoint")).string();
   settings.checkpoint_seconds = options.checkpoint_seconds;
 
-  auto log_likelihood_of = [&](const std::vector<double>& theta) {
-    return pixelised ? pixelised->log_likelihood(model, theta.data()) : parametric->log_likelihood(model, theta.data());
-  };
+  auto log_likelihood_of = [&](const std::vector<double>& theta) { return (*evaluator)(theta); };
   const sampler::Result run = sampler::run_nested(priors, log_likelihood_of, settings);
 
   // Optional polish of the best point (ΔL is a difference of maxima): Nelder-Mead in the unit
@@ -243,53 +327,26 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   double best_log_likelihood = run.max_log_likelihood;
   io::Json polish = io::Json();
   if (sampling.polish_calls > 0) {
-    std::vector<std::size_t> free;
-    for (std::size_t i = 0; i < priors.size(); ++i) {
-      if (!priors[i].is_fixed()) free.push_back(i);
-    }
-    auto to_unit = [](const sampler::Prior& prior, double value) {
-      double lo = 0.0, hi = 1.0;  // from_unit is monotonic: bisection
-      for (int k = 0; k < 60; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        (prior.from_unit(mid) < value ? lo : hi) = mid;
-      }
-      return 0.5 * (lo + hi);
-    };
     const std::size_t tail = std::min<std::size_t>(run.samples.size(), static_cast<std::size_t>(live_points));
-    std::vector<double> start, step;
-    for (std::size_t i : free) {
-      start.push_back(to_unit(priors[i], best[i]));
+    std::vector<double> step(priors.size(), 0.0);
+    for (std::size_t i = 0; i < priors.size(); ++i) {
+      if (priors[i].is_fixed()) continue;
       double sum = 0, sum2 = 0;
       for (std::size_t k = run.samples.size() - tail; k < run.samples.size(); ++k) {
         const double u = to_unit(priors[i], run.samples[k][i]);
         sum += u, sum2 += u * u;
       }
       const double mean = sum / tail, sd = std::sqrt(std::max(0.0, sum2 / tail - mean * mean));
-      step.push_back(std::clamp(2.0 * sd, 1e-7, 0.1));
+      step[i] = std::clamp(2.0 * sd, 1e-7, 0.1);
     }
-    auto theta_of = [&](const std::vector<double>& unit) {
-      std::vector<double> theta = best;
-      for (std::size_t k = 0; k < free.size(); ++k) theta[free[k]] = priors[free[k]].from_unit(unit[k]);
-      return theta;
-    };
-    optimize::NelderMeadSettings nm;
-    nm.max_calls = sampling.polish_calls;
-    const optimize::NelderMeadResult polished = optimize::nelder_mead_unit_cube(
-        [&](const std::vector<double>& unit) {
-          try {
-            const double value = log_likelihood_of(theta_of(unit));
-            return std::isfinite(value) ? -value : std::numeric_limits<double>::infinity();
-          } catch (const core::NumericalError&) {
-            return std::numeric_limits<double>::infinity();
-          }
-        },
-        start, step, nm);
+    const Polished polished = polish_maximum(*evaluator, best, step, sampling.polish_calls);
     const double sampler_best = best_log_likelihood;
-    if (std::isfinite(polished.f) && -polished.f > best_log_likelihood) {
-      best = theta_of(polished.x);
-      best_log_likelihood = -polished.f;
+    if (std::isfinite(polished.log_likelihood) && polished.log_likelihood > best_log_likelihood) {
+      best = polished.theta;
+      best_log_likelihood = polished.log_likelihood;
     }
-    polish = {{"calls", polished.calls}, {"converged", polished.converged},
+    polish = {{"calls", polished.run.calls}, {"converged", polished.run.converged},
+              {"restarts", polished.run.restarts},
               {"sampler_max_log_likelihood", sampler_best}, {"max_log_likelihood", best_log_likelihood},
               {"improvement", best_log_likelihood - sampler_best}};
   }
@@ -311,7 +368,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
   if (!polish.is_null()) {
     result["polish"] = polish;
-    result["max_likelihood"] = best;
+    result["max_likelihood"] = named(names, best);  // name -> value, as the sampler's summary
   }
   // Each posterior entry also carries the maximum-likelihood value (prior passing's "fix").
   for (std::size_t p = 0; p < names.size(); ++p) result["posterior"][names[p]]["max_likelihood"] = best[p];
@@ -373,6 +430,52 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   std::error_code ignored;
   fs::remove(settings.checkpoint_path, ignored);
   return result;
+}
+
+io::Json max_likelihood_by_name(const io::Json& result) {
+  const io::Json& ml = result.at("max_likelihood");
+  if (ml.is_object()) return ml;
+  io::Json out = io::Json::object();
+  const io::Json& names = result.at("parameters");
+  for (std::size_t p = 0; p < names.size() && p < ml.size(); ++p) out[names[p].get<std::string>()] = ml[p];
+  return out;
+}
+
+io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& start,
+                     const io::Json& start_names, const io::Json& posterior, std::int64_t calls,
+                     const model::LikelihoodSettings& likelihood, const DatasetRef& dataset, const AdaptImage* adapt) {
+  const std::unique_ptr<SearchEvaluator> evaluator = make_evaluator(label, model_json, likelihood, dataset, "", adapt);
+  const io::Json by_name = start.is_array() ? named(start_names.get<std::vector<std::string>>(),
+                                                    start.get<std::vector<double>>())
+                                            : start;
+  const std::vector<std::string> names = evaluator->names();
+  std::vector<double> theta(names.size()), step(names.size(), 0.01);
+  for (std::size_t p = 0; p < names.size(); ++p) {
+    if (!by_name.contains(names[p])) {
+      throw core::DataError(core::Location{label, names[p]}, "the starting point lacks a parameter of the model", {},
+                            "a value for every free parameter");
+    }
+    theta[p] = by_name[names[p]].get<double>();
+    if (posterior.is_object() && posterior.contains(names[p]) && posterior[names[p]].contains("sd")) {
+      const double median = posterior[names[p]].value("median", theta[p]);
+      const double sd = posterior[names[p]]["sd"].get<double>();
+      const sampler::Prior& prior = evaluator->priors[p];
+      step[p] = std::clamp(2.0 * std::abs(to_unit(prior, median + sd) - to_unit(prior, median)), 1e-7, 0.1);
+    }
+  }
+  double start_log_likelihood = -std::numeric_limits<double>::infinity();
+  try {
+    start_log_likelihood = (*evaluator)(theta);
+  } catch (const core::NumericalError&) {
+  }
+  const Polished polished = polish_maximum(*evaluator, theta, step, calls);
+  const bool improved = std::isfinite(polished.log_likelihood) && !(polished.log_likelihood < start_log_likelihood);
+  return {{"start_log_likelihood", start_log_likelihood},
+          {"max_log_likelihood", improved ? polished.log_likelihood : start_log_likelihood},
+          {"max_likelihood", named(names, improved ? polished.theta : theta)},
+          {"calls", polished.run.calls + 1},
+          {"converged", polished.run.converged},
+          {"restarts", polished.run.restarts}};
 }
 
 io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,

@@ -89,6 +89,23 @@ io::Json run_search(const std::string& name, const io::Json& model, const Search
                     const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance, const AdaptImage* adapt = nullptr);
 
+// Polishes the maximum ln L of a model from a point given by name: `start` maps names to
+// values (every free parameter of the model must be there; other names, e.g. a grid cell's
+// subhalo, are ignored) or is a result's array under `start_names`. Nelder-Mead with restarts
+// in the prior's unit cube, steps of twice the posterior sd of `posterior` (name -> {median,
+// sd}, a result's "posterior") where it names the parameter, else 0.01. The subhalo grid uses
+// it to polish its no-subhalo baseline from the best cells' macro models. Returns
+// {"start_log_likelihood", "max_log_likelihood", "max_likelihood" (name -> value), "calls",
+// "converged", "restarts"}.
+io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& start,
+                     const io::Json& start_names, const io::Json& posterior, std::int64_t calls,
+                     const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
+                     const AdaptImage* adapt = nullptr);
+
+// A result's maximum-likelihood point as name -> value (earlier versions wrote a polished
+// result's as an array in the order of "parameters").
+io::Json max_likelihood_by_name(const io::Json& result);
+
 // Runs every search of a pipeline in order, passing priors ("priors_from"), fixed sources
 // ("source_from") and adapt images ("adapt_image_from"); the final result is also written
 // as DIR/smooth.json. When the last search fits only source parameters with the mass fixed

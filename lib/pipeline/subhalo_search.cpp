@@ -1,8 +1,10 @@
 #include "pipeline/subhalo_search.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 #include "core/error.hpp"
 #include "io/atomic_output.hpp"
@@ -147,8 +149,43 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
     return document.root;
   };
   const io::Json baseline = read_result(fs::path(directory) / "baseline.json");
-  const double base_logl = baseline["max_log_likelihood"].get<double>();
+  const double search_base_logl = baseline["max_log_likelihood"].get<double>();
   const double base_logz = baseline["log_evidence"].get<double>();
+  std::vector<io::Json> cell_results;
+  for (int k = 0; k < grid.cell_count(); ++k) {
+    cell_results.push_back(read_result(fs::path(directory) / "cells" / (std::to_string(k) + ".json")));
+  }
+
+  // ΔL is a difference of maxima: the baseline is polished again from the macro model (the
+  // subhalo dropped) of each of the best cells, so ΔL does not count how much further one
+  // optimisation went than the other.
+  double base_logl = search_base_logl;
+  io::Json repolished = io::Json::array();
+  if (settings.polish_calls > 0 && settings.repolish_cells > 0) {
+    std::vector<int> order(grid.cell_count());
+    for (int k = 0; k < grid.cell_count(); ++k) order[k] = k;
+    auto cell_logl = [&](int k) { return cell_results[k]["max_log_likelihood"].get<double>(); };
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cell_logl(a) > cell_logl(b); });
+    const std::optional<AdaptImage> adapt = adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
+    for (int i = 0; i < std::min(settings.repolish_cells, grid.cell_count()); ++i) {
+      const int k = order[i];
+      if (!(cell_logl(k) - base_logl > settings.repolish_above)) break;
+      const io::Json polished =
+          polish_from("baseline (from cell " + std::to_string(k) + ")", baseline["model"],
+                      max_likelihood_by_name(cell_results[k]), io::Json(), baseline["posterior"],
+                      settings.polish_calls, base.likelihood, dataset, adapt ? &*adapt : nullptr);
+      const double value = polished["max_log_likelihood"].get<double>();
+      repolished.push_back({{"from_cell", k},
+                            {"cell_max_log_likelihood", cell_logl(k)},
+                            {"start_log_likelihood", polished["start_log_likelihood"]},
+                            {"max_log_likelihood", value},
+                            {"calls", polished["calls"]},
+                            {"converged", polished["converged"]},
+                            {"restarts", polished["restarts"]},
+                            {"max_likelihood", polished["max_likelihood"]}});
+      if (value > base_logl) base_logl = value;
+    }
+  }
 
   io::Json out = io::make_document(kGridSchema, 1);
   out["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
@@ -161,6 +198,8 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   if (base.adapt) out["adapt_image"] = base.adapt->to_json();
   out["prior_passing"] = base.prior_passing;
   out["baseline"] = {{"max_log_likelihood", base_logl},
+                     {"search_max_log_likelihood", search_base_logl},
+                     {"repolished", repolished},
                      {"log_evidence", base_logz},
                      {"log_evidence_error", baseline.value("log_evidence_error", 0.0)}};
   const int n = grid.cells_per_side;
@@ -170,11 +209,11 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   double best_dl = -std::numeric_limits<double>::infinity();
   double wall = 0;
   for (int k = 0; k < grid.cell_count(); ++k) {
-    const io::Json cell = read_result(fs::path(directory) / "cells" / (std::to_string(k) + ".json"));
+    const io::Json& cell = cell_results[k];
     const CellBounds b = cell_bounds(grid, k);
     const double dl = cell["max_log_likelihood"].get<double>() - base_logl;
     const double dz = cell["log_evidence"].get<double>() - base_logz;
-    const io::Json& ml = cell["max_likelihood"];
+    const io::Json ml = max_likelihood_by_name(cell);
     io::Json entry = {{"index", k},
                       {"column", b.column},
                       {"row", b.row},

@@ -33,6 +33,13 @@ struct SubhaloSearchSettings {
   std::string method = "slice";  // sampler proposal method ("auto" stalled at few live points)
   int polish_calls = 0;          // Nelder-Mead calls polishing each search's best point (0: none)
   double slices_per_dimension = 0.0;  // > 0: round(this * free parameters) slices (overrides slices)
+  // With polish_calls > 0, collecting the grid also polishes the baseline (no subhalo) from the
+  // macro models of up to repolish_cells cells whose Delta L exceeds repolish_above, best
+  // first: a cell whose subhalo adds nothing but whose polish went further than the
+  // baseline's would otherwise count as a detection (full-size p1/smooth eBPL: +151 nats in a
+  // cell whose subhalo had 1.8e7 Msun).
+  int repolish_cells = 3;
+  double repolish_above = 5.0;
   double refine_position_sigma = 0.5;  // arcsec (paper)
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };
@@ -67,7 +74,8 @@ io::Json run_baseline(const GridBase& base, const SubhaloSearchSettings& setting
                       const RunOptions& options, const std::string& directory, const io::Provenance& provenance);
 io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                   const RunOptions& options, const std::string& directory, const io::Provenance& provenance);
-// Assembles DIR/grid.json and DIR/grid.fits from DIR/baseline.json and DIR/cells/<k>.json.
+// Assembles DIR/grid.json and DIR/grid.fits from DIR/baseline.json and DIR/cells/<k>.json,
+// the baseline's maximum first polished from the best cells (repolish_cells above).
 // The per-cell summaries use the keys "subhalo.centre_x", "subhalo.centre_y",
 // "subhalo.log10_m200" for the grid's subhalo whatever its model name ("subhalo_name").
 io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,

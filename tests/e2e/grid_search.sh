@@ -36,6 +36,29 @@ assert abs(best["best"]["x"] - x) < 0.2 and abs(best["best"]["y"] - y) < 0.2, be
 left = [c["delta_log_likelihood"] for c in g["cells"] if c["column"] == 0]
 assert max(left) < 0.1 * best["delta_log_likelihood"], left
 PY
+# Collecting with a polish budget polishes the baseline again from the best cells' macro models
+# (the subhalo dropped): never below the baseline search's maximum, and a real subhalo's gain
+# survives it (the macro model alone cannot reach the cell's maximum).
+cp -r grid grid_repolish
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
+  --repolish-above 0 -o grid_repolish || fail "grid-search --collect with the baseline repolish"
+"$py" - <<'PY' || fail "grid.json: the repolished baseline"
+import json
+g0, g = (json.load(open(p + "/grid.json")) for p in ("grid", "grid_repolish"))
+b = g["baseline"]
+print("baseline", b["search_max_log_likelihood"], "->", b["max_log_likelihood"],
+      [(r["from_cell"], r["start_log_likelihood"], r["max_log_likelihood"], r["calls"]) for r in b["repolished"]])
+assert b["search_max_log_likelihood"] == g0["baseline"]["max_log_likelihood"]
+assert b["max_log_likelihood"] >= b["search_max_log_likelihood"]
+assert [r["from_cell"] for r in b["repolished"]][0] == 5 and 1 <= len(b["repolished"]) <= 2
+for r in b["repolished"]:
+    assert r["max_log_likelihood"] >= r["start_log_likelihood"] and r["calls"] <= 301
+    assert "subhalo.m200" not in r["max_likelihood"] and "lens.einstein_radius" in r["max_likelihood"]
+assert b["max_log_likelihood"] == max([b["search_max_log_likelihood"]] + [r["max_log_likelihood"] for r in b["repolished"]])
+dl = g["max"]["delta_log_likelihood"]
+assert g["max"]["cell"] == 5 and g["max"]["verdict"] == "detection", g["max"]
+assert abs(dl - (g0["max"]["delta_log_likelihood"] - (b["max_log_likelihood"] - b["search_max_log_likelihood"]))) < 1e-6
+PY
 "$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
   --threads 1 -q -o refine || fail "refine"
 "$py" - <<'PY' || fail "refine.json: the truth inside the 99% intervals"

@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--slices", settings.slices, "slice moves (or walk steps) per new point (0: the sampler's default)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--slices-per-dimension", settings.slices_per_dimension, "round(this x free parameters) slice moves per new point; overrides --slices when > 0")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--polish-calls", settings.polish_calls, "Nelder-Mead calls polishing each search's maximum ln L (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--repolish-cells", settings.repolish_cells, "with --polish-calls: collecting polishes the baseline again from the macro models of up to this many best cells (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--repolish-above", settings.repolish_above, "... of cells whose Delta L exceeds this")->capture_default_str();
   app.add_option("--sampler-method", settings.method, "proposal method")->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))->capture_default_str();
   app.add_option("--with-subhalo", with_subhalo, "refine.json of a first subhalo to keep in the model (second-subhalo search)");
   return tool.run([&] {

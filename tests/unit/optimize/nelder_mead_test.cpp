@@ -45,5 +45,52 @@ TEST(NelderMead, StopsAtTheCubeFaceWhenTheMinimumIsOutside) {
   EXPECT_NEAR(result.f, 0.25, 1e-8);
 }
 
+// A correlated bowl whose minimum lies 0.005 inside the x0 = 1 face: trial points beyond the
+// face are mirrored back, so the simplex keeps its dimension and reaches the minimum (points
+// clamped onto the face flattened the simplex there: f = 0.25 at x0 = 1).
+TEST(NelderMead, ReachesAMinimumJustInsideAFace) {
+  const double c0 = 0.995;
+  auto f = [&](const std::vector<double>& x) {
+    const double e = (x[1] - 0.5) + 0.8 * (x[0] - c0);
+    return 1e4 * ((x[0] - c0) * (x[0] - c0) + e * e);
+  };
+  NelderMeadSettings settings;
+  settings.max_calls = 20000;
+  settings.f_tolerance = 1e-6;
+  const auto result = nelder_mead_unit_cube(f, {0.4, 0.4}, {0.2, 0.2}, settings);
+  EXPECT_LT(result.f, 1e-4);
+  EXPECT_NEAR(result.x[0], c0, 1e-4);
+  EXPECT_NEAR(result.x[1], 0.5, 1e-4);
+}
+
+// A 12-D chained quadratic valley with axis scales over six decades: the first simplex
+// "converges" (f spread below the tolerance) at f = 0.0030; restarting from its best vertex
+// reaches 0.0013, never worse, and reports the restart.
+TEST(NelderMead, RestartsGoFurtherDownAnIllConditionedValley) {
+  const int n = 12;
+  std::vector<double> centre(n);
+  for (int i = 0; i < n; ++i) centre[i] = 0.4 + 0.01 * i;
+  auto f = [&](const std::vector<double>& x) {
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double e = (x[i] - centre[i]) + (i > 0 ? 0.5 * (x[i - 1] - centre[i - 1]) : 0.0);
+      sum += e * e * std::pow(1e6, static_cast<double>(i) / (n - 1)) * 1e4;
+    }
+    return sum;
+  };
+  NelderMeadSettings settings;
+  settings.max_calls = 100000;
+  settings.f_tolerance = 1e-3;
+  settings.restart_gain = -1;
+  const auto single = nelder_mead_unit_cube(f, std::vector<double>(n, 0.6), std::vector<double>(n, 0.05), settings);
+  settings.restart_gain = 0.01;
+  const auto restarted = nelder_mead_unit_cube(f, std::vector<double>(n, 0.6), std::vector<double>(n, 0.05), settings);
+  EXPECT_EQ(single.restarts, 0);
+  EXPECT_TRUE(single.converged);
+  EXPECT_GE(restarted.restarts, 1);
+  EXPECT_TRUE(restarted.converged);
+  EXPECT_LT(restarted.f, 0.6 * single.f);
+}
+
 }  // namespace
 }  // namespace sublens::optimize
