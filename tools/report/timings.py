@@ -54,7 +54,11 @@ def kind_of(command):
 
 def collect(results):
     steps = []
-    for folder, _, files in os.walk(results):
+    for folder, subfolders, files in os.walk(results):
+        # Another profile's results inside this one's (the full profile writes to results/,
+        # which also holds results/quick/): a folder with its own .settings is not ours.
+        subfolders[:] = sorted(d for d in subfolders
+                               if not os.path.isdir(os.path.join(folder, d, ".settings")))
         for name in sorted(files):
             if name.endswith(".time") and not name.startswith("."):
                 path = os.path.join(folder, name)
