@@ -47,6 +47,7 @@ TestProblem correlated_gaussian(int dim, double rho) {
   };
   p.truth = -dim * std::log(10.0);
   p.truth_method = "analytic (-d ln 10; box truncation < 1e-5)";
+  p.posterior_mean_log_likelihood = norm - 0.5 * dim;
   return p;
 }
 
@@ -144,9 +145,45 @@ TestProblem rosenbrock_pairs(int dim) {
   return p;
 }
 
+
+// Haario, Saksman & Tamminen (1999)'s twisted ("banana") Gaussian: x1 = s z1,
+// x2 = z2 - b (x1^2 - s^2), x_i = z_i (i >= 3) for z ~ N(0, I_d). The map has Jacobian
+// 1/s, so L = N(z; 0, I) / s is normalised over R^d and ln L = norm - |z|^2 / 2 exactly;
+// hence E_post[ln L] = norm - d/2, var(x1) = s^2, E[x2] = 0 and var(x2) = 1 + 2 b^2 s^4.
+// s = 3 and the default b = 0.5: x2 runs from +4.5 down to -36 at x1 = +-3 s, a long thin curved ridge
+// (the kind the NFW kappa_s - r_s - Psi degeneracy makes). Box: x1 in [-15, 15] (5 s),
+// x2 in [-0.5 (225 - 9) - 5, 4.5 + 5], the others [-5, 5]: each cuts < 1e-6 of the mass.
+TestProblem twisted_gaussian(int dim, double b) {
+  if (dim < 2) {
+    throw core::InputError(core::Location{"", "--dim"}, "twisted-gaussian needs two dimensions",
+                           std::to_string(dim), ">= 2");
+  }
+  const double s = 3.0;
+  const double x1_max = 5.0 * s, x2_low = -b * (x1_max * x1_max - s * s) - 5.0,
+               x2_high = b * s * s + 5.0;
+  TestProblem p;
+  p.name = "twisted-gaussian";
+  p.dim = dim;
+  p.priors.push_back(Prior::uniform(-x1_max, x1_max));
+  p.priors.push_back(Prior::uniform(x2_low, x2_high));
+  for (int i = 2; i < dim; ++i) p.priors.push_back(Prior::uniform(-5.0, 5.0));
+  const double norm = -0.5 * dim * std::log(2.0 * M_PI) - std::log(s);
+  p.log_likelihood = [=](const std::vector<double>& theta) {
+    const double z1 = theta[0] / s;
+    const double z2 = theta[1] + b * (theta[0] * theta[0] - s * s);
+    double sum = z1 * z1 + z2 * z2;
+    for (int i = 2; i < dim; ++i) sum += theta[static_cast<std::size_t>(i)] * theta[static_cast<std::size_t>(i)];
+    return norm - 0.5 * sum;
+  };
+  p.truth = -std::log(2.0 * x1_max) - std::log(x2_high - x2_low) - (dim - 2) * std::log(10.0);
+  p.truth_method = "analytic (normalised density over the box; truncation < 1e-5)";
+  p.posterior_mean_log_likelihood = norm - 0.5 * dim;
+  return p;
+}
+
 }  // namespace
 
-TestProblem make_test_problem(const std::string& name, int dim, double rho) {
+TestProblem make_test_problem(const std::string& name, int dim, double rho, double twist) {
   if (dim < 1 || dim > 100) {
     throw core::InputError(core::Location{"", "--dim"}, "dimension out of range",
                            std::to_string(dim), "1 to 100");
@@ -161,8 +198,9 @@ TestProblem make_test_problem(const std::string& name, int dim, double rho) {
     return eggbox();
   }
   if (name == "rosenbrock-pairs") return rosenbrock_pairs(dim);
+  if (name == "twisted-gaussian") return twisted_gaussian(dim, twist);
   throw core::InputError(core::Location{"", "--problem"}, "unknown problem", "\"" + name + "\"",
-                         "correlated-gaussian, shells, eggbox or rosenbrock-pairs");
+                         "correlated-gaussian, shells, eggbox, rosenbrock-pairs or twisted-gaussian");
 }
 
 }  // namespace sublens::sampler

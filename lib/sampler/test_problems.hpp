@@ -10,6 +10,7 @@
 //   (an erf difference), so the box is honoured exactly.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,9 +25,13 @@ struct TestProblem {
   LogLikelihood log_likelihood;
   double truth = 0.0;        // ln Z
   std::string truth_method;  // how truth was computed
+  // E_posterior[ln L] where it is known (Gaussian-shaped ln L: norm - d/2), else NaN: a
+  // check of the posterior's width that ln Z alone does not give.
+  double posterior_mean_log_likelihood = std::numeric_limits<double>::quiet_NaN();
 };
 
 // InputError for an unknown name or an unsupported dimension (eggbox: 2; rosenbrock: even).
-TestProblem make_test_problem(const std::string& name, int dim, double rho = 0.9);
+// twist: the twisted Gaussian's b.
+TestProblem make_test_problem(const std::string& name, int dim, double rho = 0.9, double twist = 0.5);
 
 }  // namespace sublens::sampler

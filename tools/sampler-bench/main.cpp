@@ -1,7 +1,10 @@
 // sampler-bench: runs the nested sampler on a test problem with known evidence and prints one
 // JSON object: problem, dim, logz, logz_err, truth (computed inside, independently of the
 // sampler), calls, wall_s (and a few diagnostics).
+#include <cmath>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "cli/tool.hpp"
 #include "io/atomic_output.hpp"
@@ -17,17 +20,20 @@ int main(int argc, char** argv) {
   std::string problem_name;
   int dim = 2;
   double rho = 0.9;
+  double twist = 0.5;
   int live = 400;
   double dlogz = 0.1;
   std::string method = "auto";
   int slices = 0;
+  double slices_per_dimension = 0.0;
   std::string checkpoint;
   auto& app = tool.app();
-  app.add_option("--problem", problem_name, "correlated-gaussian, shells, eggbox or rosenbrock-pairs")
+  app.add_option("--problem", problem_name, "correlated-gaussian, shells, eggbox, rosenbrock-pairs or twisted-gaussian")
       ->required()
-      ->check(CLI::IsMember({"correlated-gaussian", "shells", "eggbox", "rosenbrock-pairs"}));
+      ->check(CLI::IsMember({"correlated-gaussian", "shells", "eggbox", "rosenbrock-pairs", "twisted-gaussian"}));
   app.add_option("--dim", dim, "dimension")->check(CLI::Range(1, 100))->capture_default_str();
   app.add_option("--rho", rho, "correlation of the correlated Gaussian")->capture_default_str();
+  app.add_option("--twist", twist, "the twisted Gaussian's bend b")->capture_default_str();
   app.add_option("--live", live, "live points")->check(CLI::Range(2, 1000000))->capture_default_str();
   app.add_option("--dlogz", dlogz, "stopping tolerance on the remaining ln Z")
       ->check(CLI::PositiveNumber)
@@ -38,9 +44,13 @@ int main(int argc, char** argv) {
   app.add_option("--slices", slices, "slice moves per new point (0 = auto)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--slices-per-dimension", slices_per_dimension,
+                 "slice moves per new point per free parameter (overrides --slices when > 0)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "checkpoint file (resumed when it exists)");
   return tool.run([&] {
-    const sampler::TestProblem problem = sampler::make_test_problem(problem_name, dim, rho);
+    const sampler::TestProblem problem = sampler::make_test_problem(problem_name, dim, rho, twist);
     sampler::Settings settings;
     settings.live_points = live;
     settings.dlogz = dlogz;
@@ -48,6 +58,7 @@ int main(int argc, char** argv) {
     settings.seed = tool.common().seed;
     settings.method = sampler::parse_method(method);
     settings.slices = slices;
+    settings.slices_per_dimension = slices_per_dimension;
     settings.checkpoint_path = checkpoint;
     settings.quiet = tool.common().quiet;
     settings.label = "sampler-bench " + problem_name + " " + std::to_string(dim) + "-D";
@@ -56,6 +67,7 @@ int main(int argc, char** argv) {
     out["problem"] = problem_name;
     out["dim"] = dim;
     if (problem_name == "correlated-gaussian") out["rho"] = rho;
+    if (problem_name == "twisted-gaussian") out["twist"] = twist;
     out["logz"] = result.log_z;
     out["logz_err"] = result.log_z_err;
     out["truth"] = problem.truth;
@@ -74,6 +86,25 @@ int main(int argc, char** argv) {
     out["uniform_points"] = result.uniform_points;
     out["stale_proposals"] = result.stale_proposals;
     out["truth_method"] = problem.truth_method;
+    // The posterior's width: E_post[ln L] (sampled) against the problem's value when known,
+    // and the weighted mean and sd of the first two parameters.
+    double mean_log_l = 0.0;
+    for (std::size_t i = 0; i < result.samples.size(); ++i) {
+      mean_log_l += std::exp(result.log_weight[i]) * result.log_likelihood[i];
+    }
+    out["posterior_mean_log_l"] = mean_log_l;
+    if (std::isfinite(problem.posterior_mean_log_likelihood)) {
+      out["posterior_mean_log_l_truth"] = problem.posterior_mean_log_likelihood;
+    }
+    std::vector<std::string> names;
+    for (int i = 0; i < dim; ++i) names.push_back("x" + std::to_string(i + 1));
+    const auto summary = result.summarise(names);
+    io::Json moments = io::Json::array();
+    for (int i = 0; i < std::min(dim, 2); ++i) {
+      moments.push_back(io::Json::array({summary[static_cast<std::size_t>(i)].mean,
+                                         summary[static_cast<std::size_t>(i)].sd}));
+    }
+    out["mean_sd"] = moments;
     const std::string text = out.dump() + "\n";
     if (tool.common().output.empty() || tool.common().output == "-") {
       std::cout << text << std::flush;
