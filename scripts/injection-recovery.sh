@@ -21,14 +21,23 @@
 # 176k calls; 0.925 on 2 x 2, 178k calls); with 5 slices the search stalled in a local mode
 # (chi^2/N 1.97); on a 17-D correlated Gaussian 5 slices bias ln Z by +8.5 nats, 17 by -0.5.
 # The decomposed case is not recovered yet (2 x 2 sub-grid): chi^2/N 0.989 and ln L at the
-# truth 9.0 below the maximum (typical for 17 parameters), but the posterior leaves the
-# Psi - kappa_s - r_s - dark e2 ridge under-explored: 7 truths outside their 99% intervals at
-# 50 live points (Mahalanobis^2 of the truth 1556), 6 with 2 slices per parameter (770),
-# 3 at 100 live points (109; expected ~17); with the exact NFW series in simulation and fit
-# (the runs above had 30 Gaussians in simulate and 13 windowed ones in the fit) still 7 at 50
-# live points: the mismatch was not the cause. So only the eBPL case is a test
-# (tests/e2e/injection_ebpl.sh); `make bench` reports both. A noise map from the noisy counts (the paper software's) correlates sigma with the
-# noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
+# truth 9.0 below the maximum (typical for 17 parameters), but 7 truths fall outside their 99%
+# intervals at 50 live points (Mahalanobis^2 of the truth 1556), 6 with 2 slices per
+# parameter, 3 at 100 live points; the exact NFW series in simulate and fit changed nothing.
+# Why (measured 2026-12-13): the posterior has two separated regions of near-equal peak
+# likelihood. Straight from the maximum (Psi 1.14, dark e2 -0.077, kappa_s 0.046) to the truth
+# (Psi 1, e2 -0.014, kappa_s 0.06) ln L falls by 31, 89, 108, 63 at 0.2, 0.4, 0.6, 0.8 of the
+# way; with Psi restricted to [0.8, 1.07] the fit finds the truth's region (max ln L only 1.3
+# below the global one; Psi 1.01 [0.95, 1.07], e2, kappa_s, r_s, gamma1 recovered, but not the
+# source's intensity, Sersic index and core, a second degenerate set: 14 of 17), while the
+# full-prior runs keep only the Psi ~ 1.15 region (Psi in [1.07, 1.2] alone: 9 of 17). A correlated slice chain from a live
+# point rarely crosses between them, so at 50-100 live points the live set drifts into one;
+# the same drift shows on a curved 17-D ridge with a known answer (results/bench/
+# sampler-curved.md: ln Z +4.8 nats and the posterior too narrow at 50 live points, near
+# right only at 400). So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
+# `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
+# parameter when INJECTION_SLICES is 0.
+# A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
 # them; here the searches start where that one would leave them).
@@ -69,7 +78,7 @@ def pipeline(mass):
     if int(env("INJECTION_SLICES", "0")) > 0:
         sampler["slices"] = int(env("INJECTION_SLICES", "0"))
     else:
-        sampler["slices_per_dimension"] = 1.0
+        sampler["slices_per_dimension"] = float(env("INJECTION_SLICES_PER_DIMENSION", "1"))
     return {"schema": "sublens/pipeline", "version": 1,
             "likelihood": {"mask_radius": 2.2, "sub_grid": fit_sub_grid},
             "searches": [{"name": "injection", "sampler": sampler,
