@@ -23,7 +23,8 @@
 # The decomposed case is not recovered yet (2 x 2 sub-grid): chi^2/N 0.989 and ln L at the
 # truth 9.0 below the maximum (typical for 17 parameters), but 7 truths fall outside their 99%
 # intervals at 50 live points (Mahalanobis^2 of the truth 1556), 6 with 2 slices per
-# parameter, 3 at 100 live points; the exact NFW series in simulate and fit changed nothing.
+# parameter, 3 at 100 live points, still 3 at 300 (1.24M calls, 18 min: Psi [1.017, 1.198],
+# the source intensity and core just outside); the exact NFW series changed nothing.
 # Why (measured 2026-12-13): the posterior has two separated regions of near-equal peak
 # likelihood. Straight from the maximum (Psi 1.14, dark e2 -0.077, kappa_s 0.046) to the truth
 # (Psi 1, e2 -0.014, kappa_s 0.06) ln L falls by 31, 89, 108, 63 at 0.2, 0.4, 0.6, 0.8 of the
