@@ -1,13 +1,14 @@
 #include "imaging/convolver.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "core/error.hpp"
 
 namespace sublens::imaging {
 
-Convolver::Convolver(const Mask& mask, const Psf& psf)
+Convolver::Convolver(const Mask& mask, const Psf& psf, bool separable)
     : ny_(static_cast<int>(mask.rows())), nx_(static_cast<int>(mask.cols())) {
   const io::Image& kernel = psf.kernel();
   kernel_ny_ = static_cast<int>(kernel.rows());
@@ -61,6 +62,91 @@ Convolver::Convolver(const Mask& mask, const Psf& psf)
   for (int a = 0; a < kernel_ny_; ++a)
     for (int b = 0; b < kernel_nx_; ++b)
       flipped_kernel_[a * kernel_nx_ + b] = kernel(kernel_ny_ - 1 - a, kernel_nx_ - 1 - b);
+  if (!separable) return;
+
+  // Rank 1 to rounding? u = the column through the largest tap, v = its row over that tap;
+  // accepted when every tap equals u(a) v(b) within 1e-14 of the largest (a Gaussian's
+  // products differ by a few ulp; any kernel that is not an outer product fails by far more).
+  const auto largest = std::max_element(flipped_kernel_.begin(), flipped_kernel_.end(),
+                                         [](double p, double q) { return std::abs(p) < std::abs(q); });
+  const double pivot = *largest;
+  if (pivot == 0.0) return;
+  const int pa = static_cast<int>(largest - flipped_kernel_.begin()) / kernel_nx_;
+  const int pb = static_cast<int>(largest - flipped_kernel_.begin()) % kernel_nx_;
+  std::vector<double> u(kernel_ny_), v(kernel_nx_);
+  for (int a = 0; a < kernel_ny_; ++a) u[a] = flipped_kernel_[a * kernel_nx_ + pb];
+  for (int b = 0; b < kernel_nx_; ++b) v[b] = flipped_kernel_[pa * kernel_nx_ + b] / pivot;
+  for (int a = 0; a < kernel_ny_; ++a)
+    for (int b = 0; b < kernel_nx_; ++b)
+      if (std::abs(flipped_kernel_[a * kernel_nx_ + b] - u[a] * v[b]) > 1e-14 * std::abs(pivot)) return;
+  column_kernel_ = std::move(u);
+  row_kernel_ = std::move(v);
+  // The horizontal pass's columns per frame row: output (oy, ox) reads rows oy .. oy + ky - 1
+  // of the buffer at column ox.
+  mask_width_ = xmax - xmin + 1;
+  row_begin_.assign(frame_ny_, mask_width_);
+  row_end_.assign(frame_ny_, 0);
+  for (const int index : mask_pixels_) {
+    const int oy = index / nx_ - ymin, ox = index % nx_ - xmin;
+    for (int r = oy; r < oy + kernel_ny_; ++r) {
+      row_begin_[r] = std::min(row_begin_[r], ox);
+      row_end_[r] = std::max(row_end_[r], ox + 1);
+    }
+  }
+  for (int r = 0; r < frame_ny_; ++r) row_begin_[r] = std::min(row_begin_[r], row_end_[r]);
+}
+
+void Convolver::convolve_separable(const double* frame, double* out) const {
+  thread_local std::vector<double> buffer;
+  buffer.resize(static_cast<std::size_t>(frame_ny_) * mask_width_);  // read only where written
+  double* h = buffer.data();
+  const int kx = kernel_nx_, ky = kernel_ny_, stride = frame_nx_, width = mask_width_;
+  const double* v = row_kernel_.data();
+  const double* u = column_kernel_.data();
+  // Blocks of kBlock outputs accumulate in registers over the taps, in tap order (a fixed trip
+  // count GCC vectorises at -O2, as in convolve); the tails go one value at a time.
+  constexpr int kBlock = 16;
+  // Horizontal: h(r, c) = sum_b v(b) frame(r, c + b), unit stride in c.
+  for (int r = 0; r < frame_ny_; ++r) {
+    const int begin = row_begin_[r], end = row_end_[r];
+    const double* fr = frame + static_cast<std::size_t>(r) * stride;
+    double* hr = h + static_cast<std::size_t>(r) * width;
+    int c = begin;
+    for (; c + kBlock <= end; c += kBlock) {
+      double acc[kBlock] = {};
+      for (int b = 0; b < kx; ++b) {
+        const double weight = v[b];
+        for (int t = 0; t < kBlock; ++t) acc[t] += weight * fr[c + b + t];
+      }
+      for (int t = 0; t < kBlock; ++t) hr[c + t] = acc[t];
+    }
+    for (; c < end; ++c) {
+      double sum = 0;
+      for (int b = 0; b < kx; ++b) sum += v[b] * fr[c + b];
+      hr[c] = sum;
+    }
+  }
+  // Vertical, on each run of mask pixels: out(oy, ox) = sum_a u(a) h(oy + a, ox).
+  for (const Run& run : runs_) {
+    double* o = out + run.output;
+    const int oy = run.frame_base / stride, ox = run.frame_base % stride;
+    const double* base = h + static_cast<std::size_t>(oy) * width + ox;
+    int j = 0;
+    for (; j + kBlock <= run.length; j += kBlock) {
+      double acc[kBlock] = {};
+      for (int a = 0; a < ky; ++a) {
+        const double weight = u[a];
+        const double* row = base + static_cast<std::size_t>(a) * width + j;
+        for (int t = 0; t < kBlock; ++t) acc[t] += weight * row[t];
+      }
+      for (int t = 0; t < kBlock; ++t) o[j + t] = acc[t];
+    }
+    for (; j < run.length; ++j) {
+      double sum = 0;
+      for (int a = 0; a < ky; ++a) sum += u[a] * base[static_cast<std::size_t>(a) * width + j];
+      o[j] = sum;
+    }
+  }
 }
 
 Mask Convolver::blurring_mask() const {
@@ -79,6 +165,10 @@ void Convolver::convolve(const double* mask_values, const double* blurring_value
   for (std::size_t i = 0; i < mask_frame_.size(); ++i) f[mask_frame_[i]] = mask_values[i];
   if (blurring_values) {
     for (std::size_t i = 0; i < blurring_frame_.size(); ++i) f[blurring_frame_[i]] = blurring_values[i];
+  }
+  if (separable()) {
+    convolve_separable(f, out);
+    return;
   }
   const int kx = kernel_nx_, ky = kernel_ny_, stride = frame_nx_;
   const double* k = flipped_kernel_.data();

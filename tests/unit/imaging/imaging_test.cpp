@@ -138,6 +138,43 @@ TEST(ImagingConvolver, BlurringRegionGivesTheFullImageConvolutionOnTheMask) {
     }
 }
 
+TEST(ImagingConvolver, SeparableKernelByTwoPassesEqualsTheFullConvolution) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uniform(-1.0, 2.0);
+  const int ny = 40, nx = 37;
+  io::Image image(ny, nx);
+  for (Eigen::Index i = 0; i < image.size(); ++i) image.data()[i] = uniform(rng);
+  // An annulus off centre (ragged runs, rows of different extents) and an elongated kernel.
+  Mask mask = circular_mask(ny, nx, 0.1, 1.5, 0.2, -0.3);
+  const Mask hole = circular_mask(ny, nx, 0.1, 0.5, 0.2, -0.3);
+  for (Eigen::Index i = 0; i < mask.size(); ++i) mask.data()[i] = mask.data()[i] && !hole.data()[i];
+  GaussianPsfSettings settings;
+  settings.sigma_arcsec = 0.12;
+  const Psf gaussian = Psf::gaussian(settings, 0.1);
+  // An asymmetric outer product (flipping matters) as well as the Gaussian.
+  io::Image product(3, 5);
+  const double column[3] = {0.2, 0.5, 0.3}, row[5] = {0.1, 0.4, 0.2, 0.25, 0.05};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 5; ++b) product(a, b) = column[a] * row[b];
+  for (const Psf& psf : {gaussian, Psf::from_kernel(product, {})}) {
+    const Convolver two_d(mask, psf), separable(mask, psf, true);
+    EXPECT_FALSE(two_d.separable());
+    ASSERT_TRUE(separable.separable());
+    std::vector<double> inside, outside;
+    for (const int p : separable.mask_pixels()) inside.push_back(image.data()[p]);
+    for (const int p : separable.blurring_pixels()) outside.push_back(image.data()[p]);
+    const auto fast = separable.convolve(inside, outside);
+    const auto slow = two_d.convolve(inside, outside);
+    const io::Image truth = brute_force_convolution(image, psf.kernel());
+    for (std::size_t i = 0; i < fast.size(); ++i) {
+      EXPECT_TRUE(IsClose(fast[i], truth.data()[separable.mask_pixels()[i]], 1e-13, 1e-14)) << i;
+      EXPECT_TRUE(IsClose(fast[i], slow[i], 1e-14, 1e-15)) << i;
+    }
+  }
+  // A kernel that is not an outer product keeps the 2-D sums.
+  EXPECT_FALSE(Convolver(mask, random_asymmetric_psf(5, 5, rng), true).separable());
+}
+
 TEST(ImagingConvolver, PointSourceGivesTheKernelUnflipped) {
   std::mt19937_64 rng(5);
   const Psf psf = random_asymmetric_psf(3, 5, rng);
