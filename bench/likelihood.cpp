@@ -1,11 +1,15 @@
 // Parametric-source imaging likelihood on a Table 1 dataset (issue 6 item 6): one JSON object
 // per line with the median seconds of one evaluation on one core, and its breakdown.
 //   likelihood/ebpl_shear_cored_sersic        broken_power_law + shear, cored Sersic source
-//   likelihood/ebpl_shear_cored_sersic_blurring_1x1   the same with the blurring ring at 1x1
+//   likelihood/ebpl_shear_cored_sersic_ring_at_sub_grid   the same with the blurring ring at
+//                                             the mask's 2x2 (blurring_sub_grid 0; the default
+//                                             is 1x1, PyAutoArray's blurring grid)
 //   likelihood/decomposed_cored_sersic        3 cored-Sersic stars (cached at Psi = 1, scaled)
 //                                             + elliptical nfw + shear, cored Sersic source
-//   likelihood/part/*                          the stages on the same rays: deflections of the
-//                                             lens, the source light, the PSF blurring; the
+//   likelihood/part/*                          the stages on the likelihood's rays (mask 2x2
+//                                             + ring 1x1): deflections of the lens, the source
+//                                             light, the PSF blurring (two 1-D passes, and the
+//                                             2-D sums for comparison); the
 //                                             elliptical NFW by its exact series (nfw_series,
 //                                             its terms) and, for comparison, by the 12-15
 //                                             windowed Gaussians it replaced
@@ -125,35 +129,42 @@ int main() {
   const Timing t_ebpl = median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_ebpl, light); });
   report("likelihood/ebpl_shear_cored_sersic", t_ebpl,
          sizes + field("goal_s", 1e-3) + field("speedup_vs_pyautolens", 10e-3 / t_ebpl.cpu));
-  // The blurring ring at 1x1 (LikelihoodSettings::blurring_sub_grid, PyAutoLens's choice; not
-  // the default): its time, and how far its ln L moves from the default's.
+  // The blurring ring at the mask's sub-grid (blurring_sub_grid 0, the default before it became
+  // PyAutoArray's 1x1): its time, and how far the default's ln L is from it.
   model::LikelihoodSettings ring_settings = settings;
-  ring_settings.blurring_sub_grid = 1;
+  ring_settings.blurring_sub_grid = 0;
   const model::ImagingLikelihood ring_likelihood(mock.dataset, ring_settings);
   const double ln_l = likelihood.log_likelihood(context, mass_ebpl, light);
   const double ln_l_ring = ring_likelihood.log_likelihood(context, mass_ebpl, light);
   const Timing t_ring =
       median_seconds(15, 20, [&] { sink += ring_likelihood.log_likelihood(context, mass_ebpl, light); });
-  report("likelihood/ebpl_shear_cored_sersic_blurring_1x1", t_ring,
-         field("rays", static_cast<double>(ring_likelihood.ray_count())) + field("delta_ln_l", ln_l_ring - ln_l) +
+  report("likelihood/ebpl_shear_cored_sersic_ring_at_sub_grid", t_ring,
+         field("rays", static_cast<double>(ring_likelihood.ray_count())) +
+             field("delta_ln_l_default_minus_this", ln_l - ln_l_ring) + field("ln_l", ln_l_ring) +
              field("goal_s", 1e-3));
   const Timing t_dec =
       median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_decomposed, light); });
   report("likelihood/decomposed_cored_sersic", t_dec,
          sizes + field("goal_s", 2e-3) + field("speedup_vs_pyautolens", 10e-3 / t_dec.cpu));
 
-  // The stages on the same number of rays (the mask sub-grid and the blurring ring).
-  const lensing::ImageGrid grid = lensing::ImageGrid::masked(
-      lensing::ImageShape{mock.dataset.ny(), mock.dataset.nx(), mock.dataset.pixel_scale}, likelihood.mask(), 2);
-  const std::size_t n = grid.ray_count();
+  // The stages on the likelihood's rays: the mask's 2x2 sub-grid and the blurring ring's 1x1.
+  const imaging::Convolver convolver(likelihood.mask(), mock.dataset.psf, /*separable=*/true);
+  const imaging::Convolver convolver_2d(likelihood.mask(), mock.dataset.psf);
+  const lensing::ImageShape shape{mock.dataset.ny(), mock.dataset.nx(), mock.dataset.pixel_scale};
+  const lensing::ImageGrid mask_grid = lensing::ImageGrid::from_pixels(shape, convolver.mask_pixels(), 2);
+  const lensing::ImageGrid ring_grid = lensing::ImageGrid::from_pixels(shape, convolver.blurring_pixels(), 1);
+  std::vector<double> rx(mask_grid.x(), mask_grid.x() + mask_grid.ray_count());
+  std::vector<double> ry(mask_grid.y(), mask_grid.y() + mask_grid.ray_count());
+  rx.insert(rx.end(), ring_grid.x(), ring_grid.x() + ring_grid.ray_count());
+  ry.insert(ry.end(), ring_grid.y(), ring_grid.y() + ring_grid.ray_count());
+  const std::size_t n = rx.size();
   std::vector<double> ax(n), ay(n), intensity(n);
   // The likelihood's deflection window (its farthest ray), so the NFW part is the windowed
   // decomposition the likelihood uses.
   profiles::ProfileContext windowed = context;
   for (std::size_t k = 0; k < n; ++k) {
-    windowed.deflection_window = std::max(windowed.deflection_window, std::hypot(grid.x()[k], grid.y()[k]));
+    windowed.deflection_window = std::max(windowed.deflection_window, std::hypot(rx[k], ry[k]));
   }
-  windowed.deflection_window += 0.15;  // the blurring ring beyond the mask's sub-grid
   for (const auto& [name, mass] : {std::pair{std::string("ebpl_shear"), &mass_ebpl},
                                    std::pair{std::string("nfw_shear"), &mass_decomposed}}) {
     std::vector<profiles::MassProfilePtr> profiles;
@@ -164,7 +175,7 @@ int main() {
     const Timing t = median_seconds(15, 10, [&] {
       std::fill(ax.begin(), ax.end(), 0.0);
       std::fill(ay.begin(), ay.end(), 0.0);
-      for (const auto& p : profiles) p->add_deflections(grid.x(), grid.y(), n, ax.data(), ay.data());
+      for (const auto& p : profiles) p->add_deflections(rx.data(), ry.data(), n, ax.data(), ay.data());
       sink += ax[n / 2];
     });
     std::string extra = field("rays", static_cast<double>(n));
@@ -188,7 +199,7 @@ int main() {
     const Timing t = median_seconds(15, 10, [&] {
       std::fill(ax.begin(), ax.end(), 0.0);
       std::fill(ay.begin(), ay.end(), 0.0);
-      gaussians.add_deflections(grid.x(), grid.y(), n, ax.data(), ay.data());
+      gaussians.add_deflections(rx.data(), ry.data(), n, ax.data(), ay.data());
       sink += ax[n / 2];
     });
     report("likelihood/part/deflections_nfw_windowed_gaussians", t,
@@ -198,11 +209,10 @@ int main() {
   const auto source_profile = profiles::make_light_profile(light[0], context);
   const Timing t_source = median_seconds(15, 10, [&] {
     std::fill(intensity.begin(), intensity.end(), 0.0);
-    source_profile->add_intensity(grid.x(), grid.y(), n, intensity.data());
+    source_profile->add_intensity(rx.data(), ry.data(), n, intensity.data());
     sink += intensity[n / 3];
   });
   report("likelihood/part/source_cored_sersic", t_source, field("rays", static_cast<double>(n)));
-  const imaging::Convolver convolver(likelihood.mask(), mock.dataset.psf);
   std::vector<double> inside(convolver.mask_pixels().size(), 1.0), ring(convolver.blurring_pixels().size(), 0.5),
       blurred(inside.size());
   const Timing t_blur = median_seconds(15, 20, [&] {
@@ -211,6 +221,13 @@ int main() {
   });
   report("likelihood/part/psf_blurring", t_blur,
          field("mask_pixels", static_cast<double>(inside.size())) +
-             field("blurring_pixels", static_cast<double>(ring.size())));
+             field("blurring_pixels", static_cast<double>(ring.size())) +
+             field("separable", convolver.separable() ? 1.0 : 0.0));
+  const Timing t_blur_2d = median_seconds(15, 20, [&] {
+    convolver_2d.convolve(inside.data(), ring.data(), blurred.data());
+    sink += blurred[0];
+  });
+  report("likelihood/part/psf_blurring_2d_sums", t_blur_2d,
+         field("kernel_taps", static_cast<double>(mock.dataset.psf.kernel().size())));
   return sink == 12345.0 ? 1 : 0;
 }

@@ -34,9 +34,9 @@ LikelihoodSettings LikelihoodSettings::from_json(const io::JsonNode& node, bool 
   if (node.has("sub_grid")) settings.sub_grid = static_cast<int>(node.at("sub_grid").integer());
   if (node.has("blurring_sub_grid")) {
     settings.blurring_sub_grid = static_cast<int>(node.at("blurring_sub_grid").integer());
-    if (settings.blurring_sub_grid < 1 || settings.blurring_sub_grid > 16) {
+    if (settings.blurring_sub_grid < 0 || settings.blurring_sub_grid > 16) {
       throw core::DataError(node.where(), "blurring_sub_grid out of range", std::to_string(settings.blurring_sub_grid),
-                            "1 to 16");
+                            "0 (as sub_grid) to 16");
     }
   }
   if (!(settings.mask_radius > 0)) {
@@ -50,7 +50,9 @@ LikelihoodSettings LikelihoodSettings::from_json(const io::JsonNode& node, bool 
 
 io::Json LikelihoodSettings::to_json() const {
   io::Json json = {{"mask_radius", mask_radius}, {"sub_grid", sub_grid}};
-  if (blurring_sub_grid > 0) json["blurring_sub_grid"] = blurring_sub_grid;  // written only when set
+  // Written only when not the default, so the settings of every result with a 1x1 ring (and
+  // all with sub_grid 1, where the ring's sub-grid makes no difference) read the same.
+  if (blurring_sub_grid != 1) json["blurring_sub_grid"] = blurring_sub_grid;
   return json;
 }
 
@@ -58,7 +60,9 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
     : settings_(settings), ny_(dataset.ny()), nx_(dataset.nx()), pixel_scale_(dataset.pixel_scale) {
   mask_ = imaging::circular_mask(ny_, nx_, pixel_scale_, settings.mask_radius);
   if (dataset.mask) mask_ = mask_ && *dataset.mask;
-  convolver_ = std::make_unique<imaging::Convolver>(mask_, dataset.psf);
+  // The two 1-D passes for a separable PSF (Table 1's Gaussian): ~4x fewer taps; ln L moves by
+  // rounding only.
+  convolver_ = std::make_unique<imaging::Convolver>(mask_, dataset.psf, /*separable=*/true);
   const lensing::ImageShape shape{ny_, nx_, pixel_scale_};
   mask_grid_ = lensing::ImageGrid::from_pixels(shape, convolver_->mask_pixels(), settings.sub_grid);
   blurring_grid_ = lensing::ImageGrid::from_pixels(

@@ -30,12 +30,15 @@ struct LikelihoodSettings {
   double mask_radius = 3.0;  // arcsec, circular about (0, 0), intersected with the dataset MASK
   int sub_grid = 2;          // sub-pixels per side for fitting (4 for simulation)
   // Sub-pixels per side of the blurring ring (the pixels outside the mask whose light the PSF
-  // spills into it); 0 = sub_grid. PyAutoLens traces that ring at 1x1: ~11% fewer rays for a
-  // 3" mask at 2x2, at the cost of the ring's sub-pixel averaging (it then no longer matches
-  // simulate's forward model exactly).
-  int blurring_sub_grid = 0;
-  // Reads {"mask_radius": .., "sub_grid": .., "blurring_sub_grid": ..}; unknown keys are refused
-  // unless `allow_extra`.
+  // spills into it); 0 = sub_grid. 1 by default, as the paper's software: PyAutoArray's
+  // blurring grid comes from Mask2D.blurring_mask_from, which returns a mask of sub_size 1,
+  // whatever the fit's sub_size (notes/pyautolens.md §6.2). ~11% fewer rays for a 3" mask at
+  // 2x2. Its simulator evaluates the whole padded image on the sub-grid (as simulate does),
+  // so a noiseless image is fitted exactly only with 0 here.
+  int blurring_sub_grid = 1;
+  // Reads {"mask_radius": .., "sub_grid": .., "blurring_sub_grid": ..} (blurring_sub_grid 0 to
+  // 16); unknown keys are refused unless `allow_extra`. to_json writes blurring_sub_grid only
+  // when it is not the default 1.
   static LikelihoodSettings from_json(const io::JsonNode& node, bool allow_extra = true);
   io::Json to_json() const;
 };

@@ -19,7 +19,8 @@ TEST(ImagingLikelihood, NoiselessDataIsFitExactlyWithTheSimulationsSubGrid) {
   noiseless.data = *mock.dataset.noiseless;
   LikelihoodSettings settings;
   settings.mask_radius = 1.5;
-  settings.sub_grid = 4;  // as simulate
+  settings.sub_grid = 4;           // as simulate
+  settings.blurring_sub_grid = 0;  // the ring too: simulate sub-grids the whole padded image
   const ImagingLikelihood likelihood(noiseless, settings);
   const auto images = likelihood.images(mock.model.context(), mock.model.mass_specs(), mock.model.source_specs());
   const double peak = images.model.abs().maxCoeff();
@@ -80,7 +81,9 @@ namespace {
 TEST(ImagingLikelihood, BlurringRingAtOneByOneTracesFewerRaysAndBarelyMovesLnL) {
   imaging::Simulation mock = small_mock(3);
   LikelihoodSettings settings;
+  EXPECT_EQ(settings.blurring_sub_grid, 1);  // the default, as PyAutoArray's blurring grid
   settings.mask_radius = 1.5;
+  settings.blurring_sub_grid = 0;  // the ring at the mask's 2x2
   const ImagingLikelihood standard(mock.dataset, settings);
   settings.blurring_sub_grid = 1;
   const ImagingLikelihood ring(mock.dataset, settings);
@@ -92,10 +95,15 @@ TEST(ImagingLikelihood, BlurringRingAtOneByOneTracesFewerRaysAndBarelyMovesLnL) 
   const double b = ring.log_likelihood(context, mock.model.mass_specs(), mock.model.source_specs());
   EXPECT_NE(a, b);
   EXPECT_LT(std::abs(a - b), 1.0);  // the ring only reaches the mask through the PSF's wings
-  // Written to JSON only when set, and read back.
-  EXPECT_FALSE(LikelihoodSettings{}.to_json().contains("blurring_sub_grid"));
+  // Written to JSON only when not the default, and read back; absent reads as the default.
+  EXPECT_FALSE(settings.to_json().contains("blurring_sub_grid"));
+  EXPECT_EQ(LikelihoodSettings::from_json(io::JsonNode(settings.to_json(), "settings.json", ""), false)
+                .blurring_sub_grid,
+            1);
+  settings.blurring_sub_grid = 0;
   const io::Json json = settings.to_json();
-  EXPECT_EQ(LikelihoodSettings::from_json(io::JsonNode(json, "settings.json", ""), false).blurring_sub_grid, 1);
+  EXPECT_EQ(json.at("blurring_sub_grid"), 0);
+  EXPECT_EQ(LikelihoodSettings::from_json(io::JsonNode(json, "settings.json", ""), false).blurring_sub_grid, 0);
 }
 
 }  // namespace
