@@ -1,3 +1,9 @@
+// The per-ray loops (beta = theta - alpha, the cached stars' psi * alpha) vectorise only with
+// GCC's dynamic cost model (the project's -O2 "very cheap" model refuses loops of unknown trip
+// count; they ran scalar, ~3% of an eBPL likelihood): set for this file, before any header, as
+// in profiles/power_law.cpp. Element-wise loops only, so the results are bit-identical.
+#pragma GCC optimize("vect-cost-model=dynamic")
+
 #include "model/imaging_likelihood.hpp"
 
 #include <algorithm>
