@@ -15,6 +15,13 @@ enum class Interpolation {
 // source pixels, F 8% dense, 25% fill) with reference BLAS: tiled 3.4 ms, Eigen dense LLT
 // 8.8, Eigen simplicial 8.5, CHOLMOD simplicial 9.6, CHOLMOD supernodal 10 (CPU ms, loaded
 // machine); the sparse ones add a 2-3 ms symbolic analysis whenever the pattern changes.
+// An optimised BLAS does not change the choice (measured with Debian's OpenBLAS 0.3.21
+// serial, issue 7 item 6; its kernels for this CPU are the AVX2 "Haswell" ones): dense
+// dpotrf 6.7-9.3 ms; CHOLMOD supernodal 23.7 MFlop after AMD (lnz 24% of the dense lower
+// triangle), factorised in 2.1-3.4 ms (7-11 GFlop/s: small fronts), plus 0.9 ms symbolic
+// analysis with a reused permutation or 2.4 ms with a fresh AMD ordering per new pattern,
+// against 3.4-4.3 ms for the tiled factorisation; METIS / NESDIS orderings give 28 MFlop
+// and cost 14-16 ms to compute. So no BLAS dependency is taken.
 enum class Solver {
   kTiled,              // dense tiles, zero tiles skipped (tiled_cholesky.hpp; default)
   kDense,              // Eigen LLT on the whole dense lower triangle

@@ -119,6 +119,9 @@ void build_mapping(const InversionProblem& problem, const double* sx, const doub
   w.source_touched.resize(s_count + 1);
   RowAccumulator acc{w.source_sum.data(), w.source_stamp.data(), w.source_touched.data()};
   if (problem.settings().interpolation == Interpolation::kNearestCell) {
+    // Walking from the previous sub-pixel's cell usually ends in one step. A lookup grid
+    // over the source plane (cells inside one Voronoi cell answered by a load, 8 or 32 cells
+    // per source pixel) was measured slower: 3.1-3.2 ms against 2.2 (issue 7 item 6).
     int v = 0;
     for (int i = 0; i < n; ++i) {
       for (int k = i * per; k < (i + 1) * per; ++k) {
@@ -425,7 +428,12 @@ InversionResult solve(const InversionProblem& problem, const double* traced_x,
   const SparseRows& b = w.blurred;
 
   // D and the lower triangle of F by rank-1 row updates (hotpaths.md: 3x faster than a
-  // sparse B^T W B product).
+  // sparse B^T W B product). Measured and not faster (issue 7 item 6): fusing the blurring
+  // into this step by 4 x 4 image-pixel blocks (each block's 16-row slab of B built densely
+  // from M and 16-lane PSF weight vectors, its Gram matrix accumulated in AVX-512 registers
+  // and added to F once per block: 4.5 ms for blurring + curvature against 4.6, because the
+  // ~22 source pixels reaching a block give ~400 scattered F updates per 16 pixels, and the
+  // model image then needs a separate P (M s), +0.4 ms).
   w.curvature.resize(s_count, s_count);
   for (int c = 0; c < s_count; ++c)
     std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,
