@@ -3,7 +3,8 @@
 // pixels from a 36x36 magnification grid, 7x7 Gaussian PSF of sigma 0.05"). The lens is an
 // analytic SIS written here (theta_E = 1.0"), so tracing is measured separately. Prints one
 // JSON object per line: the stage medians [ms] for each solver and interpolation, and the
-// ratio to the 10 ms goal. The last lines time the whole model::PixelisedLikelihood call
+// ratio to the 10 ms goal ("same_tracing": the same traced points every call, steps 1-5
+// reused; the other lines time them). The last lines time the whole model::PixelisedLikelihood call
 // (the sampler's unit of work) on a simulated dataset with an eBPL + shear lens: tracing
 // the sub-pixels and mesh centres through the real profiles, then the inversion.
 #include <algorithm>
@@ -173,7 +174,7 @@ void run_kmeans() {
 // pixels, mask radius 3", 4x4 inversion sub-grid, 36x36 magnification mesh (~1000 source
 // pixels), eBPL + shear lens, constant regularisation. Tracing is timed apart by the same
 // profile calls the likelihood makes.
-void run_likelihood(const char* interpolation) {
+void run_likelihood(const char* interpolation, bool fixed_mass = false) {
   using namespace sublens;
   const char* lens_text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
     "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40, "einstein_radius": 1.0,
@@ -203,7 +204,9 @@ void run_likelihood(const char* interpolation) {
   std::vector<inv::StageTimes> stages;
   double log_z = 0;
   for (int r = 0; r < kRepeats + 2; ++r) {
-    const double theta = 1.0 + 1e-4 * r;  // a new mass each call, as in sampling
+    // A new mass each call, as in sampling the mass; or the same mass every call, as in a
+    // search of the regularisation with the mass fixed (steps 1-5 reused from the 3rd call).
+    const double theta = fixed_mass ? 1.0 : 1.0 + 1e-4 * r;
     const double t0 = cpu_ms();
     log_z = likelihood.log_likelihood(model, &theta);
     const double call = cpu_ms() - t0;
@@ -231,13 +234,14 @@ void run_likelihood(const char* interpolation) {
     for (const auto& t : stages) v.push_back(t.*field);
     return median(v);
   };
-  std::printf("{\"name\":\"inversion/likelihood_ebpl_shear/%s\",\"pixels\":%d,\"sub_pixels\":%d,"
+  std::printf("{\"name\":\"inversion/likelihood_ebpl_shear/%s%s\",\"pixels\":%d,\"sub_pixels\":%d,"
               "\"source_pixels\":%d,\"repeats\":%d,\"median_ms\":{\"tracing_ebpl_shear_sub_pixels\":%.3f,"
               "\"relocation\":%.3f,\"mesh\":%.3f,\"mapping\":%.3f,\"blurring\":%.3f,\"curvature\":%.3f,"
               "\"regularisation\":%.3f,\"factorisation\":%.3f,\"determinants\":%.3f,\"evidence\":%.3f,"
               "\"inversion_total\":%.3f,\"log_likelihood_call\":%.3f},\"ratio_to_goal_10ms\":%.3f,"
               "\"log_evidence\":%.9f}\n",
-              interpolation, problem.pixel_count(), sub, likelihood.mesh_centres().size(), kRepeats,
+              interpolation, fixed_mass ? "/fixed_mass" : "", problem.pixel_count(), sub,
+              likelihood.mesh_centres().size(), kRepeats,
               median(trace_ms), stage(&inv::StageTimes::relocation), stage(&inv::StageTimes::mesh),
               stage(&inv::StageTimes::mapping), stage(&inv::StageTimes::blurring),
               stage(&inv::StageTimes::curvature), stage(&inv::StageTimes::regularisation),
@@ -252,10 +256,13 @@ int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "likelihood") {
     run_likelihood("nearest_cell");
     run_likelihood("delaunay");
+    run_likelihood("nearest_cell", true);
     return 0;
   }
   inv::InversionSettings settings;
   settings.sub_grid = 4;
+  // The stage lines repeat one tracing: reusing steps 1-5 would time nothing of them.
+  settings.reuse_unchanged_tracing = false;
   const std::pair<const char*, inv::Solver> solvers[] = {
       {"tiled", inv::Solver::kTiled},
       {"dense", inv::Solver::kDense},
@@ -276,8 +283,12 @@ int main(int argc, char** argv) {
   settings.cholesky_tile = inv::InversionSettings{}.cholesky_tile;
   settings.interpolation = inv::Interpolation::kDelaunay;
   run("delaunay/tiled", settings);
+  settings.interpolation = inv::Interpolation::kNearestCell;
+  settings.reuse_unchanged_tracing = true;
+  run("nearest_cell/tiled/same_tracing", settings);
   run_kmeans();
   run_likelihood("nearest_cell");
   run_likelihood("delaunay");
+  run_likelihood("nearest_cell", true);
   return 0;
 }

@@ -59,7 +59,8 @@ BorderRelocator::BorderRelocator(const InversionProblem& problem, const double* 
   }
 }
 
-void BorderRelocator::relocate(double* x, double* y, int count) const {
+void BorderRelocator::relocate(double* x, double* y, int count, std::vector<int>* moved) const {
+  if (moved) moved->clear();
   if (mesh_.empty()) return;
   const SourceMesh& mesh = mesh_.front();
   int hint = 0;
@@ -73,6 +74,7 @@ void BorderRelocator::relocate(double* x, double* y, int count) const {
       const double factor = rb / std::sqrt(r2);
       x[i] = origin_x_ + factor * dx;
       y[i] = origin_y_ + factor * dy;
+      if (moved) moved->push_back(i);
     }
   }
 }

@@ -22,8 +22,9 @@ class BorderRelocator {
   BorderRelocator(const InversionProblem& problem, const double* traced_x,
                   const double* traced_y);
 
-  // Relocates count points in place.
-  void relocate(double* x, double* y, int count) const;
+  // Relocates count points in place; moved (optional) receives the indices of the points
+  // it moved, ascending.
+  void relocate(double* x, double* y, int count, std::vector<int>* moved = nullptr) const;
 
   double origin_x() const { return origin_x_; }
   double origin_y() const { return origin_y_; }

@@ -39,6 +39,12 @@ struct InversionSettings {
   Solver solver = Solver::kTiled;
   int cholesky_tile = 64;  // tile side of Solver::kTiled (bench/inversion.cpp measures it)
 
+  // Reuse steps 1-5 of solve.hpp (relocation, mesh, M, B, F and D) when a call's traced
+  // sub-pixels and centres equal the previous call's on the same workspace, exactly (a
+  // search with the mass fixed samples only the regularisation: its calls then cost the
+  // factorisation and the evidence alone). Off only to time those steps (bench/inversion.cpp).
+  bool reuse_unchanged_tracing = true;
+
   // Border relocation of traced points outside the traced mask edge (PyAutoLens
   // use_border = True); stops demagnified central rays from stretching the mesh.
   bool use_border = true;

@@ -45,6 +45,16 @@ struct InversionWorkspace::Impl {
   std::vector<int> system_pattern_outer, system_pattern_inner;  // pattern of the last analysis
   std::vector<int> reg_pattern_outer, reg_pattern_inner;
   int system_solver = -1;
+  // The last call's inputs and, once two calls in a row had the same inputs, what steps
+  // 1-5 made of them (solve.hpp: a search with the mass fixed repeats the same tracing).
+  std::vector<int> moved;                  // sub-pixels the border relocation moved
+  std::vector<double> moved_x, moved_y;    // their traced positions
+  std::vector<double> input_cx, input_cy;  // the last call's traced centres
+  bool inputs_valid = false, prepared_valid = false;
+  std::unique_ptr<SourceMesh> prepared_mesh;
+  Points prepared_centres;
+  Eigen::MatrixXd prepared_curvature;  // lower triangle of F (without H)
+  Eigen::VectorXd prepared_data_vector;
 };
 
 InversionWorkspace::InversionWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -263,9 +273,20 @@ SourceMesh prepare(const InversionProblem& problem, const double* traced_x, cons
   w.sub_x.assign(traced_x, traced_x + nsub);
   w.sub_y.assign(traced_y, traced_y + nsub);
   relocated = centres;
+  w.moved.clear();
+  w.moved_x.clear();
+  w.moved_y.clear();
   if (problem.settings().use_border) {
     const BorderRelocator border(problem, traced_x, traced_y);
-    border.relocate(w.sub_x.data(), w.sub_y.data(), nsub);
+    // The moved sub-pixels' traced positions are kept: with w.sub_x/y they give back the
+    // traced input, which solve() compares with the next call's.
+    border.relocate(w.sub_x.data(), w.sub_y.data(), nsub, &w.moved);
+    w.moved_x.resize(w.moved.size());
+    w.moved_y.resize(w.moved.size());
+    for (std::size_t m = 0; m < w.moved.size(); ++m) {
+      w.moved_x[m] = traced_x[w.moved[m]];
+      w.moved_y[m] = traced_y[w.moved[m]];
+    }
     border.relocate(relocated.x.data(), relocated.y.data(), count);
   }
   times.relocation = elapsed_ms(clock);
@@ -302,6 +323,60 @@ SourceMesh prepare(const InversionProblem& problem, const double* traced_x, cons
   build_blurred(problem, w);
   times.blurring = elapsed_ms(clock);
   return mesh;
+}
+
+// Step 5: D and the lower triangle of F (into w.data_vector, w.curvature) from w.blurred.
+void add_curvature(const InversionProblem& problem, InversionWorkspace::Impl& w) {
+  const int s_count = static_cast<int>(w.order.size());
+  const int n = problem.pixel_count();
+  const auto& inverse_variance = problem.inverse_variance();
+  const auto& data = problem.image().data;
+  const SparseRows& b = w.blurred;
+  // D and the lower triangle of F by rank-1 row updates (hotpaths.md: 3x faster than a
+  // sparse B^T W B product). Measured and not faster (issue 7 item 6): fusing the blurring
+  // into this step by 4 x 4 image-pixel blocks (each block's 16-row slab of B built densely
+  // from M and 16-lane PSF weight vectors, its Gram matrix accumulated in AVX-512 registers
+  // and added to F once per block: 4.5 ms for blurring + curvature against 4.6, because the
+  // ~22 source pixels reaching a block give ~400 scattered F updates per 16 pixels, and the
+  // model image then needs a separate P (M s), +0.4 ms).
+  w.curvature.resize(s_count, s_count);
+  for (int c = 0; c < s_count; ++c)
+    std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,
+              w.curvature.data() + static_cast<std::size_t>(c + 1) * s_count, 0.0);
+  w.data_vector.setZero(s_count);
+  double* f = w.curvature.data();
+  for (int i = 0; i < n; ++i) {
+    const int begin = b.start[i], end = b.start[i + 1];
+    const double wi = inverse_variance[i];
+    const double wd = wi * data[i];
+    // Row entries are sorted, so q >= p gives rows >= jp in column jp. Two columns per pass
+    // share the loads of (index, value) and halve the loop exits (mispredicted, as the trip
+    // count shrinks by one each time); each F entry still sums the same products in the
+    // same order of i.
+    int p = begin;
+    for (; p + 1 < end; p += 2) {
+      const int ja = b.index[p], jb = b.index[p + 1];
+      const double ba = b.value[p], bb = b.value[p + 1];
+      w.data_vector[ja] += wd * ba;
+      w.data_vector[jb] += wd * bb;
+      const double wa = wi * ba, wb = wi * bb;
+      double* column_a = f + static_cast<std::size_t>(ja) * s_count;
+      double* column_b = f + static_cast<std::size_t>(jb) * s_count;
+      column_a[ja] += wa * ba;
+      for (int q = p + 1; q < end; ++q) {
+        const int jq = b.index[q];
+        const double bq = b.value[q];
+        column_a[jq] += wa * bq;
+        column_b[jq] += wb * bq;
+      }
+    }
+    if (p < end) {
+      const int jp = b.index[p];
+      const double bp = b.value[p];
+      w.data_vector[jp] += wd * bp;
+      f[static_cast<std::size_t>(jp) * s_count + jp] += wi * bp * bp;
+    }
+  }
 }
 
 bool same_pattern(const SparseMatrix& a, const std::vector<int>& outer,
@@ -418,61 +493,72 @@ InversionResult solve(const InversionProblem& problem, const double* traced_x,
   InversionResult result;
   StageTimes& times = result.times;
   const auto start = Clock::now();
-  const SourceMesh mesh =
-      prepare(problem, traced_x, traced_y, centres, w, result.source_centres, times);
+  // Steps 1-5 depend only on the traced sub-pixels and centres (and the fixed problem):
+  // when they equal the previous call's on this workspace, F, D, M, B and the mesh are
+  // reused bit for bit (settings.reuse_unchanged_tracing; only H, the factorisation and the
+  // evidence depend on the regularisation coefficients a mass-fixed search samples).
+  const int nsub = problem.sub_pixel_count();
+  const bool reuse_allowed = problem.settings().reuse_unchanged_tracing;
+  // The last call's traced sub-pixels are w.sub_x/y (relocated) with the moved ones put
+  // back; a different tracing usually differs at the first sub-pixel, so this costs nothing
+  // when the mass changes.
+  auto same_sub_pixels = [&] {
+    if (static_cast<int>(w.sub_x.size()) != nsub) return false;
+    std::size_t m = 0;
+    for (int k = 0; k < nsub; ++k) {
+      double x = w.sub_x[k], y = w.sub_y[k];
+      if (m < w.moved.size() && w.moved[m] == k) x = w.moved_x[m], y = w.moved_y[m], ++m;
+      if (traced_x[k] != x || traced_y[k] != y) return false;
+    }
+    return true;
+  };
+  const bool same_inputs =
+      reuse_allowed && w.inputs_valid && w.input_cx.size() == centres.x.size() &&
+      w.input_cy.size() == centres.y.size() &&
+      std::equal(centres.x.begin(), centres.x.end(), w.input_cx.begin()) &&
+      std::equal(centres.y.begin(), centres.y.end(), w.input_cy.begin()) && same_sub_pixels();
   auto clock = Clock::now();
+  if (same_inputs && w.prepared_valid) {
+    result.source_centres = w.prepared_centres;
+    const int count = static_cast<int>(w.prepared_data_vector.size());
+    w.curvature.resize(count, count);
+    for (int c = 0; c < count; ++c)
+      std::copy(w.prepared_curvature.data() + static_cast<std::size_t>(c) * count + c,
+                w.prepared_curvature.data() + static_cast<std::size_t>(c + 1) * count,
+                w.curvature.data() + static_cast<std::size_t>(c) * count + c);
+    w.data_vector = w.prepared_data_vector;
+    result.reused_tracing = true;
+    times.curvature = elapsed_ms(clock);
+  } else {
+    w.prepared_valid = false;
+    w.inputs_valid = false;
+    w.prepared_mesh = std::make_unique<SourceMesh>(
+        prepare(problem, traced_x, traced_y, centres, w, result.source_centres, times));
+    clock = Clock::now();
+    add_curvature(problem, w);
+    times.curvature = elapsed_ms(clock);
+    if (reuse_allowed) {  // (the one-time copy below counts in times.total only)
+      if (same_inputs) {  // the second call in a row with these inputs: keep steps 1-5
+        w.prepared_curvature = w.curvature;
+        w.prepared_data_vector = w.data_vector;
+        w.prepared_centres = result.source_centres;
+        w.prepared_valid = true;
+      } else {
+        w.input_cx = centres.x;
+        w.input_cy = centres.y;
+      }
+      w.inputs_valid = true;
+    }
+    clock = Clock::now();
+  }
+  const SourceMesh& mesh = *w.prepared_mesh;
   const int s_count = mesh.size();
   const int n = problem.pixel_count();
   const auto& inverse_variance = problem.inverse_variance();
   const auto& data = problem.image().data;
   const SparseRows& b = w.blurred;
 
-  // D and the lower triangle of F by rank-1 row updates (hotpaths.md: 3x faster than a
-  // sparse B^T W B product). Measured and not faster (issue 7 item 6): fusing the blurring
-  // into this step by 4 x 4 image-pixel blocks (each block's 16-row slab of B built densely
-  // from M and 16-lane PSF weight vectors, its Gram matrix accumulated in AVX-512 registers
-  // and added to F once per block: 4.5 ms for blurring + curvature against 4.6, because the
-  // ~22 source pixels reaching a block give ~400 scattered F updates per 16 pixels, and the
-  // model image then needs a separate P (M s), +0.4 ms).
-  w.curvature.resize(s_count, s_count);
-  for (int c = 0; c < s_count; ++c)
-    std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,
-              w.curvature.data() + static_cast<std::size_t>(c + 1) * s_count, 0.0);
-  w.data_vector.setZero(s_count);
   double* f = w.curvature.data();
-  for (int i = 0; i < n; ++i) {
-    const int begin = b.start[i], end = b.start[i + 1];
-    const double wi = inverse_variance[i];
-    const double wd = wi * data[i];
-    // Row entries are sorted, so q >= p gives rows >= jp in column jp. Two columns per pass
-    // share the loads of (index, value) and halve the loop exits (mispredicted, as the trip
-    // count shrinks by one each time); each F entry still sums the same products in the
-    // same order of i.
-    int p = begin;
-    for (; p + 1 < end; p += 2) {
-      const int ja = b.index[p], jb = b.index[p + 1];
-      const double ba = b.value[p], bb = b.value[p + 1];
-      w.data_vector[ja] += wd * ba;
-      w.data_vector[jb] += wd * bb;
-      const double wa = wi * ba, wb = wi * bb;
-      double* column_a = f + static_cast<std::size_t>(ja) * s_count;
-      double* column_b = f + static_cast<std::size_t>(jb) * s_count;
-      column_a[ja] += wa * ba;
-      for (int q = p + 1; q < end; ++q) {
-        const int jq = b.index[q];
-        const double bq = b.value[q];
-        column_a[jq] += wa * bq;
-        column_b[jq] += wb * bq;
-      }
-    }
-    if (p < end) {
-      const int jp = b.index[p];
-      const double bp = b.value[p];
-      w.data_vector[jp] += wd * bp;
-      f[static_cast<std::size_t>(jp) * s_count + jp] += wi * bp * bp;
-    }
-  }
-  times.curvature = elapsed_ms(clock);
 
   // H, and F + H in place.
   const std::vector<double> edges = regularisation_edge_weights(regularisation, mesh, w.mapping);

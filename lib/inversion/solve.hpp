@@ -22,7 +22,9 @@
 // Thread safety: solve() reads the (immutable) problem and writes only into the workspace
 // it is given; give each thread its own InversionWorkspace (or none: a local one is used).
 // A workspace caches buffers and the symbolic factorisation, reused when the sparsity
-// pattern of the next call is the same.
+// pattern of the next call is the same, and steps 1-5 (F, D, M, B, the mesh), reused when
+// the traced sub-pixels and centres are the same as the previous call's
+// (settings.reuse_unchanged_tracing).
 #pragma once
 
 #include <memory>
@@ -61,6 +63,7 @@ struct InversionResult {
   std::vector<double> model_image;     // B s per masked pixel
   Points source_centres;               // the centres after border relocation
   int symbolic_analyses = 0;           // 0 when the cached symbolic analysis was reused
+  bool reused_tracing = false;         // steps 1-5 reused (settings.reuse_unchanged_tracing)
   StageTimes times;
 };
 

@@ -399,6 +399,47 @@ TEST(InversionSolve, SymbolicAnalysisIsReusedWhenThePatternRepeats) {
   EXPECT_TRUE(IsClose(r2.log_evidence, fresh.log_evidence, 1e-12));
 }
 
+// A mass-fixed search repeats one tracing with new regularisation coefficients: from the
+// third such call on a workspace, steps 1-5 are reused, with the fresh evaluation's numbers
+// bit for bit; a changed tracing (or the setting off) recomputes them.
+TEST(InversionSolve, StepsOneToFiveAreReusedWhenTheTracingRepeats) {
+  SmallProblemSpec spec;
+  spec.settings.sub_grid = 2;
+  const Lens lens;
+  const InversionProblem problem = testing::make_problem(spec, lens, 2);
+  const testing::Traced t = testing::trace_all(problem, lens);
+  InversionWorkspace w;
+  std::vector<InversionResult> results;
+  for (double lambda : {0.5, 2.0, 3.0, 0.7}) {
+    results.push_back(solve(problem, t.x.data(), t.y.data(), t.centres, Regularisation::constant(lambda), &w));
+    const auto fresh = solve(problem, t.x.data(), t.y.data(), t.centres, Regularisation::constant(lambda));
+    EXPECT_EQ(results.back().log_evidence, fresh.log_evidence);
+    EXPECT_EQ(results.back().model_image, fresh.model_image);
+    EXPECT_EQ(results.back().source_values, fresh.source_values);
+    EXPECT_EQ(results.back().source_centres.x, fresh.source_centres.x);
+  }
+  EXPECT_FALSE(results[0].reused_tracing);
+  EXPECT_FALSE(results[1].reused_tracing);
+  EXPECT_TRUE(results[2].reused_tracing);
+  EXPECT_TRUE(results[3].reused_tracing);
+
+  std::vector<double> moved_x = t.x;
+  moved_x[moved_x.size() / 2] += 1e-9;
+  const auto moved = solve(problem, moved_x.data(), t.y.data(), t.centres, Regularisation::constant(3.0), &w);
+  const auto moved_fresh = solve(problem, moved_x.data(), t.y.data(), t.centres, Regularisation::constant(3.0));
+  EXPECT_FALSE(moved.reused_tracing);
+  EXPECT_EQ(moved.log_evidence, moved_fresh.log_evidence);
+  const auto back = solve(problem, t.x.data(), t.y.data(), t.centres, Regularisation::constant(3.0), &w);
+  EXPECT_FALSE(back.reused_tracing);
+  EXPECT_EQ(back.log_evidence, results[2].log_evidence);
+
+  spec.settings.reuse_unchanged_tracing = false;
+  const InversionProblem off = testing::make_problem(spec, lens, 2);
+  InversionWorkspace w_off;
+  for (int k = 0; k < 3; ++k)
+    EXPECT_FALSE(solve(off, t.x.data(), t.y.data(), t.centres, Regularisation::constant(2.0), &w_off).reused_tracing);
+}
+
 // For lambda^2 >> eps the direct Cholesky of H loses the constant direction's pivot; the
 // grounded-Laplacian route must continue the exact scaling ln det(lambda^2 L + eps I) =
 // ln eps + (n - 1) ln lambda^2 + const (to O(eps / lambda^2 mu_2)).
