@@ -88,6 +88,14 @@ FIRST_SEARCH_SETTINGS := $(shell $(PYTHON) -c 'import json, sys; p = json.load(o
   print(json.dumps({"likelihood": p.get("likelihood"), "search": p["searches"][0]}, sort_keys=True).replace(chr(39), ""))' \
   $(PIPELINES)/parametric-ebpl.json 2>/dev/null)
 STAMP_FIRST_SEARCH := $(call stamp,first-search,FIRST_SEARCH_SETTINGS FIT_OPTIONS SEED THREADS)
+# The pixelised chains' source pipeline (SLaM; paper §3.2): the searches before the first mass
+# search ("mass*"), the same in pixelised-ebpl.json and pixelised-decomposed.json, run once
+# per dataset into <p>/<dataset>/pixelised-source/ (fit-smooth --stop-after its last search);
+# both pixelised chains copy them (--reuse-from), which halves their cost. Its settings: the
+# pipeline's likelihood, prior passing and those searches.
+PIXELISED_SOURCE_LAST := $(shell $(PYTHON) -c 'import json, sys; s = json.load(open(sys.argv[1]))["searches"];   k = next((i for i, x in enumerate(s) if x["name"].startswith("mass")), len(s)); print(s[k - 1]["name"] if k > 0 else "")'   $(PIPELINES)/pixelised-ebpl.json 2>/dev/null)
+PIXELISED_SOURCE_SETTINGS := $(shell $(PYTHON) -c 'import json, sys; p = json.load(open(sys.argv[1])); s = p["searches"];   k = next((i for i, x in enumerate(s) if x["name"].startswith("mass")), len(s));   print(json.dumps({"likelihood": p.get("likelihood"), "prior_passing": p.get("prior_passing"), "searches": s[:k]}, sort_keys=True).replace(chr(39), ""))'   $(PIPELINES)/pixelised-ebpl.json 2>/dev/null)
+STAMP_PIXELISED_SOURCE := $(call stamp,pixelised-source,PIXELISED_SOURCE_SETTINGS FIT_OPTIONS SEED THREADS)
 
 # Intermediate files (particles, maps, cells) are kept: they are results.
 .SECONDARY:
@@ -152,13 +160,23 @@ $(R)/$(1)/$(2)/first-search/source_parametric.json: $(R)/$(1)/$(2)/dataset.fits 
 	  --stop-after source_parametric $(FIT_OPTIONS) $(COMMON) -o $$(@D)
 endef
 
+define pixelised_source_rule
+$(R)/$(1)/$(2)/pixelised-source/$(PIXELISED_SOURCE_LAST).json: $(R)/$(1)/$(2)/dataset.fits \
+    $(R)/$(1)/$(2)/first-search/source_parametric.json $(STAMP_PIXELISED_SOURCE) $(call T,fit-smooth)
+	@mkdir -p $$(@D)
+	$$(RUN) bin/fit-smooth $$< --model ebpl --source pixelised --pipeline $(PIPELINES)/pixelised-ebpl.json \
+	  --stop-after $(PIXELISED_SOURCE_LAST) --reuse-from $(R)/$(1)/$(2)/first-search $(FIT_OPTIONS) $(COMMON) -o $$(@D)
+endef
+pixelised_source = $(if $(filter pixelised,$(1)),$(R)/$(2)/$(3)/pixelised-source/$(PIXELISED_SOURCE_LAST).json)
+
 # $(1) projection, $(2) dataset, $(3) model, $(4) source; $(5) the fit folder.
 define fit_rule
 $(5)/smooth.json: $(R)/$(1)/$(2)/dataset.fits $(PIPELINES)/$(4)-$(3).json $(R)/$(1)/light.json \
-    $(R)/$(1)/$(2)/first-search/source_parametric.json $(STAMP_FIT) $(call T,fit-smooth)
+    $(R)/$(1)/$(2)/first-search/source_parametric.json $(call pixelised_source,$(4),$(1),$(2)) $(STAMP_FIT) $(call T,fit-smooth)
 	@mkdir -p $$(@D)
 	$$(RUN) bin/fit-smooth $$< --model $(3) --source $(4) --pipeline $(PIPELINES)/$(4)-$(3).json \
-	  --stellar $(R)/$(1)/light.json --reuse-from $(R)/$(1)/$(2)/first-search $(FIT_OPTIONS) $(COMMON) -o $$(@D)
+	  --stellar $(R)/$(1)/light.json --reuse-from $(R)/$(1)/$(2)/first-search \
+	  $(if $(filter pixelised,$(4)),--reuse-from $(R)/$(1)/$(2)/pixelised-source) $(FIT_OPTIONS) $(COMMON) -o $$(@D)
 
 # The no-subhalo refit the cells are measured against (Delta lnL = cell - baseline).
 $(5)/baseline.json: $(5)/smooth.json $(STAMP_GRID) $(call T,grid-search)
@@ -206,6 +224,8 @@ fit_folder = $(R)/$(1)/$(2)/$(3)
 fits_of = $(or $(RUN_FITS_$(1)),$(RUN_FITS))
 ALL_FITS = $(sort $(RUN_FITS) $(foreach d,$(RUN_DATASETS),$(RUN_FITS_$(d))))
 $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(eval $(call first_search_rule,$(p),$(d)))))
+$(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(if $(filter %-pixelised,$(call fits_of,$(d))),\
+  $(eval $(call pixelised_source_rule,$(p),$(d))))))
 $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),\
   $(eval $(call fit_rule,$(p),$(d),$(word 1,$(subst -, ,$(f))),$(word 2,$(subst -, ,$(f))),$(call fit_folder,$(p),$(d),$(f)))))))
 

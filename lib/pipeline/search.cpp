@@ -144,6 +144,15 @@ Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<doubl
   return out;
 }
 
+// Two results' adapt images are the same when their contents are (search, checksum, HDU,
+// floor): the file's path names the folder it was made in, and a search copied from another
+// folder (--reuse-from: the pixelised chains share their source searches) names that one.
+bool same_adapt_image(io::Json a, io::Json b) {
+  if (a.is_object()) a.erase("file");
+  if (b.is_object()) b.erase("file");
+  return a == b;
+}
+
 io::Json named(const std::vector<std::string>& names, const std::vector<double>& values) {
   io::Json out = io::Json::object();
   for (std::size_t p = 0; p < names.size() && p < values.size(); ++p) out[names[p]] = values[p];
@@ -271,7 +280,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("requested_slices_per_dimension", 0.0) == sampling.slices_per_dimension &&
         root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
-        (root.contains("adapt_image") ? root["adapt_image"] : io::Json()) == adapt_json) {
+        same_adapt_image(root.contains("adapt_image") ? root["adapt_image"] : io::Json(), adapt_json)) {
       return root;
     }
     return std::nullopt;

@@ -132,6 +132,19 @@ TEST(PixelisedChain, RecoversTheInjectedLensAndHandsOverTheAdaptImage) {
   // Rerunning reuses every finished search (same adapt images).
   const io::Json again = run_pipeline(pipeline, dataset, nullptr, options, dir, io::Provenance{});
   EXPECT_EQ(again["wall_s"], smooth["wall_s"]);
+
+  // So does a chain in another folder with --reuse-from this one (the DAG's two pixelised
+  // chains share their source searches): the adapt images' paths differ, their contents not.
+  const std::string other = (scratch.path() / "other").string();
+  RunOptions reuse = options;
+  reuse.reuse_from = {dir};
+  const io::Json copied = run_pipeline(pipeline, dataset, nullptr, reuse, other, io::Provenance{});
+  for (const char* name : {"magnification", "brightness", "mass", "refit"}) {
+    const auto here = io::read_json(scratch.file(std::string(name) + ".json"));
+    const auto there = io::read_json((std::filesystem::path(other) / (std::string(name) + ".json")).string());
+    EXPECT_EQ(there.root["wall_s"], here.root["wall_s"]) << name << " was rerun, not copied";
+  }
+  EXPECT_EQ(copied["wall_s"], smooth["wall_s"]);
 }
 
 TEST(PixelisedChain, BrightnessSearchWithoutAdaptImageNamesTheSearch) {
