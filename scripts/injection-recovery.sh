@@ -1,11 +1,25 @@
 #!/usr/bin/env bash
-# Injection and recovery of a smooth lens through the real tools (issue 6 item 5):
-#   scripts/injection-recovery.sh CASE WORKDIR     CASE = ebpl | decomposed
+# Injection and recovery of a smooth lens through the real tools (issue 6 item 5; issue 7
+# item 5 for the pixelised source):
+#   scripts/injection-recovery.sh CASE WORKDIR     CASE = ebpl | decomposed | ebpl-pixelised
 #  * ebpl: simulate a broken_power_law + shear lens and Table 1's cored Sersic source, fit
 #    broken_power_law + shear + cored Sersic with fit-smooth;
 #  * decomposed: three known cored-Sersic stars (mass_to_light 1) + an elliptical NFW + shear;
 #    fit the decomposed model (the stars from --stellar with free Psi) + nfw + shear + cored
-#    Sersic.
+#    Sersic;
+#  * ebpl-pixelised: the ebpl case's lens and source, simulated on a 4 x 4 sub-grid (the
+#    inversion's, Table 1), fitted with a pixelised source by a short chain (paper 3.2,
+#    notes/pyautolens.md 7): (1) magnification mesh INJECTION_MESH_SHAPE^2 (16^2) + constant
+#    regularisation and (2) brightness mesh of INJECTION_SOURCE_PIXELS (300) KMeans centres of
+#    (1)'s model image (weight floor 0.3, power 1) + adaptive regularisation, both with the mass
+#    FIXED at the truth (where the parametric searches would hand it over) and
+#    INJECTION_MESH_LIVE_POINTS (20); (3) the eBPL + shear search ("injection") from the ebpl
+#    case's wide boxes with (2)'s mesh and coefficients fixed, on (1)'s adapt image;
+#    INJECTION_REFIT=1 adds (4) the mesh/regularisation refit with (3)'s maximum-likelihood
+#    mass fixed (smooth.json keeps (3)'s posterior). INJECTION_INTERPOLATION: delaunay
+#    (barycentric, the default: ln L continuous in the mass) or nearest_cell (the paper's).
+#    Only the lens and shear parameters are free in (3), so only they are checked; chi^2/N
+#    must lie in a sanity bound instead of the band (below).
 # Then every free parameter's truth must lie inside its 99% interval and chi^2/N inside
 # 1 +- 3 sqrt(2/N). Prints one JSON line (stdout) and the table (stderr); exits 1 when the
 # recovery fails and INJECTION_CHECK=1 (the tests), 0 otherwise (the benchmark reports).
@@ -43,25 +57,30 @@
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
 # them; here the searches start where that one would leave them).
 set -uo pipefail
-case_name="${1:?usage: injection-recovery.sh ebpl|decomposed WORKDIR}"
-work="${2:?usage: injection-recovery.sh ebpl|decomposed WORKDIR}"
+case_name="${1:?usage: injection-recovery.sh ebpl|decomposed|ebpl-pixelised WORKDIR}"
+work="${2:?usage: injection-recovery.sh ebpl|decomposed|ebpl-pixelised WORKDIR}"
 bin="${SUBLENS_BIN:?SUBLENS_BIN must name the bin/ folder}"
 python="${PYTHON:-/usr/bin/python3}"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-[[ "$case_name" == ebpl || "$case_name" == decomposed ]] || fail "case must be ebpl or decomposed, got '$case_name'"
+[[ "$case_name" == ebpl || "$case_name" == decomposed || "$case_name" == ebpl-pixelised ]] \
+  || fail "case must be ebpl, decomposed or ebpl-pixelised, got '$case_name'"
 mkdir -p "$work" && cd "$work" || fail "cannot enter $work"
 
 export INJECTION_CASE="$case_name"
 "$python" - <<'PY' || fail "writing the settings"
 import json, os
 env = lambda key, default: os.environ.get(key, default)
+case = os.environ["INJECTION_CASE"]
 fit_sub_grid = int(env("INJECTION_SUB_GRID", "2"))
+# The pixelised source's inversion always traces a 4 x 4 sub-grid (inversion::InversionSettings,
+# Table 1; the likelihood's sub_grid is ignored there), so its data are simulated at 4 x 4.
+simulation_sub_grid = env("INJECTION_SIMULATION_SUB_GRID", "4" if case == "ebpl-pixelised" else str(fit_sub_grid))
 settings = {"schema": "sublens/simulate-settings", "version": 1,
             "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30.0,
                        "intensity": 2.0, "effective_radius": 0.11, "sersic_index": 2.0,
                        "radius_break": 0.01, "gamma": 0.0, "alpha": 2.0},
             "image": {"pixel_scale": 0.1, "size": 50,
-                      "sub_grid": int(env("INJECTION_SIMULATION_SUB_GRID", str(fit_sub_grid)))},
+                      "sub_grid": int(simulation_sub_grid)},
             "psf": {"sigma": 0.1, "half_width_sigmas": 3.0},
             "noise": {"exposure_time": 8000.0, "sky": 0.1, "peak_snr": 80.0,
                       "noise_map_from": env("INJECTION_NOISE_MAP", "expected_counts")},
@@ -74,25 +93,61 @@ source = {"type": "cored_sersic", "name": "source", "centre": [u(0.0, 0.16), u(-
           "e1": u(0.0, 0.6), "e2": u(-0.3, 0.3), "intensity": {"log_uniform": [0.01, 100.0]},
           "effective_radius": u(0.03, 0.3), "sersic_index": u(0.8, 4.0), "radius_break": u(0.0, 0.05)}
 shear_prior = {"type": "shear", "name": "shear", "gamma1": u(-0.07, 0.13), "gamma2": u(-0.12, 0.08)}
-def pipeline(mass):
-    sampler = {"live_points": int(env("INJECTION_LIVE_POINTS", "50")), "dlogz": 0.5}
+def sampler_settings(live_points):
+    sampler = {"live_points": live_points, "dlogz": 0.5}
     if int(env("INJECTION_SLICES", "0")) > 0:
         sampler["slices"] = int(env("INJECTION_SLICES", "0"))
     else:
         sampler["slices_per_dimension"] = float(env("INJECTION_SLICES_PER_DIMENSION", "1"))
+    return sampler
+live_points = int(env("INJECTION_LIVE_POINTS", "50"))
+def pipeline(mass):
     return {"schema": "sublens/pipeline", "version": 1,
             "likelihood": {"mask_radius": 2.2, "sub_grid": fit_sub_grid},
-            "searches": [{"name": "injection", "sampler": sampler,
+            "searches": [{"name": "injection", "sampler": sampler_settings(live_points),
                           "model": {"schema": "sublens/model", "version": 1, "mass": mass + [shear_prior],
                                     "source": source}}]}
-if os.environ["INJECTION_CASE"] == "ebpl":
-    json.dump(model([{"type": "broken_power_law", "centre": [0.02, -0.01], "q": 0.8, "phi": 40.0,
-                      "einstein_radius": 0.9, "inner_slope": 0.3, "outer_slope": 1.1, "break_radius": 0.2}, shear]),
-              open("lens.json", "w"))
-    json.dump(pipeline([{"type": "broken_power_law", "name": "lens", "centre": [u(-0.08, 0.12), u(-0.11, 0.09)],
-                         "e1": u(-0.2, 0.4), "e2": u(-0.3, 0.3), "einstein_radius": u(0.7, 1.1),
-                         "inner_slope": u(0.0, 0.5), "outer_slope": u(0.6, 1.5), "break_radius": u(0.01, 0.4)}]),
-              open("pipeline.json", "w"))
+true_lens = {"type": "broken_power_law", "centre": [0.02, -0.01], "q": 0.8, "phi": 40.0,
+             "einstein_radius": 0.9, "inner_slope": 0.3, "outer_slope": 1.1, "break_radius": 0.2}
+ebpl_prior = {"type": "broken_power_law", "name": "lens", "centre": [u(-0.08, 0.12), u(-0.11, 0.09)],
+              "e1": u(-0.2, 0.4), "e2": u(-0.3, 0.3), "einstein_radius": u(0.7, 1.1),
+              "inner_slope": u(0.0, 0.5), "outer_slope": u(0.6, 1.5), "break_radius": u(0.01, 0.4)}
+def pixelised_pipeline():
+    # The paper's chain (section 3.2, notes/pyautolens.md section 7) cut to what the mass
+    # search needs: the parametric searches would hand over a mass near the truth, so the two
+    # mesh searches start from it (mass FIXED at the truth), then the eBPL + shear search with
+    # the wide boxes of the parametric case and the source fixed at the brightness search's
+    # maximum-likelihood mesh and coefficients, on the magnification fit's adapt image.
+    interpolation = env("INJECTION_INTERPOLATION", "delaunay")
+    side = int(env("INJECTION_MESH_SHAPE", "16"))
+    pixels = int(env("INJECTION_SOURCE_PIXELS", "300"))
+    log_u = {"log_uniform": [1e-3, 1e4]}
+    magnification = {"type": "pixelised", "name": "source", "mesh": "magnification", "mesh_shape": [side, side],
+                     "interpolation": interpolation,
+                     "regularisation": {"type": "constant", "coefficient": log_u}}
+    brightness = {"type": "pixelised", "name": "source", "mesh": "brightness", "pixels": pixels,
+                  "interpolation": interpolation, "weight_floor": 0.3, "weight_power": 1.0,
+                  "regularisation": {"type": "adaptive", "inner": log_u, "outer": log_u,
+                                     "signal_scale": u(0.0, 1.0)}}
+    fixed_mass = [dict(true_lens, name="lens"), dict(shear, name="shear")]
+    mesh_live = int(env("INJECTION_MESH_LIVE_POINTS", "20"))
+    search = lambda name, mass, src, live, **links: dict(
+        {"name": name, "sampler": sampler_settings(live),
+         "model": {"schema": "sublens/model", "version": 1, "mass": mass, "source": src}}, **links)
+    searches = [search("magnification", fixed_mass, magnification, mesh_live),
+                search("brightness", fixed_mass, brightness, mesh_live, adapt_image_from="magnification"),
+                search("injection", [ebpl_prior, shear_prior], brightness, live_points,
+                       source_from="brightness", adapt_image_from="magnification")]
+    if env("INJECTION_REFIT", "0") == "1":
+        # (4) the mesh and coefficients refitted with the mass search's maximum-likelihood mass
+        # fixed and its model image as adapt image; smooth.json keeps the mass search's posterior.
+        searches.append(search("refit", [ebpl_prior, shear_prior], brightness, mesh_live,
+                               priors_from="injection", fix=["lens.*", "shear.*"], adapt_image_from="injection"))
+    return {"schema": "sublens/pipeline", "version": 1,
+            "likelihood": {"mask_radius": 2.2, "sub_grid": fit_sub_grid}, "searches": searches}
+if case in ("ebpl", "ebpl-pixelised"):
+    json.dump(model([true_lens, shear]), open("lens.json", "w"))
+    json.dump(pipeline([ebpl_prior]) if case == "ebpl" else pixelised_pipeline(), open("pipeline.json", "w"))
 else:
     stars = [{"type": "cored_sersic", "centre": [0.0, 0.0], "q": q, "phi": phi, "intensity": i,
               "effective_radius": re, "sersic_index": n, "radius_break": 0.0, "gamma": 0.0, "alpha": 2.0,
@@ -109,22 +164,26 @@ else:
 PY
 
 seed="${INJECTION_SEED:-1}"
-if [[ "$case_name" == ebpl ]]; then
+# /usr/bin/time records the fit's CPU seconds (user + system) and wall seconds in cpu.txt.
+timed() { /usr/bin/time -f '%U %S %e' -o cpu.txt "$@"; }
+if [[ "$case_name" == ebpl || "$case_name" == ebpl-pixelised ]]; then
+  source_kind=parametric
+  [[ "$case_name" == ebpl-pixelised ]] && source_kind=pixelised
   "$bin/simulate" --lens lens.json --settings settings.json --seed 3 -q -o data.fits --truth truth.json \
     || fail "simulate (eBPL)"
-  "$bin/fit-smooth" data.fits --model ebpl --source parametric --pipeline pipeline.json --seed "$seed" -q \
-    -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth (eBPL)"; }
+  timed "$bin/fit-smooth" data.fits --model ebpl --source "$source_kind" --pipeline pipeline.json --seed "$seed" -q \
+    -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth ($case_name)"; }
 else
   "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed 4 -q -o data.fits \
     --truth truth.json || fail "simulate (decomposed)"
-  "$bin/fit-smooth" data.fits --model decomposed --source parametric --stellar stars.json \
+  timed "$bin/fit-smooth" data.fits --model decomposed --source parametric --stellar stars.json \
     --pipeline pipeline.json --seed "$seed" -q -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth (decomposed)"; }
 fi
 
 "$python" - <<'PY'
 import json, math, os, sys
 case = os.environ["INJECTION_CASE"]
-names = ["lens", "shear"] if case == "ebpl" else ["stars", None, None, "dark", "shear"]
+names = ["stars", None, None, "dark", "shear"] if case == "decomposed" else ["lens", "shear"]
 def ellipticity(q, phi):
     f = (1 - q) / (1 + q)
     return f * math.sin(math.radians(2 * phi)), f * math.cos(math.radians(2 * phi))
@@ -154,8 +213,20 @@ band = 3 * math.sqrt(2 / n)
 failures = []
 print(f"{case}: chi^2/N {chi2n:.4f} (1 +- {band:.4f}), N {n}, calls {result['calls']}, "
       f"max ln L {result['max_log_likelihood']:.2f}", file=sys.stderr)
-if abs(chi2n - 1) > band:
+pixelised = case == "ebpl-pixelised"
+if not pixelised and abs(chi2n - 1) > band:
     failures.append(f"chi^2/N {chi2n:.4f}")
+if pixelised:
+    # The reconstruction absorbs noise, so the parametric band does not apply. A regularised
+    # linear fit with S source pixels removes at most S degrees of freedom (its effective
+    # number, the trace of the response matrix, is below S), so E[chi^2] >= N - S; and the
+    # model cannot fit worse than a correct one by more than the band unless the mass or the
+    # mesh is wrong. Outside [1 - S/N - band, 1 + band] the fit is broken, whatever the intervals.
+    source_pixels = int(os.environ.get("INJECTION_SOURCE_PIXELS", "300"))
+    low, high = 1 - source_pixels / n - band, 1 + band
+    print(f"  pixelised sanity bound on chi^2/N: [{low:.4f}, {high:.4f}]", file=sys.stderr)
+    if not low <= chi2n <= high:
+        failures.append(f"chi^2/N {chi2n:.4f} outside [{low:.4f}, {high:.4f}]")
 rows = []
 for name, entry in result["posterior"].items():
     if entry.get("fixed"):
@@ -172,11 +243,22 @@ for name, entry in result["posterior"].items():
     if not inside:
         failures.append(name)
 sampler = json.load(open("fit/injection.json")).get("sampler", {})
-print(json.dumps({"name": f"injection/{case}_parametric", "chi2_per_pixel": chi2n, "chi2_band": band,
-                  "parameters": len(rows), "inside_99": sum(r["inside_99"] for r in rows),
-                  "calls": result["calls"], "wall_s": result.get("wall_s"),
-                  "live_points": sampler.get("live_points"), "slices": sampler.get("slices"),
-                  "recovered": not failures, "table": rows}))
+user, system, wall = (float(v) for v in open("cpu.txt").read().split()[-3:])
+searches = [{"search": s["search"], "calls": s["calls"], "wall_s": s["wall_s"]} for s in result.get("chain", [])]
+line = {"name": f"injection/{case.replace('-', '_')}" + ("" if pixelised else "_parametric"),
+        "chi2_per_pixel": chi2n, "chi2_band": band,
+        "parameters": len(rows), "inside_99": sum(r["inside_99"] for r in rows),
+        "calls": result["calls"], "wall_s": result.get("wall_s"), "fit_cpu_s": user + system, "fit_wall_s": wall,
+        "live_points": sampler.get("live_points"), "slices": sampler.get("slices"),
+        "recovered": not failures, "table": rows}
+if pixelised:
+    pipeline = json.load(open("pipeline.json"))
+    line["searches"] = searches
+    line["source"] = {k: pipeline["searches"][1]["model"]["source"][k] for k in ("pixels", "interpolation")}
+    line["source"]["magnification_mesh"] = pipeline["searches"][0]["model"]["source"]["mesh_shape"]
+print(f"  fit: {user + system:.1f} s CPU, {wall:.1f} s wall; " +
+      ", ".join(f"{s['search']} {s['calls']} calls {s['wall_s']:.1f} s" for s in searches), file=sys.stderr)
+print(json.dumps(line))
 if failures:
     print("not recovered: " + ", ".join(failures), file=sys.stderr)
 sys.exit(1 if failures and os.environ.get("INJECTION_CHECK") == "1" else 0)
