@@ -256,6 +256,17 @@ if pixelised:
     line["searches"] = searches
     line["source"] = {k: pipeline["searches"][1]["model"]["source"][k] for k in ("pixels", "interpolation")}
     line["source"]["magnification_mesh"] = pipeline["searches"][0]["model"]["source"]["mesh_shape"]
+    # The brightness search ran at the true mass with the very mesh (same adapt image, same
+    # KMeans centres) and coefficients the mass search then fixes, so its maximum ln L is the
+    # mass search's ln L at the truth: max ln L - that, against ~ k/2 (k = 10 free parameters)
+    # for an unbiased likelihood, tells a likelihood bias (large and positive) from a sampler
+    # that missed the truth's region (negative).
+    truth_log_likelihood = json.load(open("fit/brightness.json"))["max_log_likelihood"]
+    line["max_log_likelihood"] = result["max_log_likelihood"]
+    line["log_likelihood_at_truth"] = truth_log_likelihood
+    print(f"  max ln L {result['max_log_likelihood']:.2f}, ln L at the truth {truth_log_likelihood:.2f} "
+          f"(difference {result['max_log_likelihood'] - truth_log_likelihood:+.2f}; ~{len(rows) / 2:.0f} expected)",
+          file=sys.stderr)
 print(f"  fit: {user + system:.1f} s CPU, {wall:.1f} s wall; " +
       ", ".join(f"{s['search']} {s['calls']} calls {s['wall_s']:.1f} s" for s in searches), file=sys.stderr)
 print(json.dumps(line))
