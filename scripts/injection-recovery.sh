@@ -52,6 +52,15 @@
 # right only at 400). So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
 # `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
 # parameter when INJECTION_SLICES is 0.
+# The pixelised case is not recovered yet (measured 2026-12-13, 25 live points in the mass
+# search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay 6 of 10
+# lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
+# chi^2/N 0.81), with nearest_cell 1 of 10 (slopes 0.03/0.96 for 0.3/1.1; chi^2/N 0.79). Not
+# the sampler: its best point beats the truth's ln L (the brightness search's maximum, same mesh
+# and coefficients) by 28.5 (delaunay) and 49.1 (nearest_cell) nats, against ~5 for an unbiased
+# 10-parameter likelihood, so at S/N 80 the 300-pixel mesh's discretisation, not the noise,
+# sets the error budget (the same as tests/unit/pipeline/pixelised_chain_test.cpp, which uses
+# S/N 25 for it). Hence no e2e test for it; `make bench` reports it.
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
