@@ -60,7 +60,10 @@
 # and coefficients) by 28.5 (delaunay) and 49.1 (nearest_cell) nats, against ~5 for an unbiased
 # 10-parameter likelihood, so at S/N 80 the 300-pixel mesh's discretisation, not the noise,
 # sets the error budget (the same as tests/unit/pipeline/pixelised_chain_test.cpp, which uses
-# S/N 25 for it). Hence no e2e test for it; `make bench` reports it.
+# S/N 25 for it). 50 live points change nothing (68.7k calls: 6 of 10, +27.3 nats); 600
+# source pixels (22 x 22 magnification mesh) halve the excess (+13.4 nats; 8 of 10, the
+# Einstein radius 0.9025 [0.9003, 0.9048] and gamma1 [0.0227, 0.0293] just outside; 25k calls,
+# 241 s CPU). Hence no e2e test for it yet; `make bench` reports it.
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
