@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Runs a DAG step and records its wall time and peak memory (issue 9 item 4).
+# Runs a DAG step and records its wall time, CPU time and peak memory (issue 9 item 4).
 #   scripts/timed.sh TARGET COMMAND [ARGS...]
-# writes TARGET.time, one line "wall_s=<s> max_rss_kb=<KB> exit=<code> cmd=<command>", and
+# writes TARGET.time, one line "wall_s=<s> max_rss_kb=<KB> exit=<code> cpu_user_s=<s>
+# cpu_sys_s=<s> cmd=<command>" (the CPU times with GNU time only; on a shared machine they, not
+# the wall time, measure a step's cost), and
 # exits with the command's status. The record is written through a temporary file and only
 # for a successful command, so a .time file always belongs to a finished step.
 set -uo pipefail
@@ -14,7 +16,7 @@ record="$target.time"
 tmp="$(dirname "$target")/.$(basename "$target").time.tmp"
 mkdir -p "$(dirname "$target")"
 if [[ -x /usr/bin/time ]]; then
-  /usr/bin/time -o "$tmp" -f "wall_s=%e max_rss_kb=%M exit=%x" "$@"
+  /usr/bin/time -o "$tmp" -f "wall_s=%e max_rss_kb=%M exit=%x cpu_user_s=%U cpu_sys_s=%S" "$@"
   status=$?
 else
   # Without GNU time: bash's clock for the wall time; the peak memory is unknown.

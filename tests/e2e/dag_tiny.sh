@@ -46,7 +46,7 @@ for fit in "$results"/p1/*/*-parametric/ "$results"/p1/*/*-pixelised/; do
     [[ -s "$fit$file" ]] || fail "missing ${fit#$results/}$file"
   done
   for file in smooth.json baseline.json grid.json refine.json cells/0.json cells/8.json; do
-    grep -q '^wall_s=[0-9.]* max_rss_kb=[0-9]* exit=0 cmd=' "$fit$file.time" || fail "no timing record for ${fit#$results/}$file"
+    grep -qE '^wall_s=[0-9.]+ max_rss_kb=[0-9]+ exit=0 (cpu_user_s=[0-9.]+ cpu_sys_s=[0-9.]+ )?cmd=' "$fit$file.time" || fail "no timing record for ${fit#$results/}$file"
   done
 done
 fits=$(find "$results/p1" -mindepth 2 -maxdepth 2 -type d \( -name '*-parametric' -o -name '*-pixelised' \) | wc -l)
@@ -60,6 +60,11 @@ for fit in "$results"/p1/*/*-parametric/; do
     "$first" "${fit}source_parametric.json" || fail "${fit#$results/} did not take the shared first search"
 done
 grep -q "grid-search cell | $((9 * fits)) |" "$results/timings.md" || fail "timings.md does not count the 9 cells of each of the $fits grids"
+# With GNU time every step records its CPU time too (the cost on a shared machine).
+if [[ -x /usr/bin/time ]]; then
+  grep -q "grid-search cell | $((9 * fits)) | .* | [0-9.]* ($((9 * fits))) |" "$results/timings.md" \
+    || fail "timings.md lacks the CPU time of the cells"
+fi
 grep -qE "^\| C1 .*\| (reproduced|not reproduced|not run) \|" "$results/report.md" || fail "report.md has no claims table"
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
   fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"

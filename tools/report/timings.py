@@ -36,7 +36,14 @@ def parse(path):
     except ValueError:
         fail(f"{path}[wall_s]: expected a number, got {fields['wall_s']!r}")
     rss = None if fields["max_rss_kb"] == "NA" else int(fields["max_rss_kb"])
-    return wall, rss, command
+    # CPU seconds (user + system): recorded by GNU time since the step records had them.
+    cpu = None
+    if "cpu_user_s" in fields and "cpu_sys_s" in fields:
+        try:
+            cpu = float(fields["cpu_user_s"]) + float(fields["cpu_sys_s"])
+        except ValueError:
+            fail(f"{path}[cpu_user_s]: expected numbers, got {fields['cpu_user_s']!r}, {fields['cpu_sys_s']!r}")
+    return wall, rss, command, cpu
 
 
 def kind_of(command):
@@ -62,9 +69,10 @@ def collect(results):
         for name in sorted(files):
             if name.endswith(".time") and not name.startswith("."):
                 path = os.path.join(folder, name)
-                wall, rss, command = parse(path)
+                wall, rss, command, cpu = parse(path)
                 target = os.path.relpath(path[: -len(".time")], results)
-                steps.append({"target": target, "kind": kind_of(command), "wall_s": wall, "max_rss_kb": rss})
+                steps.append({"target": target, "kind": kind_of(command), "wall_s": wall, "max_rss_kb": rss,
+                              "cpu_s": cpu})
     return steps
 
 
@@ -82,14 +90,16 @@ def markdown(steps, profile):
     out = [f"# Step timings, profile `{profile}`", "",
            f"{len(steps)} steps; sum of wall times {total:.1f} s ({total / 60:.1f} min) = the serial time "
            f"(`make -jN` overlaps independent steps); largest peak memory {peak / 1024:.0f} MB.", "",
-           "| step | count | total wall [s] | max wall [s] | max wall step | peak memory [MB] |",
-           "| --- | ---: | ---: | ---: | --- | ---: |"]
+           "| step | count | total wall [s] | max wall [s] | max wall step | CPU [s] (steps with it) | peak memory [MB] |",
+           "| --- | ---: | ---: | ---: | --- | ---: | ---: |"]
     for kind in ordered:
         group = kinds[kind]
         slowest = max(group, key=lambda s: s["wall_s"])
         mem = max((s["max_rss_kb"] or 0 for s in group), default=0)
+        timed = [s["cpu_s"] for s in group if s.get("cpu_s") is not None]
+        cpu = f"{sum(timed):.1f} ({len(timed)})" if timed else "-"
         out.append(f"| {kind} | {len(group)} | {sum(s['wall_s'] for s in group):.1f} | {slowest['wall_s']:.1f} | "
-                   f"`{slowest['target']}` | {mem / 1024:.0f} |")
+                   f"`{slowest['target']}` | {cpu} | {mem / 1024:.0f} |")
     out.append("")
     return "\n".join(out)
 
