@@ -1,5 +1,6 @@
 #include "model/pixelised_likelihood.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -17,6 +18,17 @@ profiles::ProfileContext context_of(const ModelParameterisation& model) {
   context.z_source = model.z_source();
   context.cosmology = model.cosmology();
   return context;
+}
+
+bool same_mass(const std::vector<profiles::ProfileSpec>& a, const std::vector<profiles::ProfileSpec>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].type != b[i].type || a[i].role != b[i].role || a[i].values != b[i].values ||
+        a[i].components != b[i].components) {
+      return false;
+    }
+  }
+  return true;
 }
 
 // Sums every mass profile's deflection at (x, y) and writes the traced points x - alpha.
@@ -133,6 +145,8 @@ PixelisedLikelihood::PixelisedLikelihood(const imaging::Dataset& dataset, const 
                                          const LikelihoodSettings& settings,
                                          const inversion::InversionSettings& inversion)
     : ny_(dataset.ny()), nx_(dataset.nx()), model_parameters_(model.free_parameters().size()) {
+  static std::atomic<std::uint64_t> next_identity{1};
+  identity_ = next_identity++;
   if (!PixelisedSourceSpec::is_pixelised(model.source_json())) {
     throw core::InputError(core::Location{"", "model.source"}, "the model's source is not pixelised",
                            model.source_json().dump(), "{\"type\": \"pixelised\", ...}");
@@ -223,11 +237,31 @@ inversion::InversionResult PixelisedLikelihood::invert(const profiles::ProfileCo
                                                        const std::vector<profiles::ProfileSpec>& mass,
                                                        const double* theta_extra) const {
   const inversion::Points& image_centres = image_plane_centres();
-  thread_local std::vector<double> sub_x, sub_y;
-  std::vector<double> centre_x, centre_y;
-  trace(context, mass, problem_->sub_pixel_x(), problem_->sub_pixel_y(), sub_x, sub_y);
-  trace(context, mass, image_centres.x, image_centres.y, centre_x, centre_y);
-  inversion::Points traced_centres{std::move(centre_x), std::move(centre_y)};
+  // The searches with the mass fixed (4 of the pixelised chain's 7) trace the same mass at
+  // every call: the traced sub-pixels and mesh centres are kept per thread, keyed by this
+  // likelihood and the mass as resolved, and reused when both repeat (2.5-2.8 ms of an
+  // 8.4 ms call; the inversion then reuses its mapping as well, solve.cpp).
+  struct TracingCache {
+    std::uint64_t owner = 0;
+    double z_lens = 0, z_source = 0;
+    std::string cosmology;
+    std::vector<profiles::ProfileSpec> mass;
+    std::vector<double> sub_x, sub_y, centre_x, centre_y;
+  };
+  thread_local TracingCache cache;
+  const bool same = cache.owner == identity_ && cache.z_lens == context.z_lens && cache.z_source == context.z_source &&
+                    cache.cosmology == context.cosmology && same_mass(cache.mass, mass);
+  if (!same) {
+    cache.owner = 0;  // invalid until both tracings have finished
+    trace(context, mass, problem_->sub_pixel_x(), problem_->sub_pixel_y(), cache.sub_x, cache.sub_y);
+    trace(context, mass, image_centres.x, image_centres.y, cache.centre_x, cache.centre_y);
+    cache.mass = mass;
+    cache.z_lens = context.z_lens, cache.z_source = context.z_source, cache.cosmology = context.cosmology;
+    cache.owner = identity_;
+  }
+  const std::vector<double>& sub_x = cache.sub_x;
+  const std::vector<double>& sub_y = cache.sub_y;
+  inversion::Points traced_centres{cache.centre_x, cache.centre_y};
   const inversion::Regularisation regularisation = source_.regularisation_for(theta_extra, adapt_image_);
 
   // A workspace per concurrent call, returned to the pool even when solve() throws.

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <memory>
+#include <cstdint>
 #include <mutex>
 #include <optional>
 #include <span>
@@ -155,6 +156,9 @@ class PixelisedLikelihood {
   mutable std::mutex rejections_mutex_;
   mutable Rejections rejections_;
   mutable std::vector<std::unique_ptr<inversion::InversionWorkspace>> pool_;
+  // Tells this object's traced points apart from another's in the per-thread tracing cache
+  // (a new object may take a destroyed one's address).
+  std::uint64_t identity_ = 0;
 };
 
 }  // namespace sublens::model

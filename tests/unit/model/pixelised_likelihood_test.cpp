@@ -77,6 +77,33 @@ TEST(PixelisedLikelihood, EvidencePrefersTheTrueLensOverAPerturbedOne) {
   EXPECT_LT(chi2, 0.25 * blank_chi2);
 }
 
+// The per-thread tracing cache (mass-fixed searches): a repeated mass reuses the traced
+// points, and neither another mass nor another likelihood object in the same thread (one on
+// other data) ever gets them. Every value must equal a fresh object's, bit for bit.
+TEST(PixelisedLikelihood, RepeatedMassReusesTheTracingAndNothingElseDoes) {
+  const imaging::Simulation mock = small_mock(12), other_mock = small_mock(13);
+  const ModelParameterisation model = fit_model(R"({"type": "constant", "coefficient": {"log_uniform": [0.01, 100]}})");
+  const double truth[] = {kTrueEinsteinRadius, 1.0}, truth_other_coefficient[] = {kTrueEinsteinRadius, 3.0};
+  const double perturbed[] = {kTrueEinsteinRadius * 1.05, 1.0};
+  auto fresh = [&](const imaging::Simulation& data, const double* theta) {
+    const PixelisedLikelihood once(data.dataset, model, small_mask());
+    return once.log_likelihood(model, theta);
+  };
+  const double expected_truth = fresh(mock, truth), expected_coefficient = fresh(mock, truth_other_coefficient);
+  const double expected_perturbed = fresh(mock, perturbed), expected_other = fresh(other_mock, truth);
+  const PixelisedLikelihood likelihood(mock.dataset, model, small_mask());
+  const PixelisedLikelihood other(other_mock.dataset, model, small_mask());
+  EXPECT_EQ(likelihood.log_likelihood(model, truth), expected_truth);
+  EXPECT_EQ(likelihood.log_likelihood(model, truth_other_coefficient), expected_coefficient);  // reused tracing
+  EXPECT_EQ(likelihood.log_likelihood(model, truth), expected_truth);
+  EXPECT_EQ(other.log_likelihood(model, truth), expected_other);  // same mass, other object
+  EXPECT_EQ(likelihood.log_likelihood(model, truth), expected_truth);
+  EXPECT_EQ(likelihood.log_likelihood(model, perturbed), expected_perturbed);
+  EXPECT_EQ(likelihood.log_likelihood(model, truth), expected_truth);
+  EXPECT_NE(expected_truth, expected_other);
+  EXPECT_NE(expected_truth, expected_perturbed);
+}
+
 TEST(PixelisedLikelihood, RejectedPointsGiveMinusInfinityNotAThrow) {
   const imaging::Simulation mock = small_mock(13);
   const ModelParameterisation model = fit_model(R"({"type": "constant", "coefficient": {"uniform": [0, 10]}})");
