@@ -108,7 +108,8 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     if (ours.present) {
       our["max_dL"] = ours.max_delta_logl;
       our["cell"] = {ours.column, ours.row};
-      our["verdict"] = ours.verdict;
+      // On data with no subhalo a detection is a false positive (the paper's word for it).
+      our["verdict"] = dataset == "smooth" && ours.verdict == "detection" ? std::string("false positive") : ours.verdict;
       if (ours.refined) {
         our["refine_log10_m200"] = {ours.log10_m200_median, ours.log10_m200_hi68 - ours.log10_m200_median,
                                     ours.log10_m200_median - ours.log10_m200_lo68};

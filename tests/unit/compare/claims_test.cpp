@@ -44,6 +44,9 @@ TEST(Claims, DecisionsFollowTheStatedRules) {
   EXPECT_TRUE(report.rows[0]["ours"]["present"].get<bool>());
   EXPECT_EQ(report.rows[0]["ours"]["cell"][0].get<int>(), 0);
   EXPECT_EQ(report.rows[0]["ours"]["cell"][1].get<int>(), 2);
+  // A detection on data with no subhalo is called what the paper calls it.
+  EXPECT_EQ(report.rows[0]["ours"]["verdict"], "false positive");
+  EXPECT_EQ(report.rows[1]["ours"]["verdict"], "none");
   // A round projection that does show a detection contradicts C2.
   write_grid(root + "/p2/smooth/ebpl-pixelised", false_positive);
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[1].status, "not reproduced");
