@@ -91,16 +91,6 @@ std::unique_ptr<SearchEvaluator> make_evaluator(const std::string& name, const i
   return evaluator;
 }
 
-// The unit-cube coordinate of a value under a prior (from_unit is monotonic: bisection).
-double to_unit(const sampler::Prior& prior, double value) {
-  double lo = 0.0, hi = 1.0;
-  for (int k = 0; k < 60; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (prior.from_unit(mid) < value ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 struct Polished {
   std::vector<double> theta;
   double log_likelihood = 0;
@@ -118,7 +108,7 @@ Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<doubl
   }
   std::vector<double> unit_start, step;
   for (std::size_t k = 0; k < free.size(); ++k) {
-    unit_start.push_back(to_unit(evaluate.priors[free[k]], start[free[k]]));
+    unit_start.push_back(evaluate.priors[free[k]].to_unit(start[free[k]]));
     step.push_back(unit_step[free[k]]);
   }
   auto theta_of = [&](const std::vector<double>& unit) {
@@ -342,7 +332,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
       if (priors[i].is_fixed()) continue;
       double sum = 0, sum2 = 0;
       for (std::size_t k = run.samples.size() - tail; k < run.samples.size(); ++k) {
-        const double u = to_unit(priors[i], run.samples[k][i]);
+        const double u = priors[i].to_unit(run.samples[k][i]);
         sum += u, sum2 += u * u;
       }
       const double mean = sum / tail, sd = std::sqrt(std::max(0.0, sum2 / tail - mean * mean));
@@ -450,13 +440,10 @@ io::Json max_likelihood_by_name(const io::Json& result) {
   return out;
 }
 
-io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& start,
-                     const io::Json& start_names, const io::Json& posterior, std::int64_t calls,
-                     const model::LikelihoodSettings& likelihood, const DatasetRef& dataset, const AdaptImage* adapt) {
+io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& by_name,
+                     const io::Json& posterior, std::int64_t calls, const model::LikelihoodSettings& likelihood,
+                     const DatasetRef& dataset, const AdaptImage* adapt) {
   const std::unique_ptr<SearchEvaluator> evaluator = make_evaluator(label, model_json, likelihood, dataset, "", adapt);
-  const io::Json by_name = start.is_array() ? named(start_names.get<std::vector<std::string>>(),
-                                                    start.get<std::vector<double>>())
-                                            : start;
   const std::vector<std::string> names = evaluator->names();
   std::vector<double> theta(names.size()), step(names.size(), 0.01);
   for (std::size_t p = 0; p < names.size(); ++p) {
@@ -469,7 +456,7 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
       const double median = posterior[names[p]].value("median", theta[p]);
       const double sd = posterior[names[p]]["sd"].get<double>();
       const sampler::Prior& prior = evaluator->priors[p];
-      step[p] = std::clamp(2.0 * std::abs(to_unit(prior, median + sd) - to_unit(prior, median)), 1e-7, 0.1);
+      step[p] = std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
     }
   }
   double start_log_likelihood = -std::numeric_limits<double>::infinity();

@@ -91,14 +91,14 @@ io::Json run_search(const std::string& name, const io::Json& model, const Search
 
 // Polishes the maximum ln L of a model from a point given by name: `start` maps names to
 // values (every free parameter of the model must be there; other names, e.g. a grid cell's
-// subhalo, are ignored) or is a result's array under `start_names`. Nelder-Mead with restarts
+// subhalo, are ignored; max_likelihood_by_name gives a result's). Nelder-Mead with restarts
 // in the prior's unit cube, steps of twice the posterior sd of `posterior` (name -> {median,
 // sd}, a result's "posterior") where it names the parameter, else 0.01. The subhalo grid uses
 // it to polish its no-subhalo baseline from the best cells' macro models. Returns
 // {"start_log_likelihood", "max_log_likelihood", "max_likelihood" (name -> value), "calls",
 // "converged", "restarts"}.
 io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& start,
-                     const io::Json& start_names, const io::Json& posterior, std::int64_t calls,
+                     const io::Json& posterior, std::int64_t calls,
                      const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
                      const AdaptImage* adapt = nullptr);
 

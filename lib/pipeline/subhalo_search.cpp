@@ -172,7 +172,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
       if (!(cell_logl(k) - base_logl > settings.repolish_above)) break;
       const io::Json polished =
           polish_from("baseline (from cell " + std::to_string(k) + ")", baseline["model"],
-                      max_likelihood_by_name(cell_results[k]), io::Json(), baseline["posterior"],
+                      max_likelihood_by_name(cell_results[k]), baseline["posterior"],
                       settings.polish_calls, base.likelihood, dataset, adapt ? &*adapt : nullptr);
       const double value = polished["max_log_likelihood"].get<double>();
       repolished.push_back({{"from_cell", k},

@@ -150,6 +150,33 @@ double Prior::from_unit(double u) const {
   return mu;
 }
 
+double Prior::to_unit(double v) const {
+  double u = 0.0;
+  switch (kind) {
+    case Kind::kUniform:
+      u = (v - a) / (b - a);
+      break;
+    case Kind::kLogUniform:
+      u = v > 0.0 ? std::log(v / a) / std::log(b / a) : 0.0;
+      break;
+    case Kind::kGaussian: {
+      // The CDF of the truncated normal, in the tail from_unit inverts.
+      const double alpha = (a - mu) / sigma, beta = (b - mu) / sigma, x = (v - mu) / sigma;
+      if (alpha > 0.0) {
+        const double sf_a = normal_sf(alpha), sf_b = normal_sf(beta);
+        u = (sf_a - normal_sf(x)) / (sf_a - sf_b);
+      } else {
+        const double cdf_a = normal_cdf(alpha), cdf_b = normal_cdf(beta);
+        u = (normal_cdf(x) - cdf_a) / (cdf_b - cdf_a);
+      }
+      break;
+    }
+    case Kind::kFixed:
+      return 0.0;
+  }
+  return std::isnan(u) ? 0.0 : std::min(std::max(u, 0.0), 1.0);
+}
+
 double Prior::log_density(double v) const {
   const double minus_inf = -std::numeric_limits<double>::infinity();
   switch (kind) {

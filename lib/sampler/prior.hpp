@@ -37,6 +37,9 @@ struct Prior {
   bool is_fixed() const { return kind == Kind::kFixed; }
   // Physical value at unit-cube coordinate u in [0, 1] (the inverse prior CDF).
   double from_unit(double u) const;
+  // Unit-cube coordinate of a physical value: the prior CDF, from_unit's inverse, clamped to
+  // [0, 1] outside the support (0 for fixed).
+  double to_unit(double v) const;
   // ln of the prior density at v (-inf outside the support; 0 for fixed).
   double log_density(double v) const;
   // The same JSON form parse_prior reads.

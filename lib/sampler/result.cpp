@@ -40,6 +40,14 @@ void check_names(const std::vector<std::string>& names, std::size_t count) {
 
 }  // namespace
 
+double Result::posterior_mean_log_likelihood() const {
+  double mean = 0.0;
+  for (std::size_t i = 0; i < log_likelihood.size() && i < log_weight.size(); ++i) {
+    mean += std::exp(log_weight[i]) * log_likelihood[i];
+  }
+  return mean;
+}
+
 std::vector<ParameterSummary> Result::summarise(const std::vector<std::string>& names) const {
   check_names(names, priors.size());
   std::vector<ParameterSummary> out;

@@ -88,11 +88,7 @@ int main(int argc, char** argv) {
     out["truth_method"] = problem.truth_method;
     // The posterior's width: E_post[ln L] (sampled) against the problem's value when known,
     // and the weighted mean and sd of the first two parameters.
-    double mean_log_l = 0.0;
-    for (std::size_t i = 0; i < result.samples.size(); ++i) {
-      mean_log_l += std::exp(result.log_weight[i]) * result.log_likelihood[i];
-    }
-    out["posterior_mean_log_l"] = mean_log_l;
+    out["posterior_mean_log_l"] = result.posterior_mean_log_likelihood();
     if (std::isfinite(problem.posterior_mean_log_likelihood)) {
       out["posterior_mean_log_l_truth"] = problem.posterior_mean_log_likelihood;
     }

@@ -58,6 +58,9 @@ TEST(SamplerNested, UniformMethodGetsGaussianEvidenceAndPosterior) {
   }
   EXPECT_NEAR(r.max_likelihood[0], mu[0], 0.2);
   EXPECT_NEAR(r.max_log_likelihood, gaussian_log_l(mu, mu, sigma), 0.1);
+  // E_post[ln L] of a 2-D Gaussian well inside its prior: the peak's ln L minus d/2 = 1
+  // (the weighted mean's scatter at 150 live points is ~0.1).
+  EXPECT_NEAR(r.posterior_mean_log_likelihood(), gaussian_log_l(mu, mu, sigma) - 1.0, 0.25);
   EXPECT_EQ(r.termination, "dlogz");
   double total = 0;
   for (double lw : r.log_weight) total += std::exp(lw);

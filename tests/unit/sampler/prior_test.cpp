@@ -23,6 +23,23 @@ Prior from_text(const std::string& text) {
 // Phi from erfc, written here independently of the library.
 double phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
+// to_unit is from_unit's inverse for every kind, in the bulk and in the far tails of a
+// truncated normal (both truncation branches), and clamps outside the support.
+TEST(SamplerPrior, ToUnitInvertsFromUnit) {
+  const Prior priors[] = {Prior::uniform(-2, 3), Prior::log_uniform(0.01, 100), Prior::gaussian(0.3, 0.05),
+                          Prior::gaussian(0.3, 0.05, 0.2, 0.5), Prior::gaussian(0.0, 1.0, 4.0, 9.0)};
+  for (const Prior& prior : priors) {
+    for (double u : {1e-9, 1e-4, 0.1, 0.37, 0.5, 0.9, 1 - 1e-6}) {
+      EXPECT_NEAR(prior.to_unit(prior.from_unit(u)), u, 1e-9 * std::max(u, 1e-3)) << prior.to_json().dump() << " u " << u;
+    }
+  }
+  EXPECT_EQ(Prior::uniform(-2, 3).to_unit(-5), 0.0);
+  EXPECT_EQ(Prior::uniform(-2, 3).to_unit(7), 1.0);
+  EXPECT_EQ(Prior::log_uniform(0.01, 100).to_unit(-1), 0.0);
+  EXPECT_EQ(Prior::gaussian(0.3, 0.05, 0.2, 0.5).to_unit(0.6), 1.0);
+  EXPECT_EQ(Prior::fixed(1.5).to_unit(1.5), 0.0);
+}
+
 TEST(SamplerPrior, UniformAndLogUniformInvertTheirCdf) {
   const Prior u = from_text(R"({"uniform": [-2, 3]})");
   const Prior l = from_text(R"({"log_uniform": [0.01, 100]})");
