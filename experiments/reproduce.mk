@@ -91,7 +91,7 @@ STAMP_FIRST_SEARCH := $(call stamp,first-search,FIRST_SEARCH_SETTINGS FIT_OPTION
 # The pixelised chains' source pipeline (SLaM; paper §3.2): the searches before the first mass
 # search ("mass*"), the same in pixelised-ebpl.json and pixelised-decomposed.json, run once
 # per dataset into <p>/<dataset>/pixelised-source/ (fit-smooth --stop-after its last search);
-# both pixelised chains copy them (--reuse-from), which halves their cost. Its settings: the
+# both pixelised chains copy them (--reuse-from), which runs them once instead of twice. Its settings: the
 # pipeline's likelihood, prior passing and those searches.
 PIXELISED_SOURCE_LAST := $(shell $(PYTHON) -c 'import json, sys; s = json.load(open(sys.argv[1]))["searches"];   k = next((i for i, x in enumerate(s) if x["name"].startswith("mass")), len(s)); print(s[k - 1]["name"] if k > 0 else "")'   $(PIPELINES)/pixelised-ebpl.json 2>/dev/null)
 PIXELISED_SOURCE_SETTINGS := $(shell $(PYTHON) -c 'import json, sys; p = json.load(open(sys.argv[1])); s = p["searches"];   k = next((i for i, x in enumerate(s) if x["name"].startswith("mass")), len(s));   print(json.dumps({"likelihood": p.get("likelihood"), "prior_passing": p.get("prior_passing"), "searches": s[:k]}, sort_keys=True).replace(chr(39), ""))'   $(PIPELINES)/pixelised-ebpl.json 2>/dev/null)
