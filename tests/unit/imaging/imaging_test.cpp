@@ -95,17 +95,29 @@ Psf random_asymmetric_psf(int ny, int nx, std::mt19937_64& rng) {
   return Psf::from_kernel(kernel, {});
 }
 
-TEST(ImagingConvolver, BlurringRegionGivesTheFullImageConvolutionOnTheMask) {
-  std::mt19937_64 rng(3);
+// An image of values uniform in [-1, 2].
+io::Image random_image(int ny, int nx, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> uniform(-1.0, 2.0);
-  const int ny = 31, nx = 26;
   io::Image image(ny, nx);
   for (Eigen::Index i = 0; i < image.size(); ++i) image.data()[i] = uniform(rng);
+  return image;
+}
+
+// An annulus of 0.1" pixels between radii inner and outer about (x, y).
+Mask annulus(int ny, int nx, double outer, double inner, double x, double y) {
+  Mask mask = circular_mask(ny, nx, 0.1, outer, x, y);
+  const Mask hole = circular_mask(ny, nx, 0.1, inner, x, y);
+  for (Eigen::Index i = 0; i < mask.size(); ++i) mask.data()[i] = mask.data()[i] && !hole.data()[i];
+  return mask;
+}
+
+TEST(ImagingConvolver, BlurringRegionGivesTheFullImageConvolutionOnTheMask) {
+  std::mt19937_64 rng(3);
+  const int ny = 31, nx = 26;
+  const io::Image image = random_image(ny, nx, rng);
   const Psf psf = random_asymmetric_psf(5, 7, rng);
   // An annulus with a hole that also touches the image's left edge.
-  Mask mask = circular_mask(ny, nx, 0.1, 1.2, -0.6, 0.2);
-  const Mask hole = circular_mask(ny, nx, 0.1, 0.4, -0.6, 0.2);
-  for (Eigen::Index i = 0; i < mask.size(); ++i) mask.data()[i] = mask.data()[i] && !hole.data()[i];
+  const Mask mask = annulus(ny, nx, 1.2, 0.4, -0.6, 0.2);
   const Convolver convolver(mask, psf);
   ASSERT_GT(convolver.blurring_pixels().size(), 0u);
 
@@ -140,14 +152,10 @@ TEST(ImagingConvolver, BlurringRegionGivesTheFullImageConvolutionOnTheMask) {
 
 TEST(ImagingConvolver, SeparableKernelByTwoPassesEqualsTheFullConvolution) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> uniform(-1.0, 2.0);
   const int ny = 40, nx = 37;
-  io::Image image(ny, nx);
-  for (Eigen::Index i = 0; i < image.size(); ++i) image.data()[i] = uniform(rng);
+  const io::Image image = random_image(ny, nx, rng);
   // An annulus off centre (ragged runs, rows of different extents) and an elongated kernel.
-  Mask mask = circular_mask(ny, nx, 0.1, 1.5, 0.2, -0.3);
-  const Mask hole = circular_mask(ny, nx, 0.1, 0.5, 0.2, -0.3);
-  for (Eigen::Index i = 0; i < mask.size(); ++i) mask.data()[i] = mask.data()[i] && !hole.data()[i];
+  const Mask mask = annulus(ny, nx, 1.5, 0.5, 0.2, -0.3);
   GaussianPsfSettings settings;
   settings.sigma_arcsec = 0.12;
   const Psf gaussian = Psf::gaussian(settings, 0.1);
