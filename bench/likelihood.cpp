@@ -6,6 +6,7 @@
 //                                             is 1x1, PyAutoArray's blurring grid)
 //   likelihood/decomposed_cored_sersic        3 cored-Sersic stars (cached at Psi = 1, scaled)
 //                                             + elliptical nfw + shear, cored Sersic source
+//   likelihood/ebpl_shear_subhalo_cored_sersic  the first plus an nfw_m200 subhalo (a grid cell)
 //   likelihood/part/*                          the stages on the likelihood's rays (mask 2x2
 //                                             + ring 1x1): deflections of the lens, the source
 //                                             light, the PSF blurring (two 1-D passes, and the
@@ -142,6 +143,14 @@ int main() {
          field("rays", static_cast<double>(ring_likelihood.ray_count())) +
              field("delta_ln_l_default_minus_this", ln_l - ln_l_ring) + field("ln_l", ln_l_ring) +
              field("goal_s", 1e-3));
+  // A grid-search cell's call (paper 3.2.4): the macro model plus the nfw_m200 subhalo.
+  io::Json ebpl_subhalo = ebpl;
+  ebpl_subhalo.push_back({{"type", "nfw_m200"}, {"centre", {0.81, 0.12}}, {"m200", 5e9}});
+  const auto mass_ebpl_subhalo = specs(ebpl_subhalo, profiles::ProfileRole::kMass);
+  const Timing t_subhalo =
+      median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_ebpl_subhalo, light); });
+  report("likelihood/ebpl_shear_subhalo_cored_sersic", t_subhalo,
+         sizes + field("subhalo_cpu_s", t_subhalo.cpu - t_ebpl.cpu) + field("goal_s", 1e-3));
   const Timing t_dec =
       median_seconds(15, 20, [&] { sink += likelihood.log_likelihood(context, mass_decomposed, light); });
   report("likelihood/decomposed_cored_sersic", t_dec,

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <utility>
+#include <vector>
 
 #include "geometry/ellipse.hpp"
 
@@ -59,7 +63,82 @@ double nfw_F(double x) {
   return (1.0 - nfw_G(x)) / ((x - 1.0) * (x + 1.0));
 }
 
-double nfw_g(double x) { return std::log(0.5 * x) + nfw_G(x); }
+double nfw_g(double x) {
+  if (x < 1.0 - kNfwTaylorWindow) {
+    // ln(X/2) + arccosh(1/X)/s with s = sqrt(1 - X^2) cancels to O(X^2 ln X) at small X (all
+    // digits lost by X ~ 1e-8); with arccosh(1/X) = ln(2/X) + ln((1 + s)/2) and 1 - s =
+    // X^2/(1 + s) the two O(X^2) terms come out directly.
+    const double s = std::sqrt((1.0 - x) * (1.0 + x));
+    const double x2 = x * x;
+    return (std::log(2.0 / x) * x2 / (1.0 + s) + std::log1p(-0.5 * x2 / (1.0 + s))) / s;
+  }
+  return std::log(0.5 * x) + nfw_G(x);
+}
+
+double nfw_deflection_kernel_direct(double t) {
+  const double x = std::sqrt(t);
+  return nfw_g(x) / t;
+}
+
+namespace {
+
+// Cubic Hermite cells over t in [2^kMinExponent, 2^kMaxExponent): cell (e, j) spans mantissas
+// m in [1 + j/K, 1 + (j+1)/K) of t = 2^e m, in the local coordinate u = (m - 1) K - j. The
+// slopes come from the identity d(g/t)/dt = (F(X)/2 - g/t)/t (g' = X F, the mass-convergence
+// relation), so the interpolant is C1 and exact at every node.
+class NfwDeflectionTable {
+ public:
+  static constexpr int kMinExponent = -44, kMaxExponent = 44, kCellBits = 9;
+  static constexpr int kCells = 1 << kCellBits;
+  static constexpr double kFractionScale = 1.0 / double(std::uint64_t(1) << (52 - kCellBits));
+
+  NfwDeflectionTable() : coefficients_(std::size_t(kMaxExponent - kMinExponent) * kCells * 4) {
+    auto value_and_slope = [](double t) {
+      const double f = nfw_deflection_kernel_direct(t);
+      return std::pair{f, (0.5 * nfw_F(std::sqrt(t)) - f) / t};
+    };
+    for (int e = kMinExponent; e < kMaxExponent; ++e) {
+      const double binade = std::ldexp(1.0, e), width = binade / kCells;
+      auto [f0, d0] = value_and_slope(binade);
+      for (int j = 0; j < kCells; ++j) {
+        const auto [f1, d1] = value_and_slope(binade + (j + 1) * width);
+        const double s0 = d0 * width, s1 = d1 * width;  // slopes per unit u
+        double* c = &coefficients_[(std::size_t(e - kMinExponent) * kCells + j) * 4];
+        c[0] = f0;
+        c[1] = s0;
+        c[2] = 3.0 * (f1 - f0) - 2.0 * s0 - s1;
+        c[3] = 2.0 * (f0 - f1) + s0 + s1;
+        f0 = f1;
+        d0 = d1;
+      }
+    }
+  }
+
+  double operator()(double t) const {
+    std::uint64_t bits;
+    std::memcpy(&bits, &t, sizeof bits);
+    const int exponent = int(bits >> 52) - 1023;  // t > 0 and normal here
+    if (exponent < kMinExponent || exponent >= kMaxExponent) return nfw_deflection_kernel_direct(t);
+    const std::uint64_t cell_and_fraction = bits & ((std::uint64_t(1) << 52) - 1);
+    const std::uint64_t cell = cell_and_fraction >> (52 - kCellBits);
+    const double u = double(cell_and_fraction & ((std::uint64_t(1) << (52 - kCellBits)) - 1)) *
+                     kFractionScale;
+    const double* c = &coefficients_[(std::size_t(exponent - kMinExponent) * kCells + cell) * 4];
+    return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+  }
+
+ private:
+  std::vector<double> coefficients_;
+};
+
+const NfwDeflectionTable& nfw_deflection_table() {
+  static const NfwDeflectionTable table;  // thread-safe initialisation (C++11 statics)
+  return table;
+}
+
+}  // namespace
+
+double nfw_deflection_kernel(double t) { return nfw_deflection_table()(t); }
 
 double nfw_h(double x) {
   const double l = std::log(0.5 * x);
@@ -93,12 +172,13 @@ NfwSpherical::NfwSpherical(double centre_x, double centre_y, double kappa_s, dou
 
 void NfwSpherical::add_deflections(const double* x, const double* y, std::size_t n,
                                    double* alpha_x, double* alpha_y) const {
+  // |alpha| = 4 kappa_s r_s g(X)/X along (dx, dy)/r, i.e. 4 kappa_s (g/X^2) (dx, dy).
+  const auto& kernel = nfw_deflection_table();
+  const double inverse_rs2 = 1.0 / (rs_ * rs_), scale = 4.0 * kappa_s_;
+  const double r2_minimum = kNfwRadialMinimum * kNfwRadialMinimum;
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = x[i] - centre_x_, dy = y[i] - centre_y_;
-    const double r = std::max(std::hypot(dx, dy), kNfwRadialMinimum);
-    const double X = r / rs_;
-    // |alpha| = 4 kappa_s r_s g(X)/X, along (dx, dy)/r.
-    const double factor = 4.0 * kappa_s_ * rs_ * nfw_g(X) / (X * r);
+    const double factor = scale * kernel(std::max(dx * dx + dy * dy, r2_minimum) * inverse_rs2);
     alpha_x[i] += factor * dx;
     alpha_y[i] += factor * dy;
   }

@@ -43,6 +43,14 @@ double nfw_G(double x);
 double nfw_F(double x);        // kappa = 2 kappa_s F
 double nfw_g(double x);        // |alpha| = 4 kappa_s r_s g / X
 double nfw_h(double x);        // psi = 2 kappa_s r_s^2 h
+// The spherical deflection's kernel g(X)/X^2 as a function of t = X^2 (alpha = 4 kappa_s
+// (g/X^2) (x, y)): `direct` from the closed forms, the other from a table of cubic Hermite
+// cells (2^-44 <= t < 2^44, closed forms outside; 512 cells per binade of t, indexed by t's
+// exponent and mantissa bits, so no logarithm per ray; 1.4 MB), relative error below 1e-12
+// and ~20x cheaper than the closed forms (2.5 against 50-60 ns a ray): the subhalo's
+// deflections had cost a grid-search call more than the whole eBPL macro model.
+double nfw_deflection_kernel_direct(double t);
+double nfw_deflection_kernel(double t);
 std::complex<double> nfw_F(std::complex<double> x);  // analytic continuation, for decomposition
 
 // kappa(R) = 2 kappa_s F(R / r_s) as a RadialProfile.

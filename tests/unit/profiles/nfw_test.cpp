@@ -85,6 +85,34 @@ TEST(NfwFunctions, ContinuousThroughTheUnitBranch) {
   }
 }
 
+TEST(NfwFunctions, SmallRadiusDeflectionKeepsItsDigits) {
+  // g(X) = (X^2/4)(2 ln(2/X) - 1) + O(X^4 ln X) (from arccosh(1/X) = ln(2/X) - X^2/4 + ... and
+  // 1/sqrt(1 - X^2) = 1 + X^2/2 + ...): the next term is X^2 relative, below 1e-12 here. The
+  // plain ln(X/2) + G(X) has lost every digit by X = 1e-8.
+  for (double X : {1e-12, 1e-9, 1e-7}) {
+    const double series = 0.25 * X * X * (2.0 * std::log(2.0 / X) - 1.0);
+    EXPECT_TRUE(testing::IsClose(nfw_g(X), series, 1e-12)) << X;
+  }
+}
+
+TEST(NfwFunctions, TabulatedDeflectionKernelMatchesTheClosedForms) {
+  // Across the table (cell edges, X = 1, both branches) and beyond its ends.
+  double worst = 0.0;
+  for (double log_t = -40.0; log_t < 40.0; log_t += 3.1e-4) {
+    const double t = std::exp(log_t);
+    worst = std::max(worst, std::abs(nfw_deflection_kernel(t) / nfw_deflection_kernel_direct(t) - 1.0));
+  }
+  EXPECT_LT(worst, 1e-12);
+  for (double t : {0.25, 0.5, 1.0, 2.0, std::ldexp(1.0, -44), std::ldexp(1.0, 44)})
+    EXPECT_TRUE(testing::IsClose(nfw_deflection_kernel(t), nfw_deflection_kernel_direct(t), 1e-15)) << t;
+  // The slope identity behind the table: d(g/t)/dt = (F/2 - g/t)/t.
+  for (double X : {0.01, 0.5, 1.0, 2.0, 50.0}) {
+    const double t = X * X, h = 1e-5 * t;
+    const double slope = (nfw_deflection_kernel_direct(t + h) - nfw_deflection_kernel_direct(t - h)) / (2 * h);
+    EXPECT_TRUE(testing::IsClose(slope, (0.5 * nfw_F(X) - nfw_deflection_kernel_direct(t)) / t, 1e-7)) << X;
+  }
+}
+
 TEST(NfwDerivatives, SphericalPotentialAndDivergence) {
   const NfwSpherical nfw(0.1, -0.2, 0.4, 1.3);
   auto eval = [&](double x, double y, int what) {
