@@ -20,7 +20,7 @@ CXX ?= g++
 # GCC 12 reports its own AVX-512 intrinsics (_mm512_undefined_pd in avx512fintrin.h, inlined
 # through Eigen) as maybe-uninitialized: GCC bug 105593, fixed in GCC 13. Not our code.
 GCC_BUG_FLAGS := -Wno-maybe-uninitialized
-PKGS := eigen3 cfitsio libcerf libcrypto
+PKGS := eigen3 cfitsio libcerf libcrypto nlopt
 CXXFLAGS := -std=c++20 -O2 -g1 $(ARCH_FLAGS) -Wall -Wextra $(GCC_BUG_FLAGS) $(WERROR) -pthread -MMD -MP \
             -Ilib -Itests/unit -Ibuild/generated $(patsubst -I%,-isystem %,$(shell pkg-config --cflags $(PKGS) 2>/dev/null)) \
             -isystem /usr/include/suitesparse 

@@ -32,6 +32,19 @@ struct SearchSampling {
   // When this is > 0 (it overrides slices): slices = round(this * free parameters) (sampler
   // Settings::slices_per_dimension).
   double slices_per_dimension = 0.0;
+  // How the polish maximises: "nelder_mead" (with restarts) or "bobyqa" (optimize/bobyqa.hpp).
+  std::string polish_method = "nelder_mead";
+  // "nested" (the paper's: sample, then polish the best point) or "optimise": no sampler; the
+  // polish runs from each of `starts` (name -> value maps; every free parameter must be given)
+  // with polish_calls calls each and the best wins. The result then has a maximum ln L but no
+  // evidence or posterior. `start_steps` (name -> unit-cube step) sets the first steps of the
+  // parameters it names (others: 0.01).
+  std::string search = "nested";
+  io::Json starts = io::Json::array();
+  io::Json start_steps = io::Json::object();
+  // name -> {median, sd} (a result's "posterior"): the other parameters' first steps are twice
+  // their sd in the unit cube (at most 0.1), as polish_from's.
+  io::Json start_posterior = io::Json::object();
 };
 
 struct SearchSpec {

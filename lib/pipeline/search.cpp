@@ -1,6 +1,7 @@
 #include "pipeline/search.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
 #include "model/pixelised_likelihood.hpp"
+#include "optimize/bobyqa.hpp"
 #include "optimize/nelder_mead.hpp"
 #include "sampler/nested.hpp"
 #include "sampler/prior.hpp"
@@ -47,6 +49,7 @@ profiles::ProfileContext context_of(const model::ModelParameterisation& model) {
 // priors of its free parameters, built once and called by the sampler and the polish.
 struct SearchEvaluator {
   model::ModelParameterisation model;
+  io::Json model_json;
   std::unique_ptr<model::PixelisedLikelihood> pixelised;
   std::unique_ptr<model::ImagingLikelihood> parametric;
   std::vector<sampler::Prior> priors;
@@ -62,8 +65,8 @@ std::unique_ptr<SearchEvaluator> make_evaluator(const std::string& name, const i
                                                 const DatasetRef& dataset, const std::string& directory,
                                                 const AdaptImage* adapt) {
   auto evaluator = std::unique_ptr<SearchEvaluator>(new SearchEvaluator{
-      model::ModelParameterisation::from_json(io::JsonNode(model_json, directory + "/" + name, "model")), nullptr,
-      nullptr, {}});
+      model::ModelParameterisation::from_json(io::JsonNode(model_json, directory + "/" + name, "model")), model_json,
+      nullptr, nullptr, {}});
   const model::ModelParameterisation& model = evaluator->model;
   // A pixelised source (model "source": {"type": "pixelised", ...}) is fitted by the evidence
   // of a source inversion, whose regularisation priors follow the model's free parameters.
@@ -94,14 +97,18 @@ std::unique_ptr<SearchEvaluator> make_evaluator(const std::string& name, const i
 struct Polished {
   std::vector<double> theta;
   double log_likelihood = 0;
-  optimize::NelderMeadResult run;
+  std::int64_t calls = 0;
+  bool converged = false;
+  int restarts = 0;
 };
 
-// Nelder-Mead (with restarts) on ln L in the unit cube of the free parameters, from `start`
-// (a full parameter vector) with per-free-parameter unit steps; points the likelihood rejects
-// count as +inf. ΔL is a difference of maxima, so both sides of it are polished.
+// Maximises ln L in the unit cube of the free parameters from `start` (a full parameter
+// vector) with per-free-parameter unit steps; points the likelihood rejects count as +inf.
+// ΔL is a difference of maxima, so both sides of it are polished. `method`: "nelder_mead"
+// (with restarts) or "bobyqa" (Powell's quadratic models; converges where Nelder-Mead in 21
+// dimensions crawls).
 Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<double>& start,
-                        const std::vector<double>& unit_step, std::int64_t calls) {
+                        const std::vector<double>& unit_step, std::int64_t calls, const std::string& method) {
   std::vector<std::size_t> free;
   for (std::size_t i = 0; i < evaluate.priors.size(); ++i) {
     if (!evaluate.priors[i].is_fixed()) free.push_back(i);
@@ -116,21 +123,38 @@ Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<doubl
     for (std::size_t k = 0; k < free.size(); ++k) theta[free[k]] = evaluate.priors[free[k]].from_unit(unit[k]);
     return theta;
   };
+  auto negative_log_likelihood = [&](const std::vector<double>& unit) {
+    try {
+      const double value = evaluate(theta_of(unit));
+      return std::isfinite(value) ? -value : std::numeric_limits<double>::infinity();
+    } catch (const core::NumericalError&) {
+      return std::numeric_limits<double>::infinity();
+    }
+  };
+  Polished out;
+  if (method == "bobyqa") {
+    optimize::BobyqaSettings settings;
+    settings.max_calls = calls;
+    const optimize::BobyqaResult run = optimize::bobyqa_unit_cube(negative_log_likelihood, unit_start, step, settings);
+    out.theta = theta_of(run.x);
+    out.log_likelihood = -run.f;
+    out.calls = run.calls;
+    out.converged = run.converged;
+    out.restarts = run.restarts;
+    return out;
+  }
+  if (method != "nelder_mead") {
+    throw core::InputError(core::Location{"", "polish_method"}, "unknown polish method", "\"" + method + "\"",
+                           "nelder_mead or bobyqa");
+  }
   optimize::NelderMeadSettings nm;
   nm.max_calls = calls;
-  Polished out;
-  out.run = optimize::nelder_mead_unit_cube(
-      [&](const std::vector<double>& unit) {
-        try {
-          const double value = evaluate(theta_of(unit));
-          return std::isfinite(value) ? -value : std::numeric_limits<double>::infinity();
-        } catch (const core::NumericalError&) {
-          return std::numeric_limits<double>::infinity();
-        }
-      },
-      unit_start, step, nm);
-  out.theta = theta_of(out.run.x);
-  out.log_likelihood = -out.run.f;
+  const optimize::NelderMeadResult run = optimize::nelder_mead_unit_cube(negative_log_likelihood, unit_start, step, nm);
+  out.theta = theta_of(run.x);
+  out.log_likelihood = -run.f;
+  out.calls = run.calls;
+  out.converged = run.converged;
+  out.restarts = run.restarts;
   return out;
 }
 
@@ -244,142 +268,21 @@ model::LikelihoodSettings likelihood_settings(const Pipeline& pipeline, const Se
   return model::LikelihoodSettings::from_json(io::JsonNode(merged, pipeline.file, "likelihood"));
 }
 
-io::Json run_search(const std::string& name, const io::Json& model_json, const SearchSampling& sampling,
-                    const model::LikelihoodSettings& likelihood_settings, const DatasetRef& dataset,
-                    const RunOptions& options, const std::string& directory,
-                    const io::Provenance& provenance, const AdaptImage* adapt) {
-  // The folder of the outputs and the checkpoint (grid-search --cell K writes DIR/cells/).
-  fs::create_directories(directory);
-  const io::Json adapt_json = adapt ? adapt->to_json() : io::Json();
-  const fs::path result_path = fs::path(directory) / (name + ".json");
-  const int live_points = std::max(options.min_live_points,
-                                   static_cast<int>(std::lround(sampling.live_points * options.live_points_scale)));
-  // A finished search with the same model, dataset, sampler settings and seed is reused: from
-  // this folder, or copied (with its samples and images) from one of options.reuse_from (the
-  // four chains of a dataset share their first, SIE search).
-  auto reusable = [&](const fs::path& path) -> std::optional<io::Json> {
-    if (!fs::exists(path)) return std::nullopt;
-    const auto document = io::read_json(path.string());
-    const io::Json& root = document.root;
-    if (root.value("schema", "") == kResultSchema && root.contains("model") && root["model"] == model_json &&
-        root.contains("dataset") && root["dataset"].value("sha256", "") == dataset.sha256 &&
-        root.contains("likelihood") && root["likelihood"] == likelihood_settings.to_json() &&
-        root["sampler"].value("live_points", 0) == live_points &&
-        root["sampler"].value("requested_method", std::string()) == sampling.method &&
-        root["sampler"].value("requested_slices", -1) == sampling.slices &&
-        root["sampler"].value("requested_slices_per_dimension", 0.0) == sampling.slices_per_dimension &&
-        root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
-        root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
-        same_adapt_image(root.contains("adapt_image") ? root["adapt_image"] : io::Json(), adapt_json)) {
-      return root;
-    }
-    return std::nullopt;
-  };
-  if (options.reuse_finished) {
-    if (auto found = reusable(result_path)) return *found;
-    for (const auto& other : options.reuse_from) {
-      const fs::path other_path = fs::path(other) / (name + ".json");
-      if (!fs::exists(other) || fs::equivalent(fs::path(other), fs::path(directory))) continue;
-      auto found = reusable(other_path);
-      if (!found) continue;
-      for (const std::string suffix : {".samples.fits", ".fit.fits", ".json"}) {
-        const fs::path from = fs::path(other) / (name + suffix), to = fs::path(directory) / (name + suffix);
-        if (!fs::exists(from)) continue;
-        // Copy under a temporary name, then rename: never a partial file under the real name.
-        const fs::path temporary = to.string() + ".copy.tmp";
-        fs::copy_file(from, temporary, fs::copy_options::overwrite_existing);
-        fs::rename(temporary, to);
-      }
-      if (!options.quiet) std::cerr << name << ": reused the finished search in " << other << "\n";
-      return *found;
-    }
-  }
-
-  const std::unique_ptr<SearchEvaluator> evaluator =
-      make_evaluator(name, model_json, likelihood_settings, dataset, directory, adapt);
-  const model::ModelParameterisation& model = evaluator->model;
-  const std::unique_ptr<model::PixelisedLikelihood>& pixelised = evaluator->pixelised;
-  const std::unique_ptr<model::ImagingLikelihood>& parametric = evaluator->parametric;
-  const std::vector<sampler::Prior>& priors = evaluator->priors;
-
-  sampler::Settings settings;
-  settings.live_points = live_points;
-  settings.dlogz = sampling.dlogz;
-  settings.max_calls = sampling.max_calls;
-  settings.slices = sampling.slices;
-  settings.slices_per_dimension = sampling.slices_per_dimension;
-  settings.method = sampler::parse_method(sampling.method);
-  settings.threads = options.threads;
-  settings.seed = search_seed(options.seed, name);
-  settings.quiet = options.quiet;
-  settings.label = name;
-  settings.checkpoint_path = (fs::path(directory) / (name + ".checkpoint")).string();
-  settings.checkpoint_seconds = options.checkpoint_seconds;
-
-  auto log_likelihood_of = [&](const std::vector<double>& theta) { return (*evaluator)(theta); };
-  const sampler::Result run = sampler::run_nested(priors, log_likelihood_of, settings);
-
-  // Optional polish of the best point (ΔL is a difference of maxima): Nelder-Mead in the unit
-  // cube of the free parameters from the sampler's best, steps of twice the spread of the last
-  // K samples (the final live points).
-  std::vector<double> best = run.max_likelihood;
-  double best_log_likelihood = run.max_log_likelihood;
-  io::Json polish = io::Json();
-  if (sampling.polish_calls > 0) {
-    const std::size_t tail = std::min<std::size_t>(run.samples.size(), static_cast<std::size_t>(live_points));
-    std::vector<double> step(priors.size(), 0.0);
-    for (std::size_t i = 0; i < priors.size(); ++i) {
-      if (priors[i].is_fixed()) continue;
-      double sum = 0, sum2 = 0;
-      for (std::size_t k = run.samples.size() - tail; k < run.samples.size(); ++k) {
-        const double u = priors[i].to_unit(run.samples[k][i]);
-        sum += u, sum2 += u * u;
-      }
-      const double mean = sum / tail, sd = std::sqrt(std::max(0.0, sum2 / tail - mean * mean));
-      step[i] = std::clamp(2.0 * sd, 1e-7, 0.1);
-    }
-    const Polished polished = polish_maximum(*evaluator, best, step, sampling.polish_calls);
-    const double sampler_best = best_log_likelihood;
-    if (std::isfinite(polished.log_likelihood) && polished.log_likelihood > best_log_likelihood) {
-      best = polished.theta;
-      best_log_likelihood = polished.log_likelihood;
-    }
-    polish = {{"calls", polished.run.calls}, {"converged", polished.run.converged},
-              {"restarts", polished.run.restarts},
-              {"sampler_max_log_likelihood", sampler_best}, {"max_log_likelihood", best_log_likelihood},
-              {"improvement", best_log_likelihood - sampler_best}};
-  }
-
-  const std::vector<std::string> names = pixelised ? pixelised->names(model) : model.names();
-  io::Json result = io::make_document(kResultSchema, kResultVersion);
-  result["search"] = name;
-  result["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
-  result["model"] = model_json;
-  result["likelihood"] = likelihood_settings.to_json();
-  result["parameters"] = names;
-  const io::Json summary = run.summary_json(names);
-  for (auto it = summary.begin(); it != summary.end(); ++it) result[it.key()] = it.value();
-  result["sampler"]["requested_method"] = sampling.method;
-  result["sampler"]["requested_slices"] = sampling.slices;
-  if (sampling.slices_per_dimension > 0.0) {
-    result["sampler"]["requested_slices_per_dimension"] = sampling.slices_per_dimension;
-  }
-  result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
-  if (!polish.is_null()) {
-    result["polish"] = polish;
-    result["max_likelihood"] = named(names, best);  // name -> value, as the sampler's summary
-  }
-  // Each posterior entry also carries the maximum-likelihood value (prior passing's "fix").
-  for (std::size_t p = 0; p < names.size(); ++p) result["posterior"][names[p]]["max_likelihood"] = best[p];
-  result["log_evidence"] = run.log_z;
-  result["log_evidence_error"] = run.log_z_err;
-  result["max_log_likelihood"] = best_log_likelihood;
+// The result's maximum-likelihood model, the inversion's rejections (pixelised), the best
+// fit's chi^2 and DIR/<name>.fit.fits (model, residual, normalised residual, mask images).
+void write_best_fit(const SearchEvaluator& evaluator, const std::vector<double>& best, const std::string& name,
+                    const DatasetRef& dataset, const RunOptions& options, const std::string& directory,
+                    const io::Provenance& provenance, const io::Json& adapt_json, io::Json& result) {
+  const model::ModelParameterisation& model = evaluator.model;
+  const std::unique_ptr<model::PixelisedLikelihood>& pixelised = evaluator.pixelised;
+  const std::unique_ptr<model::ImagingLikelihood>& parametric = evaluator.parametric;
+  const std::vector<std::string> names = evaluator.names();
   io::Json best_model = model.instance_json(best.data());
   if (pixelised) {
     // The source entry with its coefficients at their maximum-likelihood values ("source_from").
     best_model["source"] = pixelised->source().instance_json(model.source_json(),
                                                              best.data() + pixelised->model_parameter_count());
-    if (adapt) result["adapt_image"] = adapt_json;
+    if (!adapt_json.is_null()) result["adapt_image"] = adapt_json;
     const auto rejections = pixelised->rejections();
     io::Json rejected = {{"count", rejections.count}};
     if (rejections.count > 0) {
@@ -412,7 +315,6 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   result["provenance"] = provenance.to_json();
 
   fs::create_directories(directory);
-  run.write_samples_fits((fs::path(directory) / (name + ".samples.fits")).string(), provenance, names);
   {
     const std::string path = (fs::path(directory) / (name + ".fit.fits")).string();
     io::AtomicOutput output(path);
@@ -425,6 +327,233 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
     writer.close();
     output.commit();
   }
+}
+
+// SearchSampling::search == "optimise": the polish from every start, the best kept; a result
+// with the maximum ln L and no evidence (log_evidence null) or posterior beyond that point.
+io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluator, const SearchSampling& sampling,
+                         const model::LikelihoodSettings& likelihood_settings, const DatasetRef& dataset,
+                         const RunOptions& options, const std::string& directory, const io::Provenance& provenance,
+                         const io::Json& adapt_json, const fs::path& result_path) {
+  const auto clock_start = std::chrono::steady_clock::now();
+  const std::vector<std::string> names = evaluator.names();
+  if (!sampling.starts.is_array() || sampling.starts.empty()) {
+    throw core::InputError(core::Location{directory + "/" + name, "starts"}, "an optimised search needs starting points");
+  }
+  if (sampling.polish_calls <= 0) {
+    throw core::InputError(core::Location{directory + "/" + name, "polish_calls"},
+                           "an optimised search needs a positive call budget per start");
+  }
+  std::vector<double> best;
+  double best_log_likelihood = -std::numeric_limits<double>::infinity();
+  std::int64_t calls = 0;
+  io::Json runs = io::Json::array();
+  for (std::size_t s = 0; s < sampling.starts.size(); ++s) {
+    const io::Json& start = sampling.starts[s];
+    std::vector<double> theta(names.size()), step(names.size(), 0.01);
+    for (std::size_t p = 0; p < names.size(); ++p) {
+      if (!start.contains(names[p])) {
+        throw core::DataError(core::Location{directory + "/" + name, "starts[" + std::to_string(s) + "]." + names[p]},
+                              "a starting point lacks a parameter of the model", {}, "a value for every free parameter");
+      }
+      theta[p] = start[names[p]].get<double>();
+      const io::Json& posterior = sampling.start_posterior;
+      if (posterior.is_object() && posterior.contains(names[p]) && posterior[names[p]].contains("sd")) {
+        const double median = posterior[names[p]].value("median", theta[p]);
+        const double sd = posterior[names[p]]["sd"].get<double>();
+        const sampler::Prior& prior = evaluator.priors[p];
+        step[p] = std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
+      }
+      if (sampling.start_steps.contains(names[p])) step[p] = sampling.start_steps[names[p]].get<double>();
+    }
+    const Polished polished = polish_maximum(evaluator, theta, step, sampling.polish_calls, sampling.polish_method);
+    calls += polished.calls;
+    runs.push_back({{"max_log_likelihood", std::isfinite(polished.log_likelihood) ? io::Json(polished.log_likelihood) : io::Json()},
+                    {"calls", polished.calls},
+                    {"converged", polished.converged},
+                    {"restarts", polished.restarts}});
+    if (!options.quiet) {
+      std::fprintf(stderr, "search %s: start %zu of %zu: max ln L %.3f after %ld calls\n", name.c_str(), s + 1,
+                   sampling.starts.size(), polished.log_likelihood, static_cast<long>(polished.calls));
+    }
+    if (std::isfinite(polished.log_likelihood) && polished.log_likelihood > best_log_likelihood) {
+      best_log_likelihood = polished.log_likelihood;
+      best = polished.theta;
+    }
+  }
+  if (best.empty()) {
+    throw core::NumericalError("search " + name + ": the likelihood rejected every optimisation start");
+  }
+  io::Json result = io::make_document(kResultSchema, kResultVersion);
+  result["search"] = name;
+  result["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
+  result["model"] = evaluator.model_json;
+  result["likelihood"] = likelihood_settings.to_json();
+  result["parameters"] = names;
+  result["max_log_likelihood"] = best_log_likelihood;
+  result["max_likelihood"] = named(names, best);
+  result["posterior"] = io::Json::object();
+  for (std::size_t p = 0; p < names.size(); ++p) result["posterior"][names[p]] = {{"max_likelihood", best[p]}};
+  result["log_evidence"] = nullptr;
+  result["log_evidence_error"] = nullptr;
+  result["calls"] = calls;
+  result["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  result["termination"] = "optimised";
+  result["sampler"] = {{"requested_search", sampling.search},
+                       {"requested_starts", sampling.starts},
+                       {"requested_polish_calls", sampling.polish_calls},
+                       {"requested_method", sampling.method},
+                       {"requested_slices", sampling.slices},
+                       {"live_points", 0},
+                       {"seed", search_seed(options.seed, name)}};
+  if (sampling.polish_method != "nelder_mead") result["sampler"]["requested_polish_method"] = sampling.polish_method;
+  result["optimisation"] = {{"method", sampling.polish_method}, {"runs", runs}};
+  write_best_fit(evaluator, best, name, dataset, options, directory, provenance, adapt_json, result);
+  io::write_json(result_path.string(), result);
+  return result;
+}
+
+io::Json run_search(const std::string& name, const io::Json& model_json, const SearchSampling& sampling,
+                    const model::LikelihoodSettings& likelihood_settings, const DatasetRef& dataset,
+                    const RunOptions& options, const std::string& directory,
+                    const io::Provenance& provenance, const AdaptImage* adapt) {
+  // The folder of the outputs and the checkpoint (grid-search --cell K writes DIR/cells/).
+  fs::create_directories(directory);
+  const io::Json adapt_json = adapt ? adapt->to_json() : io::Json();
+  const fs::path result_path = fs::path(directory) / (name + ".json");
+  const int live_points = std::max(options.min_live_points,
+                                   static_cast<int>(std::lround(sampling.live_points * options.live_points_scale)));
+  // A finished search with the same model, dataset, sampler settings and seed is reused: from
+  // this folder, or copied (with its samples and images) from one of options.reuse_from (the
+  // four chains of a dataset share their first, SIE search).
+  auto reusable = [&](const fs::path& path) -> std::optional<io::Json> {
+    if (!fs::exists(path)) return std::nullopt;
+    const auto document = io::read_json(path.string());
+    const io::Json& root = document.root;
+    if (root.value("schema", "") == kResultSchema && root.contains("model") && root["model"] == model_json &&
+        root.contains("dataset") && root["dataset"].value("sha256", "") == dataset.sha256 &&
+        root.contains("likelihood") && root["likelihood"] == likelihood_settings.to_json() &&
+        (sampling.search != "nested" || root["sampler"].value("live_points", 0) == live_points) &&
+        root["sampler"].value("requested_method", std::string()) == sampling.method &&
+        root["sampler"].value("requested_slices", -1) == sampling.slices &&
+        root["sampler"].value("requested_slices_per_dimension", 0.0) == sampling.slices_per_dimension &&
+        root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
+        root["sampler"].value("requested_polish_method", std::string("nelder_mead")) == sampling.polish_method &&
+        root["sampler"].value("requested_search", std::string("nested")) == sampling.search &&
+        (sampling.search == "nested" || root["sampler"].value("requested_starts", io::Json()) == sampling.starts) &&
+        root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
+        same_adapt_image(root.contains("adapt_image") ? root["adapt_image"] : io::Json(), adapt_json)) {
+      return root;
+    }
+    return std::nullopt;
+  };
+  if (options.reuse_finished) {
+    if (auto found = reusable(result_path)) return *found;
+    for (const auto& other : options.reuse_from) {
+      const fs::path other_path = fs::path(other) / (name + ".json");
+      if (!fs::exists(other) || fs::equivalent(fs::path(other), fs::path(directory))) continue;
+      auto found = reusable(other_path);
+      if (!found) continue;
+      for (const std::string suffix : {".samples.fits", ".fit.fits", ".json"}) {
+        const fs::path from = fs::path(other) / (name + suffix), to = fs::path(directory) / (name + suffix);
+        if (!fs::exists(from)) continue;
+        // Copy under a temporary name, then rename: never a partial file under the real name.
+        const fs::path temporary = to.string() + ".copy.tmp";
+        fs::copy_file(from, temporary, fs::copy_options::overwrite_existing);
+        fs::rename(temporary, to);
+      }
+      if (!options.quiet) std::cerr << name << ": reused the finished search in " << other << "\n";
+      return *found;
+    }
+  }
+
+  const std::unique_ptr<SearchEvaluator> evaluator =
+      make_evaluator(name, model_json, likelihood_settings, dataset, directory, adapt);
+  const model::ModelParameterisation& model = evaluator->model;
+  const std::unique_ptr<model::PixelisedLikelihood>& pixelised = evaluator->pixelised;
+  const std::vector<sampler::Prior>& priors = evaluator->priors;
+
+  sampler::Settings settings;
+  settings.live_points = live_points;
+  settings.dlogz = sampling.dlogz;
+  settings.max_calls = sampling.max_calls;
+  settings.slices = sampling.slices;
+  settings.slices_per_dimension = sampling.slices_per_dimension;
+  settings.method = sampler::parse_method(sampling.method);
+  settings.threads = options.threads;
+  settings.seed = search_seed(options.seed, name);
+  settings.quiet = options.quiet;
+  settings.label = name;
+  settings.checkpoint_path = (fs::path(directory) / (name + ".checkpoint")).string();
+  settings.checkpoint_seconds = options.checkpoint_seconds;
+
+  if (sampling.search == "optimise") {
+    return optimise_search(name, *evaluator, sampling, likelihood_settings, dataset, options, directory, provenance,
+                           adapt_json, result_path);
+  }
+  auto log_likelihood_of = [&](const std::vector<double>& theta) { return (*evaluator)(theta); };
+  const sampler::Result run = sampler::run_nested(priors, log_likelihood_of, settings);
+
+  // Optional polish of the best point (ΔL is a difference of maxima): Nelder-Mead in the unit
+  // cube of the free parameters from the sampler's best, steps of twice the spread of the last
+  // K samples (the final live points).
+  std::vector<double> best = run.max_likelihood;
+  double best_log_likelihood = run.max_log_likelihood;
+  io::Json polish = io::Json();
+  if (sampling.polish_calls > 0) {
+    const std::size_t tail = std::min<std::size_t>(run.samples.size(), static_cast<std::size_t>(live_points));
+    std::vector<double> step(priors.size(), 0.0);
+    for (std::size_t i = 0; i < priors.size(); ++i) {
+      if (priors[i].is_fixed()) continue;
+      double sum = 0, sum2 = 0;
+      for (std::size_t k = run.samples.size() - tail; k < run.samples.size(); ++k) {
+        const double u = priors[i].to_unit(run.samples[k][i]);
+        sum += u, sum2 += u * u;
+      }
+      const double mean = sum / tail, sd = std::sqrt(std::max(0.0, sum2 / tail - mean * mean));
+      step[i] = std::clamp(2.0 * sd, 1e-7, 0.1);
+    }
+    const Polished polished = polish_maximum(*evaluator, best, step, sampling.polish_calls, sampling.polish_method);
+    const double sampler_best = best_log_likelihood;
+    if (std::isfinite(polished.log_likelihood) && polished.log_likelihood > best_log_likelihood) {
+      best = polished.theta;
+      best_log_likelihood = polished.log_likelihood;
+    }
+    polish = {{"calls", polished.calls}, {"converged", polished.converged},
+              {"restarts", polished.restarts},
+              {"sampler_max_log_likelihood", sampler_best}, {"max_log_likelihood", best_log_likelihood},
+              {"improvement", best_log_likelihood - sampler_best}};
+    if (sampling.polish_method != "nelder_mead") polish["method"] = sampling.polish_method;
+  }
+
+  const std::vector<std::string> names = pixelised ? pixelised->names(model) : model.names();
+  io::Json result = io::make_document(kResultSchema, kResultVersion);
+  result["search"] = name;
+  result["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
+  result["model"] = model_json;
+  result["likelihood"] = likelihood_settings.to_json();
+  result["parameters"] = names;
+  const io::Json summary = run.summary_json(names);
+  for (auto it = summary.begin(); it != summary.end(); ++it) result[it.key()] = it.value();
+  result["sampler"]["requested_method"] = sampling.method;
+  result["sampler"]["requested_slices"] = sampling.slices;
+  if (sampling.slices_per_dimension > 0.0) {
+    result["sampler"]["requested_slices_per_dimension"] = sampling.slices_per_dimension;
+  }
+  result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
+  // Written only when not the default, so results made before the choice existed are reused.
+  if (sampling.polish_method != "nelder_mead") result["sampler"]["requested_polish_method"] = sampling.polish_method;
+  if (!polish.is_null()) {
+    result["polish"] = polish;
+    result["max_likelihood"] = named(names, best);  // name -> value, as the sampler's summary
+  }
+  // Each posterior entry also carries the maximum-likelihood value (prior passing's "fix").
+  for (std::size_t p = 0; p < names.size(); ++p) result["posterior"][names[p]]["max_likelihood"] = best[p];
+  result["log_evidence"] = run.log_z;
+  result["log_evidence_error"] = run.log_z_err;
+  result["max_log_likelihood"] = best_log_likelihood;
+  write_best_fit(*evaluator, best, name, dataset, options, directory, provenance, adapt_json, result);
+  run.write_samples_fits((fs::path(directory) / (name + ".samples.fits")).string(), provenance, names);
   io::write_json(result_path.string(), result);
   std::error_code ignored;
   fs::remove(settings.checkpoint_path, ignored);
@@ -442,7 +571,8 @@ io::Json max_likelihood_by_name(const io::Json& result) {
 
 io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& by_name,
                      const io::Json& posterior, std::int64_t calls, const model::LikelihoodSettings& likelihood,
-                     const DatasetRef& dataset, const AdaptImage* adapt) {
+                     const DatasetRef& dataset, const AdaptImage* adapt, const std::string& method,
+                     const io::Json& unit_steps) {
   const std::unique_ptr<SearchEvaluator> evaluator = make_evaluator(label, model_json, likelihood, dataset, "", adapt);
   const std::vector<std::string> names = evaluator->names();
   std::vector<double> theta(names.size()), step(names.size(), 0.01);
@@ -458,20 +588,21 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
       const sampler::Prior& prior = evaluator->priors[p];
       step[p] = std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
     }
+    if (unit_steps.is_object() && unit_steps.contains(names[p])) step[p] = unit_steps[names[p]].get<double>();
   }
   double start_log_likelihood = -std::numeric_limits<double>::infinity();
   try {
     start_log_likelihood = (*evaluator)(theta);
   } catch (const core::NumericalError&) {
   }
-  const Polished polished = polish_maximum(*evaluator, theta, step, calls);
+  const Polished polished = polish_maximum(*evaluator, theta, step, calls, method);
   const bool improved = std::isfinite(polished.log_likelihood) && !(polished.log_likelihood < start_log_likelihood);
   return {{"start_log_likelihood", start_log_likelihood},
           {"max_log_likelihood", improved ? polished.log_likelihood : start_log_likelihood},
           {"max_likelihood", named(names, improved ? polished.theta : theta)},
-          {"calls", polished.run.calls + 1},
-          {"converged", polished.run.converged},
-          {"restarts", polished.run.restarts}};
+          {"calls", polished.calls + 1},
+          {"converged", polished.converged},
+          {"restarts", polished.restarts}};
 }
 
 io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,

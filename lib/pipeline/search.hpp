@@ -97,10 +97,13 @@ io::Json run_search(const std::string& name, const io::Json& model, const Search
 // it to polish its no-subhalo baseline from the best cells' macro models. Returns
 // {"start_log_likelihood", "max_log_likelihood", "max_likelihood" (name -> value), "calls",
 // "converged", "restarts"}.
+// `method` as SearchSampling::polish_method; `unit_steps` (name -> step in the unit cube)
+// overrides the steps of the parameters it names.
 io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& start,
                      const io::Json& posterior, std::int64_t calls,
                      const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
-                     const AdaptImage* adapt = nullptr);
+                     const AdaptImage* adapt = nullptr, const std::string& method = "nelder_mead",
+                     const io::Json& unit_steps = io::Json());
 
 // A result's maximum-likelihood point as name -> value (earlier versions wrote a polished
 // result's as an array in the order of "parameters").

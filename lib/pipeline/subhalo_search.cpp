@@ -81,20 +81,60 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
   base.likelihood = smooth_likelihood(smooth, settings.likelihood);
   if (first_subhalo) {
     base.model = model_with_first_subhalo(*first_subhalo, passing, dataset);
+    base.start = max_likelihood_by_name(first_subhalo->at("search").raw());
+    base.start_posterior = first_subhalo->at("search").at("posterior").raw();
     base.first_subhalo = {{"refine", first_subhalo->file()},
                           {"subhalo_name", first_subhalo->string_or("subhalo_name", "subhalo")},
                           {"posterior", first_subhalo->at("posterior").raw()}};
   } else {
     base.model = macro_model(smooth, passing);
+    base.start = max_likelihood_by_name(smooth.raw());
+    base.start_posterior = smooth.at("posterior").raw();
   }
   base.subhalo_name = next_subhalo_name(base.model);
   base.adapt = adapt_image_of_result(smooth);
   return base;
 }
 
+namespace {
+
+SearchSampling search_sampling(const SubhaloSearchSettings& settings, int live_points) {
+  SearchSampling sampling{live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
+  sampling.polish_method = settings.polish_method;
+  return sampling;
+}
+
+// The optimised searches' starting points (SubhaloSearchSettings::cell_search "optimise").
+SearchSampling optimise_sampling(const SubhaloSearchSettings& settings, const GridBase& base, int live_points,
+                                 const CellBounds* cell) {
+  SearchSampling sampling = search_sampling(settings, live_points);
+  sampling.search = "optimise";
+  sampling.start_posterior = base.start_posterior;
+  sampling.starts = io::Json::array();
+  if (!cell) {
+    sampling.starts.push_back(base.start);
+    return sampling;
+  }
+  const std::string& name = base.subhalo_name;
+  for (double log10_m200 : settings.optimise_log10_masses) {
+    io::Json start = base.start;
+    start[name + ".centre_x"] = 0.5 * (cell->x_min + cell->x_max);
+    start[name + ".centre_y"] = 0.5 * (cell->y_min + cell->y_max);
+    start[name + ".m200"] = std::pow(10.0, log10_m200);
+    sampling.starts.push_back(start);
+  }
+  // A quarter of the cell in position, 0.5 dex in mass (the prior's 5 dex are the unit).
+  sampling.start_steps = {{name + ".centre_x", 0.25}, {name + ".centre_y", 0.25}, {name + ".m200", 0.1}};
+  return sampling;
+}
+
+}  // namespace
+
 io::Json run_baseline(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
-  SearchSampling sampling{settings.baseline_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
+  const SearchSampling sampling = settings.cell_search == "optimise"
+                                      ? optimise_sampling(settings, base, settings.baseline_live_points, nullptr)
+                                      : search_sampling(settings, settings.baseline_live_points);
   return run_search("baseline", base.model, sampling, base.likelihood, dataset, options, directory, provenance,
                     base.adapt ? &*base.adapt : nullptr);
 }
@@ -103,7 +143,9 @@ io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& s
                   const RunOptions& options, const std::string& directory, const io::Provenance& provenance) {
   const CellBounds bounds = cell_bounds(settings.grid, cell);
   const io::Json model = with_extra_mass(base.model, subhalo_profile_for_cell(settings.grid, bounds, base.subhalo_name));
-  SearchSampling sampling{settings.cell_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
+  const SearchSampling sampling = settings.cell_search == "optimise"
+                                      ? optimise_sampling(settings, base, settings.cell_live_points, &bounds)
+                                      : search_sampling(settings, settings.cell_live_points);
   // The folder exists before the sampler's first checkpoint is written into it.
   const std::string cells = (fs::path(directory) / "cells").string();
   fs::create_directories(cells);
@@ -150,7 +192,11 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   };
   const io::Json baseline = read_result(fs::path(directory) / "baseline.json");
   const double search_base_logl = baseline["max_log_likelihood"].get<double>();
-  const double base_logz = baseline["log_evidence"].get<double>();
+  // Optimised searches (cell_search "optimise") have no evidence: Delta ln Z is then null.
+  const auto evidence_of = [](const io::Json& result) {
+    return result["log_evidence"].is_number() ? result["log_evidence"].get<double>() : std::nan("");
+  };
+  const double base_logz = evidence_of(baseline);
   std::vector<io::Json> cell_results;
   for (int k = 0; k < grid.cell_count(); ++k) {
     cell_results.push_back(read_result(fs::path(directory) / "cells" / (std::to_string(k) + ".json")));
@@ -173,7 +219,8 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
       const io::Json polished =
           polish_from("baseline (from cell " + std::to_string(k) + ")", baseline["model"],
                       max_likelihood_by_name(cell_results[k]), baseline["posterior"],
-                      settings.polish_calls, base.likelihood, dataset, adapt ? &*adapt : nullptr);
+                      settings.polish_calls, base.likelihood, dataset, adapt ? &*adapt : nullptr,
+                      settings.polish_method);
       const double value = polished["max_log_likelihood"].get<double>();
       repolished.push_back({{"from_cell", k},
                             {"cell_max_log_likelihood", cell_logl(k)},
@@ -200,8 +247,8 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   out["baseline"] = {{"max_log_likelihood", base_logl},
                      {"search_max_log_likelihood", search_base_logl},
                      {"repolished", repolished},
-                     {"log_evidence", base_logz},
-                     {"log_evidence_error", baseline.value("log_evidence_error", 0.0)}};
+                     {"log_evidence", baseline["log_evidence"]},
+                     {"log_evidence_error", baseline["log_evidence_error"]}};
   const int n = grid.cells_per_side;
   io::Image delta_logl(n, n), delta_logz(n, n), best_mass(n, n);
   io::Json cells = io::Json::array();
@@ -212,7 +259,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
     const io::Json& cell = cell_results[k];
     const CellBounds b = cell_bounds(grid, k);
     const double dl = cell["max_log_likelihood"].get<double>() - base_logl;
-    const double dz = cell["log_evidence"].get<double>() - base_logz;
+    const double dz = evidence_of(cell) - base_logz;
     const io::Json ml = max_likelihood_by_name(cell);
     io::Json entry = {{"index", k},
                       {"column", b.column},
@@ -221,7 +268,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                       {"max_log_likelihood", cell["max_log_likelihood"]},
                       {"delta_log_likelihood", dl},
                       {"log_evidence", cell["log_evidence"]},
-                      {"delta_log_evidence", dz},
+                      {"delta_log_evidence", std::isfinite(dz) ? io::Json(dz) : io::Json()},
                       {"best", {{"x", ml[name + ".centre_x"]},
                                 {"y", ml[name + ".centre_y"]},
                                 {"log10_m200", std::log10(ml[name + ".m200"].get<double>())}}},
@@ -276,7 +323,7 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
                                          subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit, name));
   const model::LikelihoodSettings likelihood =
       model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
-  SearchSampling sampling{settings.refine_live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
+  const SearchSampling sampling = search_sampling(settings, settings.refine_live_points);
   const std::optional<AdaptImage> adapt = adapt_image_of_result(grid_result);
   const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, options, directory,
                                      provenance, adapt ? &*adapt : nullptr);

@@ -41,6 +41,14 @@ struct SubhaloSearchSettings {
   int repolish_cells = 3;
   double repolish_above = 5.0;
   double refine_position_sigma = 0.5;  // arcsec (paper)
+  // "nested" (the paper's: each cell and the baseline sampled with nested sampling, then
+  // polished) or "optimise": no sampler, the polish (polish_method, polish_calls per start)
+  // from the smooth fit's maximum-likelihood macro model with the subhalo at the cell's centre
+  // and log10 m200 at each of optimise_log10_masses (the baseline: from the smooth fit's
+  // maximum). Delta L needs only the maxima; the cells then have no evidence (Delta ln Z null).
+  std::string cell_search = "nested";
+  std::vector<double> optimise_log10_masses = {8.0, 9.0, 10.0};
+  std::string polish_method = "nelder_mead";
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };
 
@@ -55,6 +63,10 @@ struct GridBase {
   // A pixelised smooth fit's adapt image (the brightness mesh and adaptive regularisation of
   // every cell are rebuilt from it, as the last smooth search's); none for parametric sources.
   std::optional<AdaptImage> adapt;
+  // The smooth (or refine) search's maximum-likelihood point (name -> value) and posterior:
+  // where the optimised cells start.
+  io::Json start = io::Json::object();
+  io::Json start_posterior = io::Json::object();
 };
 
 // The macro model with every prior passed from the smooth result (Gaussian at the median,
