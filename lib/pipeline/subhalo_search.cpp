@@ -168,6 +168,8 @@ namespace {
 io::Json subhalo_summary(const io::Json& result, const std::string& name) {
   const io::Json& posterior = result["posterior"];
   io::Json out = io::Json::object();
+  // An optimised search's "posterior" holds only the maximum-likelihood point.
+  if (!posterior.contains(name + ".m200") || !posterior[name + ".m200"].contains("median")) return out;
   for (const char* key : {"centre_x", "centre_y"}) {
     if (posterior.contains(name + "." + key)) out[std::string("subhalo.") + key] = posterior[name + "." + key];
   }

@@ -59,6 +59,25 @@ dl = g["max"]["delta_log_likelihood"]
 assert g["max"]["cell"] == 5 and g["max"]["verdict"] == "detection", g["max"]
 assert abs(dl - (g0["max"]["delta_log_likelihood"] - (b["max_log_likelihood"] - b["search_max_log_likelihood"]))) < 1e-6
 PY
+# --cell-search optimise (no sampler; BOBYQA from the smooth maximum, the subhalo at each
+# cell's centre): the same verdict and cell; its maxima are at least the sampled cells' (20 live
+# points, no polish) less a nat; no evidence. 400 calls a start left the centre cell 117 nats
+# short of the sampled one (a start far from its basin): 1500 reach every cell.
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --cell-search optimise --polish-method bobyqa \
+  --polish-calls 1500 -o grid_optimise || fail "grid-search --cell-search optimise"
+"$py" - <<'PY' || fail "grid.json: the optimised cells"
+import json
+g0, g = (json.load(open(p + "/grid.json")) for p in ("grid", "grid_optimise"))
+print("optimised: max Delta L", g["max"]["delta_log_likelihood"], "cell", g["max"]["cell"], "calls",
+      [c["calls"] for c in g["cells"]], "; sampled", g0["max"]["delta_log_likelihood"])
+assert g["max"]["cell"] == 5 and g["max"]["verdict"] == "detection", g["max"]
+assert abs(g["max"]["best"]["x"] - 1.0) < 0.2 and abs(g["max"]["best"]["y"] - 0.05) < 0.2, g["max"]
+assert g["baseline"]["max_log_likelihood"] >= g0["baseline"]["max_log_likelihood"] - 1.0
+for a, b in zip(g["cells"], g0["cells"]):
+    assert a["max_log_likelihood"] >= b["max_log_likelihood"] - 1.0, (a["index"], a["max_log_likelihood"], b["max_log_likelihood"])
+    assert a["delta_log_evidence"] is None and 0 < a["calls"] <= 3 * 1500
+assert g["baseline"]["log_evidence"] is None
+PY
 "$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
   --threads 1 -q -o refine || fail "refine"
 "$py" - <<'PY' || fail "refine.json: the truth inside the 99% intervals"
