@@ -45,6 +45,13 @@ struct SearchSampling {
   // name -> {median, sd} (a result's "posterior"): the other parameters' first steps are twice
   // their sd in the unit cube (at most 0.1), as polish_from's.
   io::Json start_posterior = io::Json::object();
+  // Screening before an optimised search: screen_draws points that are starts[0] with the
+  // parameters named in screen_parameters drawn from their priors (seeded), evaluated once;
+  // the polish then runs from the best starts.size() of the starts and the draws together.
+  // A local polish from the cell's centre can miss the basin a subhalo elsewhere in the cell
+  // reaches (full-size p1/smooth eBPL, cell 4: 10.8 nats short of the sampled cell).
+  int screen_draws = 0;
+  io::Json screen_parameters = io::Json::array();
 };
 
 struct SearchSpec {

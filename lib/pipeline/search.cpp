@@ -16,6 +16,7 @@
 #include "io/fits.hpp"
 #include "model/pixelised_likelihood.hpp"
 #include "optimize/bobyqa.hpp"
+#include "sampler/random.hpp"
 #include "optimize/nelder_mead.hpp"
 #include "sampler/nested.hpp"
 #include "sampler/prior.hpp"
@@ -344,37 +345,85 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     throw core::InputError(core::Location{directory + "/" + name, "polish_calls"},
                            "an optimised search needs a positive call budget per start");
   }
-  std::vector<double> best;
-  double best_log_likelihood = -std::numeric_limits<double>::infinity();
-  std::int64_t calls = 0;
-  io::Json runs = io::Json::array();
+  // The starts as parameter vectors, with their first steps.
+  std::vector<std::vector<double>> starts;
+  std::vector<double> step(names.size(), 0.01);
   for (std::size_t s = 0; s < sampling.starts.size(); ++s) {
     const io::Json& start = sampling.starts[s];
-    std::vector<double> theta(names.size()), step(names.size(), 0.01);
+    std::vector<double> theta(names.size());
     for (std::size_t p = 0; p < names.size(); ++p) {
       if (!start.contains(names[p])) {
         throw core::DataError(core::Location{directory + "/" + name, "starts[" + std::to_string(s) + "]." + names[p]},
                               "a starting point lacks a parameter of the model", {}, "a value for every free parameter");
       }
       theta[p] = start[names[p]].get<double>();
-      const io::Json& posterior = sampling.start_posterior;
-      if (posterior.is_object() && posterior.contains(names[p]) && posterior[names[p]].contains("sd")) {
-        const double median = posterior[names[p]].value("median", theta[p]);
-        const double sd = posterior[names[p]]["sd"].get<double>();
-        const sampler::Prior& prior = evaluator.priors[p];
-        step[p] = std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
-      }
-      if (sampling.start_steps.contains(names[p])) step[p] = sampling.start_steps[names[p]].get<double>();
     }
-    const Polished polished = polish_maximum(evaluator, theta, step, sampling.polish_calls, sampling.polish_method);
+    starts.push_back(std::move(theta));
+  }
+  for (std::size_t p = 0; p < names.size(); ++p) {
+    const io::Json& posterior = sampling.start_posterior;
+    if (posterior.is_object() && posterior.contains(names[p]) && posterior[names[p]].contains("sd")) {
+      const double median = posterior[names[p]].value("median", starts[0][p]);
+      const double sd = posterior[names[p]]["sd"].get<double>();
+      const sampler::Prior& prior = evaluator.priors[p];
+      step[p] = std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
+    }
+    if (sampling.start_steps.contains(names[p])) step[p] = sampling.start_steps[names[p]].get<double>();
+  }
+  auto log_likelihood_or_rejected = [&](const std::vector<double>& theta) {
+    try {
+      const double value = evaluator(theta);
+      return std::isfinite(value) ? value : -std::numeric_limits<double>::infinity();
+    } catch (const core::NumericalError&) {
+      return -std::numeric_limits<double>::infinity();
+    }
+  };
+  std::int64_t calls = 0;
+  io::Json screening = io::Json();
+  if (sampling.screen_draws > 0) {
+    std::vector<std::size_t> screened;
+    for (const auto& entry : sampling.screen_parameters) {
+      const auto it = std::find(names.begin(), names.end(), entry.get<std::string>());
+      if (it == names.end()) {
+        throw core::DataError(core::Location{directory + "/" + name, "screen_parameters"},
+                              "a screened parameter is not a free parameter of the model", entry.get<std::string>());
+      }
+      screened.push_back(static_cast<std::size_t>(it - names.begin()));
+    }
+    sampler::Random random(search_seed(options.seed, name), sampler::StreamPurpose::kScreen, 0);
+    std::vector<std::pair<double, std::vector<double>>> candidates;
+    for (const auto& theta : starts) candidates.emplace_back(log_likelihood_or_rejected(theta), theta);
+    for (int d = 0; d < sampling.screen_draws; ++d) {
+      std::vector<double> theta = starts[0];
+      for (std::size_t p : screened) theta[p] = evaluator.priors[p].from_unit(random.uniform());
+      candidates.emplace_back(log_likelihood_or_rejected(theta), std::move(theta));
+    }
+    calls += static_cast<std::int64_t>(candidates.size());
+    std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    int from_draws = 0;
+    for (std::size_t s = 0; s < starts.size(); ++s) {
+      from_draws += std::find(starts.begin(), starts.end(), candidates[s].second) == starts.end();
+    }
+    std::vector<std::vector<double>> chosen;
+    for (std::size_t s = 0; s < starts.size(); ++s) chosen.push_back(candidates[s].second);
+    starts = std::move(chosen);
+    screening = {{"draws", sampling.screen_draws}, {"parameters", sampling.screen_parameters},
+                 {"starts_from_draws", from_draws}, {"best_log_likelihood", candidates[0].first}};
+  }
+  std::vector<double> best;
+  double best_log_likelihood = -std::numeric_limits<double>::infinity();
+  io::Json runs = io::Json::array();
+  for (std::size_t s = 0; s < starts.size(); ++s) {
+    const Polished polished = polish_maximum(evaluator, starts[s], step, sampling.polish_calls, sampling.polish_method);
     calls += polished.calls;
     runs.push_back({{"max_log_likelihood", std::isfinite(polished.log_likelihood) ? io::Json(polished.log_likelihood) : io::Json()},
                     {"calls", polished.calls},
                     {"converged", polished.converged},
-                    {"restarts", polished.restarts}});
+                    {"restarts", polished.restarts},
+                    {"start", named(names, starts[s])}});
     if (!options.quiet) {
       std::fprintf(stderr, "search %s: start %zu of %zu: max ln L %.3f after %ld calls\n", name.c_str(), s + 1,
-                   sampling.starts.size(), polished.log_likelihood, static_cast<long>(polished.calls));
+                   starts.size(), polished.log_likelihood, static_cast<long>(polished.calls));
     }
     if (std::isfinite(polished.log_likelihood) && polished.log_likelihood > best_log_likelihood) {
       best_log_likelihood = polished.log_likelihood;
@@ -407,7 +456,11 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
                        {"live_points", 0},
                        {"seed", search_seed(options.seed, name)}};
   if (sampling.polish_method != "nelder_mead") result["sampler"]["requested_polish_method"] = sampling.polish_method;
-  result["optimisation"] = {{"method", sampling.polish_method}, {"runs", runs}};
+  result["optimisation"] = {{"method", sampling.polish_method}, {"runs", runs}, {"screening", screening}};
+  if (sampling.screen_draws > 0) {
+    result["sampler"]["requested_screen_draws"] = sampling.screen_draws;
+    result["sampler"]["requested_screen_parameters"] = sampling.screen_parameters;
+  }
   write_best_fit(evaluator, best, name, dataset, options, directory, provenance, adapt_json, result);
   io::write_json(result_path.string(), result);
   return result;
@@ -440,7 +493,8 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
         root["sampler"].value("requested_polish_method", std::string("nelder_mead")) == sampling.polish_method &&
         root["sampler"].value("requested_search", std::string("nested")) == sampling.search &&
-        (sampling.search == "nested" || root["sampler"].value("requested_starts", io::Json()) == sampling.starts) &&
+        (sampling.search == "nested" || (root["sampler"].value("requested_starts", io::Json()) == sampling.starts &&
+                                         root["sampler"].value("requested_screen_draws", 0) == sampling.screen_draws)) &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
         same_adapt_image(root.contains("adapt_image") ? root["adapt_image"] : io::Json(), adapt_json)) {
       return root;

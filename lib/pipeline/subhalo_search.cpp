@@ -125,6 +125,8 @@ SearchSampling optimise_sampling(const SubhaloSearchSettings& settings, const Gr
   }
   // A quarter of the cell in position, 0.5 dex in mass (the prior's 5 dex are the unit).
   sampling.start_steps = {{name + ".centre_x", 0.25}, {name + ".centre_y", 0.25}, {name + ".m200", 0.1}};
+  sampling.screen_draws = settings.optimise_screen_draws;
+  sampling.screen_parameters = {name + ".centre_x", name + ".centre_y", name + ".m200"};
   return sampling;
 }
 

@@ -48,6 +48,10 @@ struct SubhaloSearchSettings {
   // maximum). Delta L needs only the maxima; the cells then have no evidence (Delta ln Z null).
   std::string cell_search = "nested";
   std::vector<double> optimise_log10_masses = {8.0, 9.0, 10.0};
+  // Optimised cells first screen this many subhaloes drawn from the cell's priors (position in
+  // the cell, log-uniform m200) on the smooth macro model, and polish from the best
+  // optimise_log10_masses.size() of those and the centre starts together.
+  int optimise_screen_draws = 200;
   std::string polish_method = "nelder_mead";
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
 };

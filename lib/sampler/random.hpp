@@ -25,6 +25,7 @@ enum class StreamPurpose : std::uint64_t {
   kBound = 3,
   kResampleError = 4,
   kEqualWeight = 5,
+  kScreen = 6,  // pipeline: an optimised search's screening draws
 };
 
 class Random {

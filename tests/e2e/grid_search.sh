@@ -62,7 +62,8 @@ PY
 # --cell-search optimise (no sampler; BOBYQA from the smooth maximum, the subhalo at each
 # cell's centre): the same verdict and cell; its maxima are at least the sampled cells' (20 live
 # points, no polish) less a nat; no evidence. 400 calls a start left the centre cell 117 nats
-# short of the sampled one (a start far from its basin): 1500 reach every cell.
+# short of the sampled one (a start far from its basin): 1500 reach every cell. Each cell first
+# screens 200 subhaloes drawn from its priors (the default).
 "$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --cell-search optimise --polish-method bobyqa \
   --polish-calls 1500 -o grid_optimise || fail "grid-search --cell-search optimise"
 "$py" - <<'PY' || fail "grid.json: the optimised cells"
@@ -75,7 +76,7 @@ assert abs(g["max"]["best"]["x"] - 1.0) < 0.2 and abs(g["max"]["best"]["y"] - 0.
 assert g["baseline"]["max_log_likelihood"] >= g0["baseline"]["max_log_likelihood"] - 1.0
 for a, b in zip(g["cells"], g0["cells"]):
     assert a["max_log_likelihood"] >= b["max_log_likelihood"] - 1.0, (a["index"], a["max_log_likelihood"], b["max_log_likelihood"])
-    assert a["delta_log_evidence"] is None and 0 < a["calls"] <= 3 * 1500
+    assert a["delta_log_evidence"] is None and 0 < a["calls"] <= 3 * 1500 + 203  # 200 screening draws and the 3 starts
 assert g["baseline"]["log_evidence"] is None
 PY
 "$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \

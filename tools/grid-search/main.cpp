@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   app.add_option("--polish-method", settings.polish_method, "how the polish maximises: nelder_mead (with restarts) or bobyqa (Powell's quadratic models)")->check(CLI::IsMember({"nelder_mead", "bobyqa"}))->capture_default_str();
   app.add_option("--cell-search", settings.cell_search, "nested (the paper's: sample each cell and the baseline, then polish) or optimise (no sampler: polish from the smooth fit's maximum with the subhalo at the cell's centre, one start per --optimise-log10-masses; no evidence)")->check(CLI::IsMember({"nested", "optimise"}))->capture_default_str();
   app.add_option("--optimise-log10-masses", settings.optimise_log10_masses, "with --cell-search optimise: the subhalo's starting log10 m200 values")->expected(1, 20)->capture_default_str();
+  app.add_option("--optimise-screen-draws", settings.optimise_screen_draws, "with --cell-search optimise: subhaloes drawn from the cell's priors and evaluated on the smooth macro model before the polish, which starts from the best of them and the centre starts (0: centre starts only)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--sampler-method", settings.method, "proposal method")->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))->capture_default_str();
   app.add_option("--with-subhalo", with_subhalo, "refine.json of a first subhalo to keep in the model (second-subhalo search)");
   return tool.run([&] {
