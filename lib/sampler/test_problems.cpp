@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 
 #include "core/error.hpp"
+#include "sampler/integrator.hpp"
 
 namespace sublens::sampler {
 
@@ -181,6 +182,32 @@ TestProblem twisted_gaussian(int dim, double b) {
   return p;
 }
 
+TestProblem gaussian_pair(int dim) {
+  const double offset = 3.5, weight_wide = 0.3, sigma_wide = 0.5, sigma_narrow = 0.3, half = 6.0;
+  TestProblem p;
+  p.name = "gaussian-pair";
+  p.dim = dim;
+  p.priors.assign(static_cast<std::size_t>(dim), Prior::uniform(-half, half));
+  const double log_wide = std::log(weight_wide) - dim * std::log(sigma_wide * std::sqrt(2.0 * M_PI));
+  const double log_narrow = std::log(1.0 - weight_wide) - dim * std::log(sigma_narrow * std::sqrt(2.0 * M_PI));
+  p.log_likelihood = [=](const std::vector<double>& theta) {
+    double r_wide = 0.0, r_narrow = 0.0;
+    for (int i = 0; i < dim; ++i) {
+      const double x = theta[static_cast<std::size_t>(i)];
+      const double c = i == 0 ? offset : 0.0;
+      r_wide += (x + c) * (x + c);
+      r_narrow += (x - c) * (x - c);
+    }
+    const double a = log_wide - 0.5 * r_wide / (sigma_wide * sigma_wide);
+    const double b = log_narrow - 0.5 * r_narrow / (sigma_narrow * sigma_narrow);
+    return log_add_exp(a, b);
+  };
+  p.truth = -dim * std::log(2.0 * half);
+  p.truth_method = "analytic (-d ln 12; box truncation < 1e-6)";
+  p.mode_weight = weight_wide;
+  return p;
+}
+
 }  // namespace
 
 TestProblem make_test_problem(const std::string& name, int dim, double rho, double twist) {
@@ -199,8 +226,9 @@ TestProblem make_test_problem(const std::string& name, int dim, double rho, doub
   }
   if (name == "rosenbrock-pairs") return rosenbrock_pairs(dim);
   if (name == "twisted-gaussian") return twisted_gaussian(dim, twist);
+  if (name == "gaussian-pair") return gaussian_pair(dim);
   throw core::InputError(core::Location{"", "--problem"}, "unknown problem", "\"" + name + "\"",
-                         "correlated-gaussian, shells, eggbox, rosenbrock-pairs or twisted-gaussian");
+                         "correlated-gaussian, shells, eggbox, rosenbrock-pairs, twisted-gaussian or gaussian-pair");
 }
 
 }  // namespace sublens::sampler

@@ -8,6 +8,13 @@
 // * rosenbrock-pairs: d/2 independent bananas, ln L = -sum[(1-x)^2 + 100 (y - x^2)^2];
 //   x in [-5, 5], y in [-5, 30]. Truth: (d/2) times a 1-D quadrature over x of the y-integral
 //   (an erf difference), so the box is honoured exactly.
+// * gaussian-pair: two separated isotropic Gaussians of unequal width and weight (issue 6
+//   item 5: the decomposed fit's two Psi regions), L = 0.3 N(x; -3.5 e1, 0.5^2 I) +
+//   0.7 N(x; +3.5 e1, 0.3^2 I) on U[-6, 6]^d. The narrow mode peaks (0.7/0.3) (0.5/0.3)^d
+//   times higher, the wide one holds more prior volume at every lower level, so a live set
+//   that drifts keeps the wrong share. Truth: -d ln 12 (each Gaussian is > 4.9 sigma inside
+//   the box along e1, > 12 along the rest: truncation < 1e-6); posterior weight of x_1 < 0:
+//   0.3 (mode_weight).
 #pragma once
 
 #include <limits>
@@ -28,6 +35,8 @@ struct TestProblem {
   // E_posterior[ln L] where it is known (Gaussian-shaped ln L: norm - d/2), else NaN: a
   // check of the posterior's width that ln Z alone does not give.
   double posterior_mean_log_likelihood = std::numeric_limits<double>::quiet_NaN();
+  // Posterior mass with x_1 < 0 where it is known (gaussian-pair), else NaN.
+  double mode_weight = std::numeric_limits<double>::quiet_NaN();
 };
 
 // InputError for an unknown name or an unsupported dimension (eggbox: 2; rosenbrock: even).
