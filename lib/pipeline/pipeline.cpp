@@ -63,7 +63,8 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
     if (node.has("fresh")) search.fresh = strings(node.at("fresh"));
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
-      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls"});
+      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls",
+                                  "clustering"});
       if (sampler.has("live_points")) search.sampling.live_points = static_cast<int>(sampler.at("live_points").integer());
       search.sampling.dlogz = sampler.number_or("dlogz", search.sampling.dlogz);
       if (sampler.has("max_calls")) search.sampling.max_calls = static_cast<int>(sampler.at("max_calls").integer());
@@ -81,6 +82,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
                           std::to_string(search.sampling.slices_per_dimension), "0 (unused) or more");
         }
       }
+      if (sampler.has("clustering")) search.sampling.clustering = sampler.at("clustering").boolean();
       if (sampler.has("polish_calls")) {
         search.sampling.polish_calls = static_cast<int>(sampler.at("polish_calls").integer());
         if (search.sampling.polish_calls < 0) {

@@ -32,6 +32,8 @@ struct SearchSampling {
   // When this is > 0 (it overrides slices): slices = round(this * free parameters) (sampler
   // Settings::slices_per_dimension).
   double slices_per_dimension = 0.0;
+  // Per-cluster volumes for separated modes (sampler Settings::clustering).
+  bool clustering = false;
 };
 
 struct SearchSpec {

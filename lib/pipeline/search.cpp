@@ -269,6 +269,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("requested_slices", -1) == sampling.slices &&
         root["sampler"].value("requested_slices_per_dimension", 0.0) == sampling.slices_per_dimension &&
         root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
+        root["sampler"].value("requested_clustering", false) == sampling.clustering &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
         same_adapt_image(root.contains("adapt_image") ? root["adapt_image"] : io::Json(), adapt_json)) {
       return root;
@@ -308,6 +309,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.max_calls = sampling.max_calls;
   settings.slices = sampling.slices;
   settings.slices_per_dimension = sampling.slices_per_dimension;
+  settings.clustering = sampling.clustering;
   settings.method = sampler::parse_method(sampling.method);
   settings.threads = options.threads;
   settings.seed = search_seed(options.seed, name);
@@ -365,6 +367,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
     result["sampler"]["requested_slices_per_dimension"] = sampling.slices_per_dimension;
   }
   result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
+  if (sampling.clustering) result["sampler"]["requested_clustering"] = true;
   if (!polish.is_null()) {
     result["polish"] = polish;
     result["max_likelihood"] = named(names, best);  // name -> value, as the sampler's summary

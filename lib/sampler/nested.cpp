@@ -79,12 +79,18 @@ struct RunState {
   bool use_uniform = false;              // the hybrid's choice for this bound period
   std::int64_t uniform_points = 0;
   double walk_scale = 1.0;  // the walk method's adapted step scale
+  // Clustering (Settings::clustering; empty otherwise): each live point's cluster, each
+  // cluster's ln X and bounds (slice and uniform), the most clusters seen.
+  std::vector<int> live_cluster;
+  std::vector<double> cluster_log_volume;
+  std::vector<std::vector<Ellipsoid>> cluster_bound, cluster_uniform_bound;
+  std::int64_t max_clusters = 1;
 };
 
 // ---- checkpoint file: a small binary format (exact doubles), magic + version + a
 // fingerprint of the configuration, then the state. Written with io::write_text_atomic.
 constexpr char kMagic[] = "sublens-nested-checkpoint";
-constexpr std::int64_t kCheckpointVersion = 2;
+constexpr std::int64_t kCheckpointVersion = 3;
 
 class Writer {
  public:
@@ -137,8 +143,10 @@ struct Fingerprint {
 
 Fingerprint fingerprint_of(const std::vector<Prior>& priors, const Settings& settings,
                            int free_dim, Method method, int slices) {
+  // The method slot also records whether clustering is on.
   Fingerprint f{settings.live_points, free_dim, static_cast<std::int64_t>(priors.size()),
-                settings.threads, static_cast<std::int64_t>(method), slices, settings.seed,
+                settings.threads, static_cast<std::int64_t>(method) + (settings.clustering ? 16 : 0),
+                slices, settings.seed,
                 settings.dlogz, {}};
   for (const auto& prior : priors) {
     f.prior_probe.push_back(static_cast<double>(prior.kind));
@@ -185,6 +193,21 @@ void write_checkpoint(const std::string& path, const Fingerprint& f, const RunSt
   }
   w.put(static_cast<std::int64_t>(s.use_uniform));
   w.put(s.uniform_points);
+  w.put(static_cast<std::int64_t>(s.live_cluster.size()));
+  for (int c : s.live_cluster) w.put(static_cast<std::int64_t>(c));
+  w.put(static_cast<std::int64_t>(s.cluster_log_volume.size()));
+  for (std::size_t c = 0; c < s.cluster_log_volume.size(); ++c) {
+    w.put(s.cluster_log_volume[c]);
+    for (const auto* list : {&s.cluster_bound[c], &s.cluster_uniform_bound[c]}) {
+      w.put(static_cast<std::int64_t>(list->size()));
+      for (const auto& e : *list) {
+        w.put_vector(e.centre());
+        for (int j = 0; j < d; ++j)
+          for (int i = 0; i < d; ++i) w.put(e.shape()(i, j));
+      }
+    }
+  }
+  w.put(s.max_clusters);
   w.put(s.walk_scale);
   io::write_text_atomic(path, w.bytes());
 }
@@ -266,6 +289,27 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
   }
   s.use_uniform = r.get<std::int64_t>() != 0;
   s.uniform_points = r.get<std::int64_t>();
+  auto read_ellipsoids = [&](std::vector<Ellipsoid>& list) {
+    const auto ellipsoids = r.get<std::int64_t>();
+    for (std::int64_t k = 0; k < ellipsoids; ++k) {
+      Vector centre = r.get_vector(d);
+      Matrix shape(d, d);
+      for (int j = 0; j < d; ++j)
+        for (int i = 0; i < d; ++i) shape(i, j) = r.get<double>();
+      list.emplace_back(std::move(centre), shape);
+    }
+  };
+  const auto labelled = r.get<std::int64_t>();
+  for (std::int64_t k = 0; k < labelled; ++k) s.live_cluster.push_back(static_cast<int>(r.get<std::int64_t>()));
+  const auto clusters = r.get<std::int64_t>();
+  s.cluster_bound.resize(static_cast<std::size_t>(clusters));
+  s.cluster_uniform_bound.resize(static_cast<std::size_t>(clusters));
+  for (std::int64_t c = 0; c < clusters; ++c) {
+    s.cluster_log_volume.push_back(r.get<double>());
+    read_ellipsoids(s.cluster_bound[static_cast<std::size_t>(c)]);
+    read_ellipsoids(s.cluster_uniform_bound[static_cast<std::size_t>(c)]);
+  }
+  s.max_clusters = r.get<std::int64_t>();
   s.walk_scale = r.get<double>();
   if (!r.at_end()) throw core::DataError(core::Location{path, {}}, "checkpoint has trailing bytes");
   return s;
@@ -365,6 +409,13 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       state.live_unit.push_back(unit);
       state.live_log_likelihood.push_back(-kInfinity);
     }
+    if (settings.clustering) {
+      // One cluster, the whole cube, until the first bound.
+      state.live_cluster.assign(static_cast<std::size_t>(K), 0);
+      state.cluster_log_volume = {0.0};
+      state.cluster_bound.assign(1, {});
+      state.cluster_uniform_bound.assign(1, {});
+    }
     for (int k = 0; k < K; ++k) {
       state.live_log_likelihood[static_cast<std::size_t>(k)] =
           unit_log_likelihood(state.live_unit[static_cast<std::size_t>(k)], state.calls);
@@ -380,6 +431,24 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   integrator.restore(state.integral);
   Bound bound(state.bound);
   Bound uniform_bound(state.uniform_bound);
+  const bool clustering = settings.clustering;
+  std::vector<Bound> cluster_bounds, cluster_uniform_bounds;
+  for (std::size_t c = 0; c < state.cluster_bound.size(); ++c) {
+    cluster_bounds.emplace_back(state.cluster_bound[c]);
+    cluster_uniform_bounds.emplace_back(state.cluster_uniform_bound[c]);
+  }
+  // ln of the sum of the clusters' volumes (exactly the one value when there is one).
+  auto total_log_volume = [&]() {
+    double largest = -kInfinity;
+    for (double v : state.cluster_log_volume) largest = std::max(largest, v);
+    if (largest == -kInfinity) return -kInfinity;
+    double sum = 0.0;
+    for (double v : state.cluster_log_volume) sum += std::exp(v - largest);
+    return largest + std::log(sum);
+  };
+  auto cluster_size = [&](int cluster) {
+    return static_cast<int>(std::count(state.live_cluster.begin(), state.live_cluster.end(), cluster));
+  };
 
   const double log_shrink = std::log((K + 1.0) / K);
   auto worst_index = [&]() {
@@ -413,6 +482,19 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       log_volume = integrator.log_volume() +
                    std::log1p(-std::exp(state.plateau_log_dvol - integrator.log_volume()));
       --state.plateau_left;
+      if (clustering && state.cluster_log_volume.size() == 1) {
+        state.cluster_log_volume[0] = log_volume;
+      } else if (clustering) {
+        for (double& v : state.cluster_log_volume) v += log_volume - integrator.log_volume();
+      }
+    } else if (clustering) {
+      // The worst point is its cluster's worst too: that cluster's X shrinks by n_c/(n_c+1)
+      // (Handley et al. 2015b); the last point of a cluster takes what is left of it.
+      const int cluster = state.live_cluster[worst];
+      const int size = cluster_size(cluster);
+      double& cluster_volume = state.cluster_log_volume[static_cast<std::size_t>(cluster)];
+      cluster_volume = size > 1 ? cluster_volume - std::log((size + 1.0) / size) : -kInfinity;
+      log_volume = total_log_volume();
     } else {
       log_volume = integrator.log_volume() - log_shrink;
     }
@@ -421,9 +503,85 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
     ++state.iterations;
     return worst;
   };
+  // Clustering: new clusters, their volumes handed over from the old ones, their bounds.
+  auto rebuild_clusters = [&](const Matrix& points) {
+    Random cluster_random(settings.seed, StreamPurpose::kCluster, state.bounds_built);
+    const std::vector<int> labels = find_clusters(points, settings.cluster, cluster_random);
+    const int clusters = 1 + *std::max_element(labels.begin(), labels.end());
+    const int old_clusters = static_cast<int>(state.cluster_log_volume.size());
+    // Old cluster o with n_o points, m_oj of them now in cluster j: X_j = sum_o X_o m_oj / n_o.
+    // When the partition is the old one relabelled, the volumes are copied exactly.
+    std::vector<int> image(static_cast<std::size_t>(old_clusters), -1);
+    bool same = clusters == old_clusters;
+    for (int k = 0; k < K && same; ++k) {
+      int& target = image[static_cast<std::size_t>(state.live_cluster[static_cast<std::size_t>(k)])];
+      if (target == -1) target = labels[static_cast<std::size_t>(k)];
+      same = target == labels[static_cast<std::size_t>(k)];
+    }
+    std::vector<double> volume(static_cast<std::size_t>(clusters), -kInfinity);
+    if (same) {
+      for (int o = 0; o < old_clusters; ++o) {
+        if (image[static_cast<std::size_t>(o)] >= 0) {
+          volume[static_cast<std::size_t>(image[static_cast<std::size_t>(o)])] = state.cluster_log_volume[static_cast<std::size_t>(o)];
+        }
+      }
+    } else {
+      std::vector<int> size(static_cast<std::size_t>(old_clusters), 0);
+      for (int c : state.live_cluster) ++size[static_cast<std::size_t>(c)];
+      for (int k = 0; k < K; ++k) {
+        const auto o = static_cast<std::size_t>(state.live_cluster[static_cast<std::size_t>(k)]);
+        double& v = volume[static_cast<std::size_t>(labels[static_cast<std::size_t>(k)])];
+        v = log_add_exp(v, state.cluster_log_volume[o] - std::log(static_cast<double>(size[o])));
+      }
+    }
+    state.live_cluster = labels;
+    state.cluster_log_volume = volume;
+    state.max_clusters = std::max<std::int64_t>(state.max_clusters, clusters);
+    cluster_bounds.assign(static_cast<std::size_t>(clusters), Bound());
+    cluster_uniform_bounds.assign(static_cast<std::size_t>(clusters), Bound());
+    Random random(settings.seed, StreamPurpose::kBound, state.bounds_built);
+    double log_uniform_volume = -kInfinity;
+    for (int c = 0; c < clusters; ++c) {
+      std::vector<int> members;
+      for (int k = 0; k < K; ++k) {
+        if (labels[static_cast<std::size_t>(k)] == c) members.push_back(k);
+      }
+      Matrix own(d, static_cast<Eigen::Index>(members.size()));
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        own.col(static_cast<Eigen::Index>(m)) = points.col(members[m]);
+      }
+      const Bound built = bound_live_points(own, settings.bound);
+      if (method == Method::kUniform || (method == Method::kAuto && d <= settings.hybrid_uniform_max_dim)) {
+        const double expansion = bootstrap_expansion(own, settings.bound, settings.bootstraps, random);
+        cluster_uniform_bounds[static_cast<std::size_t>(c)] = built.scaled(expansion);
+        log_uniform_volume = log_add_exp(log_uniform_volume, cluster_uniform_bounds[static_cast<std::size_t>(c)].log_volume_sum());
+      }
+      if (method != Method::kUniform) {
+        cluster_bounds[static_cast<std::size_t>(c)] = built.scaled(std::pow(settings.slice_enlarge, 1.0 / d));
+      }
+    }
+    ++state.bounds_built;
+    const double log_uniform_calls = log_uniform_volume - integrator.log_volume();
+    state.use_uniform =
+        method == Method::kUniform ||
+        (method == Method::kAuto && d <= settings.hybrid_uniform_max_dim &&
+         log_uniform_calls < std::log(settings.hybrid_uniform_calls_per_slice * slice_settings.slices));
+    state.cluster_bound.clear();
+    state.cluster_uniform_bound.clear();
+    for (int c = 0; c < clusters; ++c) {
+      state.cluster_bound.push_back(cluster_bounds[static_cast<std::size_t>(c)].ellipsoids());
+      state.cluster_uniform_bound.push_back(cluster_uniform_bounds[static_cast<std::size_t>(c)].ellipsoids());
+    }
+    state.iteration_of_bound = state.iterations;
+    state.bounded = true;
+  };
   auto rebuild_bound = [&]() {
     Matrix points(d, K);
     for (int k = 0; k < K; ++k) points.col(k) = state.live_unit[static_cast<std::size_t>(k)];
+    if (clustering) {
+      rebuild_clusters(points);
+      return;
+    }
     Bound built = bound_live_points(points, settings.bound);
     if (method == Method::kUniform ||
         (method == Method::kAuto && d <= settings.hybrid_uniform_max_dim)) {
@@ -495,31 +653,66 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
     const int chains = settings.threads;
     std::vector<ChainResult> results(static_cast<std::size_t>(chains));
     std::vector<std::exception_ptr> errors(static_cast<std::size_t>(chains));
+    std::vector<int> chain_cluster(static_cast<std::size_t>(chains), 0);
     const std::uint64_t first_chain = state.chains_started;
     state.chains_started += static_cast<std::uint64_t>(chains);
     auto run_chain = [&](int c) {
       try {
         Random random(settings.seed, StreamPurpose::kChain, first_chain + static_cast<std::uint64_t>(c));
+        // Clustering: the new point's cluster, drawn with probability proportional to its X
+        // among the clusters with a live point above the threshold (no draw when one has).
+        int cluster = 0;
+        if (clustering && state.bounded) {
+          std::vector<int> candidates;
+          for (std::size_t k = 0; k < static_cast<std::size_t>(K); ++k) {
+            const int owner = state.live_cluster[k];
+            if (state.live_log_likelihood[k] > threshold &&
+                std::find(candidates.begin(), candidates.end(), owner) == candidates.end()) {
+              candidates.push_back(owner);
+            }
+          }
+          std::sort(candidates.begin(), candidates.end());
+          cluster = candidates.front();
+          if (candidates.size() > 1) {
+            double largest = -kInfinity;
+            for (int k : candidates) largest = std::max(largest, state.cluster_log_volume[static_cast<std::size_t>(k)]);
+            std::vector<double> cumulative;
+            double total = 0.0;
+            for (int k : candidates) {
+              total += std::exp(state.cluster_log_volume[static_cast<std::size_t>(k)] - largest);
+              cumulative.push_back(total);
+            }
+            const double pick = random.uniform() * total;
+            std::size_t index = 0;
+            while (index + 1 < cumulative.size() && cumulative[index] <= pick) ++index;
+            cluster = candidates[index];
+          }
+        }
+        chain_cluster[static_cast<std::size_t>(c)] = cluster;
+        const Bound& chain_bound = clustering ? cluster_bounds[static_cast<std::size_t>(cluster)] : bound;
+        const Bound& chain_uniform_bound =
+            clustering ? cluster_uniform_bounds[static_cast<std::size_t>(cluster)] : uniform_bound;
         if (!state.bounded) {
           results[static_cast<std::size_t>(c)] =
               propose_cube(d, threshold, unit_log_likelihood, random, settings.max_draws_per_proposal);
         } else if (state.use_uniform) {
           results[static_cast<std::size_t>(c)] = propose_uniform(
-              uniform_bound, threshold, unit_log_likelihood, random, settings.max_draws_per_proposal);
+              chain_uniform_bound, threshold, unit_log_likelihood, random, settings.max_draws_per_proposal);
         } else {
           // Start from a live point strictly above the threshold.
           std::size_t start;
           do start = random.below(static_cast<std::uint64_t>(K));
-          while (!(state.live_log_likelihood[start] > threshold));
+          while (!(state.live_log_likelihood[start] > threshold) ||
+                 (clustering && state.live_cluster[start] != cluster));
           if (method == Method::kWalk) {
             WalkSettings walk = walk_settings;
             walk.scale = state.walk_scale;
             results[static_cast<std::size_t>(c)] =
-                propose_walk(bound, state.live_unit[start], state.live_log_likelihood[start], threshold,
+                propose_walk(chain_bound, state.live_unit[start], state.live_log_likelihood[start], threshold,
                              unit_log_likelihood, random, walk);
           } else {
             results[static_cast<std::size_t>(c)] =
-                propose_slice(bound, state.live_unit[start], state.live_log_likelihood[start],
+                propose_slice(chain_bound, state.live_unit[start], state.live_log_likelihood[start],
                               threshold, unit_log_likelihood, random, slice_settings);
           }
         }
@@ -550,7 +743,8 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       state.walk_scale = adapt_walk_scale(state.walk_scale, walk_accepted, walk_rejected,
                                           settings.walk_acceptance, d);
     }
-    for (auto& result : results) {
+    for (std::size_t c = 0; c < results.size(); ++c) {
+      auto& result = results[c];
       state.calls += result.calls;
       if (!result.moved) {
         ++state.failed_chains;
@@ -570,6 +764,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       const std::size_t slot = kill_worst();
       state.live_unit[slot] = result.unit;
       state.live_log_likelihood[slot] = result.log_likelihood;
+      if (clustering) state.live_cluster[slot] = chain_cluster[c];
     }
     if (stopped) break;
 
@@ -614,9 +809,22 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   });
   const double log_volume_final = integrator.log_volume();
   std::vector<DeadPoint> samples = state.dead;
+  // Clustering: cluster c's n_c live points share its X_c as a run's last live points share
+  // X: after the j-th of them X_c (1 - j / (n_c + 1)) is left.
+  const std::vector<double> cluster_final = state.cluster_log_volume;
+  std::vector<int> cluster_taken(cluster_final.size(), 0);
   for (int j = 1; j <= K; ++j) {
     const std::size_t k = order[static_cast<std::size_t>(j - 1)];
-    const double log_volume = log_volume_final + std::log1p(-static_cast<double>(j) / (K + 1.0));
+    double log_volume = log_volume_final + std::log1p(-static_cast<double>(j) / (K + 1.0));
+    if (clustering && cluster_final.size() > 1) {
+      const auto c = static_cast<std::size_t>(state.live_cluster[k]);
+      ++cluster_taken[c];
+      for (std::size_t o = 0; o < cluster_final.size(); ++o) {
+        const double size = cluster_size(static_cast<int>(o));
+        state.cluster_log_volume[o] = cluster_final[o] + std::log1p(-cluster_taken[o] / (size + 1.0));
+      }
+      log_volume = total_log_volume();
+    }
     const double log_weight = integrator.add(state.live_log_likelihood[k], log_volume);
     samples.push_back({state.live_unit[k], state.live_log_likelihood[k], log_volume, log_weight,
                        static_cast<int>(k)});
@@ -638,6 +846,11 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   result.threads = settings.threads;
   result.method = method == Method::kAuto ? "hybrid" : method_name(method);
   result.uniform_points = state.uniform_points;
+  if (clustering) {
+    result.clusters = 0;
+    for (std::size_t c = 0; c < cluster_final.size(); ++c) result.clusters += cluster_size(static_cast<int>(c)) > 0 ? 1 : 0;
+    result.max_clusters = static_cast<int>(state.max_clusters);
+  }
   result.slices = slices;
   result.seed = settings.seed;
   result.dlogz = settings.dlogz;

@@ -22,6 +22,7 @@
 
 #include "io/json.hpp"
 #include "io/provenance.hpp"
+#include "sampler/cluster.hpp"
 #include "sampler/ellipsoid.hpp"
 #include "sampler/prior.hpp"
 #include "sampler/proposal.hpp"
@@ -70,6 +71,16 @@ struct Settings {
   // The bound is rebuilt every this many iterations; 0 = auto, max(1, K/10).
   int bound_update_iterations = 0;
   BoundSettings bound;
+  // Per-cluster volumes (PolyChord's clustering, Handley, Hobson & Lasenby 2015b; the
+  // clusters from sampler/cluster.hpp at every bound rebuild): each cluster keeps its own
+  // ln X (shrinking by n_c / (n_c + 1) when one of its n_c live points dies; a re-clustering
+  // hands every old cluster's X to the new ones in proportion to its points), its own bound
+  // for the chains, and a new point is born in a cluster drawn with probability proportional
+  // to its X, so separated modes keep the live points their volumes call for instead of
+  // drifting into one (a chain started from a random live point makes the modes' shares a
+  // neutral random walk). With one cluster it is the plain sampler, bit for bit.
+  bool clustering = false;
+  ClusterSettings cluster;
   SliceSettings slice;  // slices is filled from `slices`
   // Give up a single proposal after this many draws (uniform/cube rejection).
   std::int64_t max_draws_per_proposal = 1000000;
@@ -124,6 +135,8 @@ struct Result {
   std::int64_t failed_chains = 0;      // proposals that never moved (dropped, calls counted)
   std::int64_t stale_proposals = 0;    // parallel results below the risen threshold (dropped)
   std::int64_t uniform_points = 0;     // accepted points drawn uniformly from the bound
+  int clusters = 1;                    // clusters at the end (clustering), else 1
+  int max_clusters = 1;                // the most clusters at any time
   double wall_seconds = 0.0;           // including time before a resume
   std::string termination;             // "dlogz", "max_calls", "max_iterations", "plateau"
   int live_points = 0;

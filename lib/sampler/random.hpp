@@ -25,6 +25,7 @@ enum class StreamPurpose : std::uint64_t {
   kBound = 3,
   kResampleError = 4,
   kEqualWeight = 5,
+  kCluster = 6,
 };
 
 class Random {

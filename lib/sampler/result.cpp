@@ -113,6 +113,8 @@ io::Json Result::summary_json(const std::vector<std::string>& names) const {
   out["failed_chains"] = failed_chains;
   out["uniform_points"] = uniform_points;
   out["stale_proposals"] = stale_proposals;
+  out["clusters"] = clusters;
+  out["max_clusters"] = max_clusters;
   io::Json sampler = io::Json::object();
   sampler["live_points"] = live_points;
   sampler["dlogz"] = dlogz;

@@ -27,10 +27,12 @@ int main(int argc, char** argv) {
   int slices = 0;
   double slices_per_dimension = 0.0;
   std::string checkpoint;
+  bool clustering = false;
   auto& app = tool.app();
-  app.add_option("--problem", problem_name, "correlated-gaussian, shells, eggbox, rosenbrock-pairs or twisted-gaussian")
+  app.add_option("--problem", problem_name, "correlated-gaussian, shells, eggbox, rosenbrock-pairs, twisted-gaussian or gaussian-pair")
       ->required()
-      ->check(CLI::IsMember({"correlated-gaussian", "shells", "eggbox", "rosenbrock-pairs", "twisted-gaussian"}));
+      ->check(CLI::IsMember({"correlated-gaussian", "shells", "eggbox", "rosenbrock-pairs", "twisted-gaussian",
+                                    "gaussian-pair"}));
   app.add_option("--dim", dim, "dimension")->check(CLI::Range(1, 100))->capture_default_str();
   app.add_option("--rho", rho, "correlation of the correlated Gaussian")->capture_default_str();
   app.add_option("--twist", twist, "the twisted Gaussian's bend b")->capture_default_str();
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
                  "slice moves per new point per free parameter (overrides --slices when > 0)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--clustering", clustering, "per-cluster volumes for separated modes (Settings::clustering)");
   app.add_option("--checkpoint", checkpoint, "checkpoint file (resumed when it exists)");
   return tool.run([&] {
     const sampler::TestProblem problem = sampler::make_test_problem(problem_name, dim, rho, twist);
@@ -60,6 +63,7 @@ int main(int argc, char** argv) {
     settings.slices = slices;
     settings.slices_per_dimension = slices_per_dimension;
     settings.checkpoint_path = checkpoint;
+    settings.clustering = clustering;
     settings.quiet = tool.common().quiet;
     settings.label = "sampler-bench " + problem_name + " " + std::to_string(dim) + "-D";
     const sampler::Result result = sampler::run_nested(problem.priors, problem.log_likelihood, settings);
@@ -85,6 +89,17 @@ int main(int argc, char** argv) {
     out["failed_chains"] = result.failed_chains;
     out["uniform_points"] = result.uniform_points;
     out["stale_proposals"] = result.stale_proposals;
+    out["clusters"] = result.clusters;
+    out["max_clusters"] = result.max_clusters;
+    if (std::isfinite(problem.mode_weight)) {
+      // Posterior mass with x_1 < 0, sampled and true.
+      double left = 0.0;
+      for (std::size_t i = 0; i < result.samples.size(); ++i) {
+        if (result.samples[i][0] < 0.0) left += std::exp(result.log_weight[i]);
+      }
+      out["mode_weight"] = left;
+      out["mode_weight_truth"] = problem.mode_weight;
+    }
     out["truth_method"] = problem.truth_method;
     // The posterior's width: E_post[ln L] (sampled) against the problem's value when known,
     // and the weighted mean and sd of the first two parameters.
