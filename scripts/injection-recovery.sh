@@ -107,6 +107,8 @@ source = {"type": "cored_sersic", "name": "source", "centre": [u(0.0, 0.16), u(-
 shear_prior = {"type": "shear", "name": "shear", "gamma1": u(-0.07, 0.13), "gamma2": u(-0.12, 0.08)}
 def sampler_settings(live_points):
     sampler = {"live_points": live_points, "dlogz": 0.5}
+    if env("INJECTION_CLUSTERING", "0") == "1":
+        sampler["clustering"] = True
     if int(env("INJECTION_SLICES", "0")) > 0:
         sampler["slices"] = int(env("INJECTION_SLICES", "0"))
     else:
@@ -168,7 +170,10 @@ else:
     json.dump(model(stars), open("stars.json", "w"))
     json.dump(model([{"type": "nfw", "centre": [0.01, 0.02], "q": 0.85, "phi": 50.0, "kappa_s": 0.06,
                       "scale_radius": 20.0}, shear]), open("dark.json", "w"))
-    json.dump(pipeline([{"type": "stellar", "name": "stars", "mass_to_light": u(0.8, 1.2)},
+    # INJECTION_PSI_PRIOR "low,high" (default 0.8,1.2): the stars' mass_to_light box, to fit one
+    # region of the posterior at a time (their evidences weigh the regions of the full prior).
+    psi_low, psi_high = (float(v) for v in env("INJECTION_PSI_PRIOR", "0.8,1.2").split(","))
+    json.dump(pipeline([{"type": "stellar", "name": "stars", "mass_to_light": u(psi_low, psi_high)},
                         {"type": "nfw", "name": "dark", "centre": [u(-0.1, 0.1), u(-0.1, 0.1)],
                          "e1": u(-0.3, 0.3), "e2": u(-0.3, 0.3), "kappa_s": {"log_uniform": [0.01, 1.0]},
                          "scale_radius": u(10.0, 50.0)}]),
@@ -176,17 +181,19 @@ else:
 PY
 
 seed="${INJECTION_SEED:-1}"
+# INJECTION_NOISE_SEED: the simulation's noise realisation (default 3 for the eBPL cases, 4 for
+# the decomposed one, as measured below).
 # /usr/bin/time records the fit's CPU seconds (user + system) and wall seconds in cpu.txt.
 timed() { /usr/bin/time -f '%U %S %e' -o cpu.txt "$@"; }
 if [[ "$case_name" == ebpl || "$case_name" == ebpl-pixelised ]]; then
   source_kind=parametric
   [[ "$case_name" == ebpl-pixelised ]] && source_kind=pixelised
-  "$bin/simulate" --lens lens.json --settings settings.json --seed 3 -q -o data.fits --truth truth.json \
+  "$bin/simulate" --lens lens.json --settings settings.json --seed "${INJECTION_NOISE_SEED:-3}" -q -o data.fits --truth truth.json \
     || fail "simulate (eBPL)"
   timed "$bin/fit-smooth" data.fits --model ebpl --source "$source_kind" --pipeline pipeline.json --seed "$seed" -q \
     -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth ($case_name)"; }
 else
-  "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed 4 -q -o data.fits \
+  "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed "${INJECTION_NOISE_SEED:-4}" -q -o data.fits \
     --truth truth.json || fail "simulate (decomposed)"
   timed "$bin/fit-smooth" data.fits --model decomposed --source parametric --stellar stars.json \
     --pipeline pipeline.json --seed "$seed" -q -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth (decomposed)"; }
@@ -262,6 +269,8 @@ line = {"name": f"injection/{case.replace('-', '_')}" + ("" if pixelised else "_
         "parameters": len(rows), "inside_99": sum(r["inside_99"] for r in rows),
         "calls": result["calls"], "wall_s": result.get("wall_s"), "fit_cpu_s": user + system, "fit_wall_s": wall,
         "live_points": sampler.get("live_points"), "slices": sampler.get("slices"),
+        "log_evidence": result.get("log_evidence"), "log_evidence_error": result.get("log_evidence_error"),
+        "clustering": os.environ.get("INJECTION_CLUSTERING", "0") == "1",
         "recovered": not failures, "table": rows}
 if pixelised:
     pipeline = json.load(open("pipeline.json"))
