@@ -44,6 +44,33 @@ double ellipsoid_separation(const Ellipsoid& first, const Ellipsoid& second) {
   return std::max(f1, f2);
 }
 
+Ellipsoid pooled_ellipsoid(const Matrix& group, const Matrix& pooled) {
+  const int d = static_cast<int>(group.rows());
+  const Vector mean = group.rowwise().mean();
+  const Ellipsoid unit(mean, pooled);
+  double farthest = static_cast<double>(d);
+  for (Eigen::Index j = 0; j < group.cols(); ++j) farthest = std::max(farthest, unit.distance2(group.col(j)) / (1.0 - 1e-3));
+  return Ellipsoid(mean, pooled * farthest);
+}
+
+Matrix pooled_within_covariance(const Matrix& points, const std::vector<int>& labels) {
+  const int d = static_cast<int>(points.rows());
+  const int clusters = 1 + *std::max_element(labels.begin(), labels.end());
+  std::vector<Vector> sum(static_cast<std::size_t>(clusters), Vector::Zero(d));
+  std::vector<int> count(static_cast<std::size_t>(clusters), 0);
+  for (Eigen::Index j = 0; j < points.cols(); ++j) {
+    sum[static_cast<std::size_t>(labels[static_cast<std::size_t>(j)])] += points.col(j);
+    ++count[static_cast<std::size_t>(labels[static_cast<std::size_t>(j)])];
+  }
+  Matrix scatter = Matrix::Zero(d, d);
+  for (Eigen::Index j = 0; j < points.cols(); ++j) {
+    const auto c = static_cast<std::size_t>(labels[static_cast<std::size_t>(j)]);
+    const Vector offset = points.col(j) - sum[c] / count[c];
+    scatter += offset * offset.transpose();
+  }
+  return scatter / static_cast<double>(points.cols());
+}
+
 namespace {
 
 Matrix columns(const Matrix& points, const std::vector<int>& indices) {
@@ -89,7 +116,7 @@ bool split_group(const Matrix& points, const std::vector<int>& group, const Clus
                  int min_points, Random& random, std::vector<int>& first, std::vector<int>& second) {
   const int n = static_cast<int>(group.size());
   const int d = static_cast<int>(points.rows());
-  if (n < 2 * min_points) return false;
+  if (n < 2 * min_points || n <= 2 * d) return false;
   const Matrix x = columns(points, group);
   const Vector mean = x.rowwise().mean();
   const Matrix centred = x.colwise() - mean;
@@ -129,8 +156,15 @@ bool split_group(const Matrix& points, const std::vector<int>& group, const Clus
     std::vector<int> part_a, part_b;
     for (int j = 0; j < n; ++j) (label[static_cast<std::size_t>(j)] == 0 ? part_a : part_b).push_back(j);
     if (static_cast<int>(part_a.size()) < min_points || static_cast<int>(part_b.size()) < min_points) continue;
-    const Ellipsoid ea = bounding_ellipsoid(columns(x, part_a)).scaled(settings.enlarge);
-    const Ellipsoid eb = bounding_ellipsoid(columns(x, part_b)).scaled(settings.enlarge);
+    std::vector<int> half(static_cast<std::size_t>(n));
+    for (int j = 0; j < n; ++j) half[static_cast<std::size_t>(j)] = label[static_cast<std::size_t>(j)];
+    const Matrix pooled = pooled_within_covariance(x, half);
+    auto ellipsoid_of = [&](const std::vector<int>& part) {
+      const Matrix own = columns(x, part);
+      return (static_cast<int>(part.size()) > d ? bounding_ellipsoid(own) : pooled_ellipsoid(own, pooled))
+          .scaled(settings.enlarge);
+    };
+    const Ellipsoid ea = ellipsoid_of(part_a), eb = ellipsoid_of(part_b);
     const double separation = ellipsoid_separation(ea, eb);
     if (separation > best) {
       best = separation;
@@ -146,12 +180,44 @@ bool split_group(const Matrix& points, const std::vector<int>& group, const Clus
 
 }  // namespace
 
-std::vector<int> find_clusters(const Matrix& points, const ClusterSettings& settings, Random& random) {
+std::vector<int> find_clusters(const Matrix& points, const ClusterSettings& settings, Random& random,
+                               const std::vector<int>& previous) {
   const int n = static_cast<int>(points.cols());
   const int d = static_cast<int>(points.rows());
-  const int min_points = settings.min_points > 0 ? settings.min_points : d + 1;
+  const int min_points = std::max(2, settings.min_points);
   std::vector<std::vector<int>> done, pending;
-  {
+  if (static_cast<int>(previous.size()) == n && n > 0) {
+    // The old clusters, merged while any two of their ellipsoids intersect.
+    const int old = 1 + *std::max_element(previous.begin(), previous.end());
+    std::vector<std::vector<int>> groups(static_cast<std::size_t>(old));
+    for (int j = 0; j < n; ++j) groups[static_cast<std::size_t>(previous[static_cast<std::size_t>(j)])].push_back(j);
+    groups.erase(std::remove_if(groups.begin(), groups.end(), [](const std::vector<int>& g) { return g.empty(); }),
+                 groups.end());
+    bool merged = true;
+    while (merged && groups.size() > 1) {
+      merged = false;
+      std::vector<int> labels(static_cast<std::size_t>(n));
+      for (std::size_t g = 0; g < groups.size(); ++g)
+        for (int j : groups[g]) labels[static_cast<std::size_t>(j)] = static_cast<int>(g);
+      const Matrix pooled = pooled_within_covariance(points, labels);
+      std::vector<Ellipsoid> ellipsoids;
+      for (const auto& g : groups) {
+        const Matrix own = columns(points, g);
+        ellipsoids.push_back((static_cast<int>(g.size()) > d ? bounding_ellipsoid(own) : pooled_ellipsoid(own, pooled))
+                                 .scaled(settings.enlarge));
+      }
+      for (std::size_t a = 0; a < groups.size() && !merged; ++a) {
+        for (std::size_t b = a + 1; b < groups.size() && !merged; ++b) {
+          if (ellipsoid_separation(ellipsoids[a], ellipsoids[b]) <= 1.0) {
+            groups[a].insert(groups[a].end(), groups[b].begin(), groups[b].end());
+            groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(b));
+            merged = true;
+          }
+        }
+      }
+    }
+    pending = std::move(groups);
+  } else {
     std::vector<int> all(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) all[static_cast<std::size_t>(j)] = j;
     pending.push_back(std::move(all));

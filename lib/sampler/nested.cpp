@@ -506,7 +506,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   // Clustering: new clusters, their volumes handed over from the old ones, their bounds.
   auto rebuild_clusters = [&](const Matrix& points) {
     Random cluster_random(settings.seed, StreamPurpose::kCluster, state.bounds_built);
-    const std::vector<int> labels = find_clusters(points, settings.cluster, cluster_random);
+    const std::vector<int> labels = find_clusters(points, settings.cluster, cluster_random, state.live_cluster);
     const int clusters = 1 + *std::max_element(labels.begin(), labels.end());
     const int old_clusters = static_cast<int>(state.cluster_log_volume.size());
     // Old cluster o with n_o points, m_oj of them now in cluster j: X_j = sum_o X_o m_oj / n_o.
@@ -541,6 +541,9 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
     cluster_uniform_bounds.assign(static_cast<std::size_t>(clusters), Bound());
     Random random(settings.seed, StreamPurpose::kBound, state.bounds_built);
     double log_uniform_volume = -kInfinity;
+    // A cluster of at most d points has no full-rank covariance: its bound is the clusters'
+    // pooled within-cluster covariance scaled to hold it (sampler/cluster.hpp).
+    const Matrix pooled = clusters > 1 ? pooled_within_covariance(points, labels) : Matrix();
     for (int c = 0; c < clusters; ++c) {
       std::vector<int> members;
       for (int k = 0; k < K; ++k) {
@@ -550,9 +553,10 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       for (std::size_t m = 0; m < members.size(); ++m) {
         own.col(static_cast<Eigen::Index>(m)) = points.col(members[m]);
       }
-      const Bound built = bound_live_points(own, settings.bound);
+      const bool small = clusters > 1 && static_cast<int>(members.size()) <= d;
+      const Bound built = small ? Bound({pooled_ellipsoid(own, pooled)}) : bound_live_points(own, settings.bound);
       if (method == Method::kUniform || (method == Method::kAuto && d <= settings.hybrid_uniform_max_dim)) {
-        const double expansion = bootstrap_expansion(own, settings.bound, settings.bootstraps, random);
+        const double expansion = small ? 1.0 : bootstrap_expansion(own, settings.bound, settings.bootstraps, random);
         cluster_uniform_bounds[static_cast<std::size_t>(c)] = built.scaled(expansion);
         log_uniform_volume = log_add_exp(log_uniform_volume, cluster_uniform_bounds[static_cast<std::size_t>(c)].log_volume_sum());
       }

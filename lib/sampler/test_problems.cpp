@@ -183,7 +183,7 @@ TestProblem twisted_gaussian(int dim, double b) {
 }
 
 TestProblem gaussian_pair(int dim) {
-  const double offset = 3.5, weight_wide = 0.3, sigma_wide = 0.5, sigma_narrow = 0.3, half = 6.0;
+  const double offset = 3.5, weight_wide = 0.4, sigma_wide = 0.4, sigma_narrow = 0.32, half = 6.0;
   TestProblem p;
   p.name = "gaussian-pair";
   p.dim = dim;

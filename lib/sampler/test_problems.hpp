@@ -9,12 +9,11 @@
 //   x in [-5, 5], y in [-5, 30]. Truth: (d/2) times a 1-D quadrature over x of the y-integral
 //   (an erf difference), so the box is honoured exactly.
 // * gaussian-pair: two separated isotropic Gaussians of unequal width and weight (issue 6
-//   item 5: the decomposed fit's two Psi regions), L = 0.3 N(x; -3.5 e1, 0.5^2 I) +
-//   0.7 N(x; +3.5 e1, 0.3^2 I) on U[-6, 6]^d. The narrow mode peaks (0.7/0.3) (0.5/0.3)^d
-//   times higher, the wide one holds more prior volume at every lower level, so a live set
-//   that drifts keeps the wrong share. Truth: -d ln 12 (each Gaussian is > 4.9 sigma inside
-//   the box along e1, > 12 along the rest: truncation < 1e-6); posterior weight of x_1 < 0:
-//   0.3 (mode_weight).
+//   item 5), L = 0.4 N(x; -3.5 e1, 0.4^2 I) + 0.6 N(x; +3.5 e1, 0.32^2 I) on U[-6, 6]^d.
+//   The narrow mode peaks (0.6/0.4) (0.4/0.32)^d times higher, the wide one holds more
+//   prior volume at every lower level (at 10-D: 10% of it where the contour splits), so a
+//   live set that drifts keeps the wrong share. Truth: -d ln 12 (each Gaussian > 6 sigma
+//   inside the box: truncation < 1e-6); posterior weight of x_1 < 0: 0.4 (mode_weight).
 #pragma once
 
 #include <limits>
