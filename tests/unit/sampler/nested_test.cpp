@@ -302,3 +302,122 @@ TEST(SamplerNested, HybridMethodHandlesCurvedAndMultiModalProblems) {
 
 }  // namespace
 }  // namespace sublens::sampler
+
+#include "sampler/cluster.hpp"
+#include "sampler/test_problems.hpp"
+
+namespace sublens::sampler {
+namespace {
+
+TEST(SamplerCluster, EllipsoidSeparationIsOneWhereTheEllipsoidsTouch) {
+  // Two spheres of radii 1 and 2 whose centres are r apart touch at r = 3 (separation 1);
+  // 1-D intervals: (r / (r_a + r_b))^2 exactly (Alfano & Greer's function at its maximum).
+  for (const double r : {1.0, 3.0, 6.0}) {
+    const Ellipsoid a(Vector::Zero(3), Matrix::Identity(3, 3));
+    Vector centre = Vector::Zero(3);
+    centre[1] = r;
+    const Ellipsoid b(centre, 4.0 * Matrix::Identity(3, 3));
+    EXPECT_NEAR(ellipsoid_separation(a, b), r * r / 9.0, 1e-6) << r;
+  }
+  // A long thin ellipsoid beside a sphere: disjoint though each holds the other's axis line.
+  Matrix thin = Matrix::Identity(2, 2);
+  thin(0, 0) = 100.0;
+  thin(1, 1) = 0.01;
+  Vector up = Vector::Zero(2);
+  up[1] = 1.5;
+  EXPECT_GT(ellipsoid_separation(Ellipsoid(Vector::Zero(2), thin), Ellipsoid(up, Matrix::Identity(2, 2))), 1.0);
+  up[1] = 0.5;
+  EXPECT_LT(ellipsoid_separation(Ellipsoid(Vector::Zero(2), thin), Ellipsoid(up, Matrix::Identity(2, 2))), 1.0);
+}
+
+TEST(SamplerCluster, FindsSeparatedGroupsAndKeepsOneGaussianWhole) {
+  const int d = 12, n = 60;
+  Random random(7, StreamPurpose::kChain, 0);
+  // One correlated Gaussian cloud (rho 0.9 between the first two axes): one cluster.
+  Matrix one(d, n);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < d; ++i) one(i, j) = 0.5 + 0.02 * random.normal();
+    one(1, j) = 0.5 + 0.9 * (one(0, j) - 0.5) + 0.02 * std::sqrt(1 - 0.81) * random.normal();
+  }
+  Random cluster_random(1, StreamPurpose::kCluster, 0);
+  for (int label : find_clusters(one, ClusterSettings{}, cluster_random)) EXPECT_EQ(label, 0);
+  // Two clouds 0.3 apart along axis 3 (15 of their widths), 20 and 40 points.
+  Matrix two = one;
+  for (int j = 0; j < 20; ++j) two(3, j) += 0.3;
+  const std::vector<int> labels = find_clusters(two, ClusterSettings{}, cluster_random);
+  for (int j = 0; j < n; ++j) EXPECT_EQ(labels[static_cast<std::size_t>(j)], j < 20 ? 0 : 1) << j;
+}
+
+// Two separated 10-D Gaussians of unequal width and weight (test_problems.hpp; analytic
+// truths ln Z = -10 ln 12, weight 0.4 at x_1 < 0). The contour joins the modes until
+// ln X ~ -11, when the narrow one holds ~10-25 of 100 live points; clustering then tracks
+// each mode's volume. Measured (slice, one slice per parameter, dlogz 0.5), ln Z - truth and
+// weight: 400 live points, seeds 1-3, clustering -0.39, -0.40, -0.33 (errors ~0.2) and
+// 0.57, 0.55, 0.50; without it -0.10, -0.64, -0.74 and 0.48, 0.70, 0.56. At 100 live points
+// both lose the narrow mode in some seeds (weight 1), so this runs at 400; the weights come
+// out high by ~0.15 because the volumes are handed over in proportion to the live points
+// each lobe held when the contour split, which already drifted (hence the 0.2 tolerance).
+TEST(SamplerNested, ClusteringGetsTheEvidenceAndModeWeightsOfTwoUnequalGaussians) {
+  const TestProblem problem = make_test_problem("gaussian-pair", 10);
+  Settings s = quick_settings(400, Method::kSlice);
+  s.clustering = true;
+  s.slices_per_dimension = 1.0;
+  s.dlogz = 0.5;
+  const Result r = run_nested(problem.priors, problem.log_likelihood, s);
+  EXPECT_GE(r.max_clusters, 2);
+  EXPECT_LT(std::abs(r.log_z - problem.truth), 3 * r.log_z_err + 0.2)
+      << r.log_z << " +- " << r.log_z_err << " vs " << problem.truth;
+  double left = 0.0;
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    if (r.samples[i][0] < 0.0) left += std::exp(r.log_weight[i]);
+  }
+  EXPECT_NEAR(left, problem.mode_weight, 0.2);
+}
+
+// The per-cluster bookkeeping held to one cluster (max_clusters 1) repeats the plain run
+// exactly. (Left free, find_clusters split this 3-D Gaussian once: ln Z -6.81588 against
+// -6.81637, a spurious split that costs nothing here.)
+TEST(SamplerNested, ClusteringBookkeepingWithOneClusterIsThePlainSamplerBitForBit) {
+  const std::vector<double> mu = {0.5, -0.5, 1.0}, sigma = {0.3, 0.6, 1.0};
+  const std::vector<Prior> priors(3, Prior::uniform(-5, 5));
+  auto log_l = [&](const std::vector<double>& t) { return gaussian_log_l(t, mu, sigma); };
+  for (const Method method : {Method::kUniform, Method::kSlice}) {
+    Settings s = quick_settings(50, method);
+    s.slices = 4;
+    const Result plain = run_nested(priors, log_l, s);
+    s.clustering = true;
+    s.cluster.max_clusters = 1;
+    const Result clustered = run_nested(priors, log_l, s);
+    EXPECT_EQ(clustered.max_clusters, 1);
+    EXPECT_EQ(clustered.log_z, plain.log_z);
+    EXPECT_EQ(clustered.samples, plain.samples);
+    EXPECT_EQ(clustered.calls, plain.calls);
+  }
+}
+
+TEST(SamplerNested, ClusteredRunResumesFromItsCheckpointToTheSameResult) {
+  testing::ScratchDir dir;
+  const TestProblem problem = make_test_problem("gaussian-pair", 4);
+  Settings s = quick_settings(60, Method::kSlice);
+  s.clustering = true;
+  s.slices = 4;
+  s.dlogz = 0.5;
+  const Result reference = run_nested(problem.priors, problem.log_likelihood, s);
+  EXPECT_GE(reference.max_clusters, 2);
+  s.checkpoint_path = dir.file("run.ckpt");
+  s.checkpoint_iterations = 37;
+  s.checkpoint_seconds = 1e9;
+  std::int64_t calls = 0;
+  auto dying = [&](const std::vector<double>& t) {
+    if (++calls == reference.calls * 3 / 4) throw SimulatedKill{};
+    return problem.log_likelihood(t);
+  };
+  EXPECT_THROW(run_nested(problem.priors, dying, s), SimulatedKill);
+  const Result resumed = run_nested(problem.priors, problem.log_likelihood, s);
+  EXPECT_EQ(resumed.log_z, reference.log_z);
+  EXPECT_EQ(resumed.samples, reference.samples);
+  EXPECT_EQ(resumed.calls, reference.calls);
+}
+
+}  // namespace
+}  // namespace sublens::sampler
