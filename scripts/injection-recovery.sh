@@ -49,9 +49,28 @@
 # point rarely crosses between them, so at 50-100 live points the live set drifts into one;
 # the same drift shows on a curved 17-D ridge with a known answer (results/bench/
 # sampler-curved.md: ln Z +4.8 nats and the posterior too narrow at 50 live points, near
-# right only at 400). So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
+# right only at 400).
+# Sampler or realisation? (measured 2026-12-14, 200 live points, one slice per parameter,
+# noise seed 4): Psi in [0.8, 1.07] alone ln Z_a = 6246.87 +- 0.45 (721k calls, 159 s CPU;
+# 15 of 17, kappa_s and r_s out), Psi in [1.07, 1.2] ln Z_b = 6250.50 +- 0.54 (697k calls,
+# 141 s; 13 of 17), equal peaks (max ln L 6308.2, 6308.3). Weighted by their prior widths
+# (0.27, 0.13 of 0.4) the truth's region holds 5.2% of the full posterior (2.7-10% at 1
+# sigma): it belongs inside the 99% intervals, so at 50 live points the sampler loses a part
+# that matters (for Psi). But the two runs merged with those weights (the full posterior) still
+# leave 3 truths out: dark e2 [-0.167, -0.030] (true -0.014), kappa_s [0.039, 0.055] (0.06),
+# gamma1 [-0.013, 0.029] (0.03); Psi [0.990, 1.199] and r_s [18.7, 49.7] include theirs.
+# Over noise seeds (INJECTION_NOISE_SEED 1, 2, 3; 100 live points, 340-370k calls, 61-75 s
+# CPU; chi^2/N 1.019, 0.989, 0.964): 13, 15, 15 of 17, always in the same direction (kappa_s
+# low and r_s high against the r_s prior's top in all three, seed 1 also Psi 1.13, e2, gamma1
+# and the source x centre): not noise but the posterior's mass lying along the
+# Psi - kappa_s - r_s - e2 - gamma1 ridge away from the truth (its Occam volume: Z_b / Z_a per
+# unit prior is e^3.6 at equal peak likelihood), with ln L at the truth typical (9.6 below the
+# maximum). Clustering the live points (sampler Settings::clustering, "clustering": true here
+# with INJECTION_CLUSTERING=1) does not apply: at 100 live points Psi is one continuous ridge
+# (0.96-1.18), not two separated modes. So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
 # `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
-# parameter when INJECTION_SLICES is 0.
+# parameter when INJECTION_SLICES is 0; INJECTION_PSI_PRIOR "low,high" the stars'
+# mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes.
 # The pixelised case is not recovered yet (measured 2026-12-13, 25 live points in the mass
 # search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay 6 of 10
 # lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
