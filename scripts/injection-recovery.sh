@@ -49,9 +49,28 @@
 # point rarely crosses between them, so at 50-100 live points the live set drifts into one;
 # the same drift shows on a curved 17-D ridge with a known answer (results/bench/
 # sampler-curved.md: ln Z +4.8 nats and the posterior too narrow at 50 live points, near
-# right only at 400). So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
+# right only at 400).
+# Sampler or realisation? (measured 2026-12-14, 200 live points, one slice per parameter,
+# noise seed 4): Psi in [0.8, 1.07] alone ln Z_a = 6246.87 +- 0.45 (721k calls, 159 s CPU;
+# 15 of 17, kappa_s and r_s out), Psi in [1.07, 1.2] ln Z_b = 6250.50 +- 0.54 (697k calls,
+# 141 s; 13 of 17), equal peaks (max ln L 6308.2, 6308.3). Weighted by their prior widths
+# (0.27, 0.13 of 0.4) the truth's region holds 5.2% of the full posterior (2.7-10% at 1
+# sigma): it belongs inside the 99% intervals, so at 50 live points the sampler loses a part
+# that matters (for Psi). But the two runs merged with those weights (the full posterior) still
+# leave 3 truths out: dark e2 [-0.167, -0.030] (true -0.014), kappa_s [0.039, 0.055] (0.06),
+# gamma1 [-0.013, 0.029] (0.03); Psi [0.990, 1.199] and r_s [18.7, 49.7] include theirs.
+# Over noise seeds (INJECTION_NOISE_SEED 1, 2, 3; 100 live points, 340-370k calls, 61-75 s
+# CPU; chi^2/N 1.019, 0.989, 0.964): 13, 15, 15 of 17, always in the same direction (kappa_s
+# low and r_s high against the r_s prior's top in all three, seed 1 also Psi 1.13, e2, gamma1
+# and the source x centre): not noise but the posterior's mass lying along the
+# Psi - kappa_s - r_s - e2 - gamma1 ridge away from the truth (its Occam volume: Z_b / Z_a per
+# unit prior is e^3.6 at equal peak likelihood), with ln L at the truth typical (9.6 below the
+# maximum). Clustering the live points (sampler Settings::clustering, "clustering": true here
+# with INJECTION_CLUSTERING=1) does not apply: at 100 live points Psi is one continuous ridge
+# (0.96-1.18), not two separated modes. So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
 # `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
-# parameter when INJECTION_SLICES is 0.
+# parameter when INJECTION_SLICES is 0; INJECTION_PSI_PRIOR "low,high" the stars'
+# mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes.
 # The pixelised case is not recovered yet (measured 2026-12-13, 25 live points in the mass
 # search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay 6 of 10
 # lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
@@ -107,6 +126,8 @@ source = {"type": "cored_sersic", "name": "source", "centre": [u(0.0, 0.16), u(-
 shear_prior = {"type": "shear", "name": "shear", "gamma1": u(-0.07, 0.13), "gamma2": u(-0.12, 0.08)}
 def sampler_settings(live_points):
     sampler = {"live_points": live_points, "dlogz": 0.5}
+    if env("INJECTION_CLUSTERING", "0") == "1":
+        sampler["clustering"] = True
     if int(env("INJECTION_SLICES", "0")) > 0:
         sampler["slices"] = int(env("INJECTION_SLICES", "0"))
     else:
@@ -168,7 +189,10 @@ else:
     json.dump(model(stars), open("stars.json", "w"))
     json.dump(model([{"type": "nfw", "centre": [0.01, 0.02], "q": 0.85, "phi": 50.0, "kappa_s": 0.06,
                       "scale_radius": 20.0}, shear]), open("dark.json", "w"))
-    json.dump(pipeline([{"type": "stellar", "name": "stars", "mass_to_light": u(0.8, 1.2)},
+    # INJECTION_PSI_PRIOR "low,high" (default 0.8,1.2): the stars' mass_to_light box, to fit one
+    # region of the posterior at a time (their evidences weigh the regions of the full prior).
+    psi_low, psi_high = (float(v) for v in env("INJECTION_PSI_PRIOR", "0.8,1.2").split(","))
+    json.dump(pipeline([{"type": "stellar", "name": "stars", "mass_to_light": u(psi_low, psi_high)},
                         {"type": "nfw", "name": "dark", "centre": [u(-0.1, 0.1), u(-0.1, 0.1)],
                          "e1": u(-0.3, 0.3), "e2": u(-0.3, 0.3), "kappa_s": {"log_uniform": [0.01, 1.0]},
                          "scale_radius": u(10.0, 50.0)}]),
@@ -176,17 +200,19 @@ else:
 PY
 
 seed="${INJECTION_SEED:-1}"
+# INJECTION_NOISE_SEED: the simulation's noise realisation (default 3 for the eBPL cases, 4 for
+# the decomposed one, as measured below).
 # /usr/bin/time records the fit's CPU seconds (user + system) and wall seconds in cpu.txt.
 timed() { /usr/bin/time -f '%U %S %e' -o cpu.txt "$@"; }
 if [[ "$case_name" == ebpl || "$case_name" == ebpl-pixelised ]]; then
   source_kind=parametric
   [[ "$case_name" == ebpl-pixelised ]] && source_kind=pixelised
-  "$bin/simulate" --lens lens.json --settings settings.json --seed 3 -q -o data.fits --truth truth.json \
+  "$bin/simulate" --lens lens.json --settings settings.json --seed "${INJECTION_NOISE_SEED:-3}" -q -o data.fits --truth truth.json \
     || fail "simulate (eBPL)"
   timed "$bin/fit-smooth" data.fits --model ebpl --source "$source_kind" --pipeline pipeline.json --seed "$seed" -q \
     -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth ($case_name)"; }
 else
-  "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed 4 -q -o data.fits \
+  "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed "${INJECTION_NOISE_SEED:-4}" -q -o data.fits \
     --truth truth.json || fail "simulate (decomposed)"
   timed "$bin/fit-smooth" data.fits --model decomposed --source parametric --stellar stars.json \
     --pipeline pipeline.json --seed "$seed" -q -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth (decomposed)"; }
@@ -262,6 +288,8 @@ line = {"name": f"injection/{case.replace('-', '_')}" + ("" if pixelised else "_
         "parameters": len(rows), "inside_99": sum(r["inside_99"] for r in rows),
         "calls": result["calls"], "wall_s": result.get("wall_s"), "fit_cpu_s": user + system, "fit_wall_s": wall,
         "live_points": sampler.get("live_points"), "slices": sampler.get("slices"),
+        "log_evidence": result.get("log_evidence"), "log_evidence_error": result.get("log_evidence_error"),
+        "clustering": os.environ.get("INJECTION_CLUSTERING", "0") == "1",
         "recovered": not failures, "table": rows}
 if pixelised:
     pipeline = json.load(open("pipeline.json"))

@@ -52,6 +52,8 @@ struct SearchSampling {
   // reaches (full-size p1/smooth eBPL, cell 4: 10.8 nats short of the sampled cell).
   int screen_draws = 0;
   io::Json screen_parameters = io::Json::array();
+  // Per-cluster volumes for separated modes (sampler Settings::clustering).
+  bool clustering = false;
 };
 
 struct SearchSpec {

@@ -491,6 +491,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("requested_slices", -1) == sampling.slices &&
         root["sampler"].value("requested_slices_per_dimension", 0.0) == sampling.slices_per_dimension &&
         root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
+        root["sampler"].value("requested_clustering", false) == sampling.clustering &&
         root["sampler"].value("requested_polish_method", std::string("nelder_mead")) == sampling.polish_method &&
         root["sampler"].value("requested_search", std::string("nested")) == sampling.search &&
         (sampling.search == "nested" || (root["sampler"].value("requested_starts", io::Json()) == sampling.starts &&
@@ -533,6 +534,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.max_calls = sampling.max_calls;
   settings.slices = sampling.slices;
   settings.slices_per_dimension = sampling.slices_per_dimension;
+  settings.clustering = sampling.clustering;
   settings.method = sampler::parse_method(sampling.method);
   settings.threads = options.threads;
   settings.seed = search_seed(options.seed, name);
@@ -595,6 +597,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
     result["sampler"]["requested_slices_per_dimension"] = sampling.slices_per_dimension;
   }
   result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
+  if (sampling.clustering) result["sampler"]["requested_clustering"] = true;
   // Written only when not the default, so results made before the choice existed are reused.
   if (sampling.polish_method != "nelder_mead") result["sampler"]["requested_polish_method"] = sampling.polish_method;
   if (!polish.is_null()) {

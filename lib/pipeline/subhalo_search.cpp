@@ -68,6 +68,12 @@ io::Json model_with_first_subhalo(const io::JsonNode& refine, const PriorPassing
   return pass_priors(search.at("model").raw(), posterior_estimates(search), passing);
 }
 
+// Where optimised cells start: the result's maximum-likelihood point (none: an optimised search
+// then names the parameter its start lacks).
+io::Json start_of(const io::Json& result) {
+  return result.contains("max_likelihood") ? max_likelihood_by_name(result) : io::Json::object();
+}
+
 }  // namespace
 
 GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo,
@@ -81,15 +87,15 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
   base.likelihood = smooth_likelihood(smooth, settings.likelihood);
   if (first_subhalo) {
     base.model = model_with_first_subhalo(*first_subhalo, passing, dataset);
-    base.start = max_likelihood_by_name(first_subhalo->at("search").raw());
+    base.start = start_of(first_subhalo->at("search").raw());
     base.start_posterior = first_subhalo->at("search").at("posterior").raw();
     base.first_subhalo = {{"refine", first_subhalo->file()},
                           {"subhalo_name", first_subhalo->string_or("subhalo_name", "subhalo")},
                           {"posterior", first_subhalo->at("posterior").raw()}};
   } else {
     base.model = macro_model(smooth, passing);
-    base.start = max_likelihood_by_name(smooth.raw());
-    base.start_posterior = smooth.at("posterior").raw();
+    base.start = start_of(smooth.raw());
+    base.start_posterior = smooth.has("posterior") ? smooth.at("posterior").raw() : io::Json::object();
   }
   base.subhalo_name = next_subhalo_name(base.model);
   base.adapt = adapt_image_of_result(smooth);

@@ -25,7 +25,8 @@ enum class StreamPurpose : std::uint64_t {
   kBound = 3,
   kResampleError = 4,
   kEqualWeight = 5,
-  kScreen = 6,  // pipeline: an optimised search's screening draws
+  kCluster = 6,
+  kScreen = 7,  // pipeline: an optimised search's screening draws
 };
 
 class Random {
