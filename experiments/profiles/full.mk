@@ -15,16 +15,26 @@ SIMULATE_SETTINGS := experiments/simulate/table1.json
 PIPELINES := experiments/pipelines
 FIT_OPTIONS :=
 GRID_CELLS_PER_SIDE := 5
-# Every grid and refine search polishes its maximum ln L (Nelder-Mead, 5000 calls, ~8% more
-# calls): Delta L is a difference of maxima, and the sampler's best falls well short of them
-# here (a full-size cell of p1/smooth/ebpl-parametric at the paper's 50 live points: +38.6
-# nats from a 3000-call polish, moving its Delta L from -24.5 to +14.1 against the unpolished
-# baseline). The paper's software used the sampler's best; set --polish-calls 0 for that.
-GRID_OPTIONS := --half-extent 1.0 --live-points 50 --baseline-live-points 100 --polish-calls 5000
-# Refine reports the subhalo's posterior, so it slices once per free parameter (5 slices left
-# the smooth fits' intervals too narrow: scripts/injection-recovery.sh); the cells need only
-# their maximum, which the polish gives, and keep 5 slices.
-REFINE_OPTIONS := --live-points 50 --slices-per-dimension 1 --polish-calls 5000
+# The grid's cells and baseline are maximised, not sampled (grid-search --cell-search optimise;
+# the paper's software ran a 50-live-point nested search per cell: GRID_OPTIONS_NESTED below):
+# Delta L is a difference of maxima, and at 50 live points in 21 parameters the sampler's best
+# fell 10-220 nats short of them, so every cell's Delta L came from its 5000-call Nelder-Mead
+# polish, most of them unconverged. Each cell now screens 200 subhaloes drawn from its priors
+# on the smooth macro model and runs BOBYQA (3000 calls) from the best three of those and of
+# the cell's centre at log10 m200 8, 9, 10; the baseline from the smooth fit's maximum.
+# Measured on the full-size p1/smooth eBPL grid (results/comparison/nested-cells/README.md):
+# optimised cells (before the screening) reached a higher maximum than the sampled-and-polished
+# ones in 22 of 25 cells (median +1.8 nats, up to +33), 10.8 and 6.2 nats lower in two (cells 4
+# and 20: the basin lay away from the cell's centre, which the screening was added for), in 6x
+# fewer calls (4.8 CPU minutes for the grid against ~70). The cells have no evidence (Delta ln Z).
+# For the paper's nested cells: make PROFILE=full GRID_OPTIONS='$(GRID_OPTIONS_NESTED)' ...
+GRID_OPTIONS := --half-extent 1.0 --cell-search optimise --polish-method bobyqa --polish-calls 3000 \
+                --live-points 50 --baseline-live-points 100
+GRID_OPTIONS_NESTED := --half-extent 1.0 --live-points 50 --baseline-live-points 100 --polish-calls 5000
+# Refine reports the subhalo's posterior, so it samples, with one slice per free parameter (5
+# slices left the smooth fits' intervals too narrow: scripts/injection-recovery.sh), and
+# polishes its maximum with BOBYQA.
+REFINE_OPTIONS := --live-points 50 --slices-per-dimension 1 --polish-calls 5000 --polish-method bobyqa
 RUN_PROJECTIONS := p1 p2
 MAP_PROJECTIONS := p1 p2
 RUN_DATASETS := smooth m5e8 m5e9
