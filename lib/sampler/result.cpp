@@ -113,8 +113,11 @@ io::Json Result::summary_json(const std::vector<std::string>& names) const {
   out["failed_chains"] = failed_chains;
   out["uniform_points"] = uniform_points;
   out["stale_proposals"] = stale_proposals;
-  out["clusters"] = clusters;
-  out["max_clusters"] = max_clusters;
+  // Only a clustered run reports its clusters, so unclustered results keep their keys.
+  if (max_clusters > 1 || clusters > 1) {
+    out["clusters"] = clusters;
+    out["max_clusters"] = max_clusters;
+  }
   io::Json sampler = io::Json::object();
   sampler["live_points"] = live_points;
   sampler["dlogz"] = dlogz;
