@@ -132,12 +132,23 @@ void build_mapping(const InversionProblem& problem, const double* sx, const doub
     // Walking from the previous sub-pixel's cell usually ends in one step. A lookup grid
     // over the source plane (cells inside one Voronoi cell answered by a load, 8 or 32 cells
     // per source pixel) was measured slower: 3.1-3.2 ms against 2.2 (issue 7 item 6).
+    // Consecutive sub-pixels mostly share a cell: a run of them is counted in a register
+    // and added once, count / per (the same sum as one add per sub-pixel when per is a
+    // power of 2, as the 4 x 4 sub-grid; to rounding otherwise), instead of a chain of
+    // read-modify-writes through the accumulator's memory (bench likelihood, CPU minima of
+    // 30 calls: 1.86-1.97 ms against 2.18-2.23; issue 7 item 6).
     int v = 0;
     for (int i = 0; i < n; ++i) {
+      int run_cell = -1, run = 0;
       for (int k = i * per; k < (i + 1) * per; ++k) {
         v = mesh.nearest(sx[k], sy[k], v);
-        acc.add(v, weight);
+        if (v != run_cell) {
+          if (run) acc.add(run_cell, run * weight);
+          run_cell = v, run = 0;
+        }
+        ++run;
       }
+      acc.add(run_cell, run * weight);
       acc.end_row(m);
     }
   } else {

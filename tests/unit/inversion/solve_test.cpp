@@ -176,6 +176,29 @@ TEST(InversionSolve, AdaptiveAndDelaunayEvidenceEqualDenseReference) {
     }
 }
 
+// M of the nearest-cell mapping against a brute-force nearest centre per sub-pixel; the
+// library adds runs of sub-pixels in one cell at once (count / per), which is exact for
+// the 2 x 2 and 4 x 4 sub-grids and equal to rounding for 3 x 3.
+TEST(InversionSolve, NearestCellMappingEqualsBruteForceForEachSubGrid) {
+  const Lens lens;
+  for (int sub_grid : {2, 3, 4}) {
+    SmallProblemSpec spec;
+    spec.settings.sub_grid = sub_grid;
+    spec.settings.use_border = false;  // the brute force maps the raw traced points
+    const InversionProblem problem = testing::make_problem(spec, lens);
+    const testing::Traced t = testing::trace_all(problem, lens);
+    const Eigen::MatrixXd expected = nearest_mapping(problem, t);
+    const Eigen::MatrixXd m =
+        to_dense(mapping_operators(problem, t.x.data(), t.y.data(), t.centres).mapping, t.centres.size());
+    SCOPED_TRACE(sub_grid);
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j < m.cols(); ++j) {
+        if (sub_grid != 3) ASSERT_EQ(m(i, j), expected(i, j)) << "pixel " << i << " source " << j;
+        ASSERT_TRUE(IsClose(m(i, j), expected(i, j), 1e-15, 1e-16)) << "pixel " << i << " source " << j;
+      }
+  }
+}
+
 TEST(InversionSolve, BlurredMappingEqualsDirectConvolutionOfEachColumn) {
   SmallProblemSpec spec;
   spec.settings.sub_grid = 2;
