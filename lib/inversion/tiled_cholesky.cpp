@@ -36,16 +36,29 @@ bool tiled_cholesky_in_place(Eigen::MatrixXd& a, int tile_size, TiledCholeskySta
         }
     }
   }
+  Eigen::MatrixXd inverse, product;
   for (int k = 0; k < tiles; ++k) {
     auto diagonal = a.block(begin(k), begin(k), size(k), size(k));
     Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(diagonal);
     if (llt.info() != Eigen::Success) return false;
     const Eigen::Ref<const Eigen::MatrixXd> lkk = diagonal;
-    for (int i = k + 1; i < tiles; ++i) {
-      if (!flag(i, k)) continue;
-      auto panel = a.block(begin(i), begin(k), size(i), size(k));
-      // panel <- panel L_kk^-T
-      lkk.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(panel);
+    // panel <- panel L_kk^-T for the rows from the first to the last non-zero tile, as one
+    // matrix product with the explicit inverse (zero tiles stay exactly zero): Eigen's
+    // triangular solves ran well below its product kernel. Bench likelihood, 3 interleaved
+    // rounds of 30 calls on a loaded machine, factorisation CPU minima 4.5-4.7 ms against
+    // 4.9-5.2 (medians 4.7-5.0 against 5.4-5.6); one tall triangular solve instead of one per
+    // tile was not faster, nor one product per column strip for the trailing update (issue
+    // 7 item 6). The inverse of a diagonal tile of an SPD matrix has error ~cond(L_kk) eps,
+    // cond(L_kk) = sqrt(cond) (tested on a condition number > 1e8).
+    int first = -1, last = -1;
+    for (int i = k + 1; i < tiles; ++i)
+      if (flag(i, k)) last = i, first = first < 0 ? i : first;
+    if (first >= 0) {
+      inverse.setIdentity(size(k), size(k));
+      lkk.triangularView<Eigen::Lower>().solveInPlace(inverse);
+      auto panel = a.block(begin(first), begin(k), begin(last) + size(last) - begin(first), size(k));
+      product.noalias() = panel * inverse.transpose();
+      panel = product;
     }
     for (int j = k + 1; j < tiles; ++j) {
       if (!flag(j, k)) continue;

@@ -47,6 +47,38 @@ TEST(InversionTiledCholesky, MatchesDenseLltAndSkipsZeroTiles) {
   }
 }
 
+// An ill-conditioned system like F + H with a weak data term: a 1-D graph Laplacian plus
+// eps = 1e-8 on the diagonal plus a small random PSD term (condition number > 1e8). The
+// panels use the diagonal tiles' explicit inverses, so the log determinant and the
+// solution are checked against the dense LLT at the accuracy solve() needs.
+TEST(InversionTiledCholesky, IllConditionedSystemMatchesDenseLlt) {
+  const int n = 256;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i + 1 < n; ++i) a(i, i) += 1, a(i + 1, i + 1) += 1, a(i, i + 1) -= 1, a(i + 1, i) -= 1;
+  a.diagonal().array() += 1e-8;
+  Eigen::MatrixXd g(n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) g(i, c) = i % 37 < 6 ? 1e-5 * normal(rng) : 0.0;
+  a += g * g.transpose();
+  const Eigen::VectorXd eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues();
+  ASSERT_GT(eigenvalues[n - 1] / eigenvalues[0], 1e8);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) b[i] = normal(rng);
+  const Eigen::LLT<Eigen::MatrixXd> dense(a);
+  const Eigen::VectorXd expected = dense.solve(b);
+  const double expected_log_det = 2 * dense.matrixLLT().diagonal().array().log().sum();
+  Eigen::MatrixXd tiled = a;
+  ASSERT_TRUE(tiled_cholesky_in_place(tiled, 64));
+  const double log_det = 2 * tiled.diagonal().array().log().sum();
+  Eigen::VectorXd x = tiled.triangularView<Eigen::Lower>().solve(b);
+  tiled.triangularView<Eigen::Lower>().transpose().solveInPlace(x);
+  EXPECT_TRUE(sublens::testing::IsClose(log_det, expected_log_det, 1e-10));
+  EXPECT_LT((x - expected).norm(), 1e-6 * expected.norm());
+  EXPECT_LT((a * x - b).norm(), 1e-8 * b.norm());
+}
+
 TEST(InversionTiledCholesky, ReportsIndefiniteMatrices) {
   Eigen::MatrixXd a = random_spd(100, 5, 0, 9);
   a(70, 70) = -1.0;
