@@ -199,6 +199,36 @@ TEST(InversionSolve, NearestCellMappingEqualsBruteForceForEachSubGrid) {
   }
 }
 
+// The Delaunay M against one add per sub-pixel of its barycentric weights (from a mesh of
+// the caller's centres, whose weights mesh_test.cpp checks); the library sums runs of
+// sub-pixels in one triangle first, so the two agree to rounding.
+TEST(InversionSolve, DelaunayMappingEqualsThePerSubPixelSum) {
+  const Lens lens;
+  for (int sub_grid : {2, 3}) {
+    SmallProblemSpec spec;
+    spec.settings.sub_grid = sub_grid;
+    spec.settings.use_border = false;
+    spec.settings.interpolation = Interpolation::kDelaunay;
+    const InversionProblem problem = testing::make_problem(spec, lens);
+    const testing::Traced t = testing::trace_all(problem, lens);
+    const SourceMesh mesh(t.centres.x.data(), t.centres.y.data(), t.centres.size(), 1e-10);
+    const int per = problem.sub_pixels_per_pixel();
+    Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(problem.pixel_count(), t.centres.size());
+    int hint = 0;
+    for (int k = 0; k < problem.sub_pixel_count(); ++k) {
+      const Barycentric b = mesh.interpolate(t.x[k], t.y[k], hint);
+      for (int e = 0; e < 3; ++e)
+        if (b.vertex[e] >= 0) expected(k / per, b.vertex[e]) += b.weight[e] / per;
+    }
+    const Eigen::MatrixXd m =
+        to_dense(mapping_operators(problem, t.x.data(), t.y.data(), t.centres).mapping, t.centres.size());
+    SCOPED_TRACE(sub_grid);
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j < m.cols(); ++j)
+        ASSERT_TRUE(IsClose(m(i, j), expected(i, j), 1e-13, 1e-15)) << "pixel " << i << " source " << j;
+  }
+}
+
 TEST(InversionSolve, BlurredMappingEqualsDirectConvolutionOfEachColumn) {
   SmallProblemSpec spec;
   spec.settings.sub_grid = 2;
