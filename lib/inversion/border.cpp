@@ -68,6 +68,8 @@ void BorderRelocator::relocate(double* x, double* y, int count, std::vector<int>
     const double dx = x[i] - origin_x_, dy = y[i] - origin_y_;
     const double r2 = dx * dx + dy * dy;
     if (r2 <= min_radius_ * min_radius_) continue;
+    // A brute-force AVX-512 search of the ~500 border points instead of the mesh was
+    // slower: relocation 2.5 ms against 1.0 (issue 7 item 6).
     hint = mesh.nearest(x[i], y[i], hint);
     const double rb = border_radius_[hint];
     if (r2 > rb * rb) {

@@ -207,6 +207,12 @@ void transpose(const SparseRows& a, int columns, SparseRows& out) {
 // The read-back covers, per frame row, the span of the stamps that reach it (per-row
 // extents of the column's pixels, grown by the kernel half-width).
 // B's rows, needed for F, come from a transpose with sorted columns.
+// Measured and not faster (issue 7 item 6; bench likelihood, 9 x 9 Gaussian PSF, CPU minima
+// of 30 calls): the separable kernel as an x pass of 9 taps per M entry then an 8-lane
+// y pass (2.37 ms against 2.40: of it, M's transpose 0.14, stamps + read-back 1.55, B's
+// transpose 1.2, so the 81-tap stamps are not the cost); B made row by row from the two
+// 1-D passes through a dense accumulator (3.4 ms: chains of read-modify-writes on the
+// accumulator's slots); the transpose through 128-row buckets (2.97 against 2.57).
 void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w) {
   const InversionProblem::PsfFrame& frame = problem.psf_frame();
   const ImagePlane& im = problem.image();
@@ -365,7 +371,9 @@ void add_curvature(const InversionProblem& problem, InversionWorkspace::Impl& w)
   // from M and 16-lane PSF weight vectors, its Gram matrix accumulated in AVX-512 registers
   // and added to F once per block: 4.5 ms for blurring + curvature against 4.6, because the
   // ~22 source pixels reaching a block give ~400 scattered F updates per 16 pixels, and the
-  // model image then needs a separate P (M s), +0.4 ms).
+  // model image then needs a separate P (M s), +0.4 ms); summing each 8 x 8 (or 4 x 4) image
+  // tile's row updates into a dense Gram matrix over its source pixels, then adding that
+  // into F (curvature 5.0 ms against 2.6; 4 x 4: 8.7 against 3.5 on a loaded machine).
   w.curvature.resize(s_count, s_count);
   for (int c = 0; c < s_count; ++c)
     std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,

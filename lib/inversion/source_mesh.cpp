@@ -165,6 +165,9 @@ static inline double distance2(double ax, double ay, double px, double py) {
   return std::fma(dx, dx, dy * dy);
 }
 
+// Measured and slower (issue 7 item 6): returning early when p lies in v's inner disc (half
+// the nearest-centre distance) before looking at the neighbours: mapping 2.8-2.9 ms
+// against 2.2-2.6.
 int SourceMesh::nearest(double px, double py, int hint) const {
   int v = (hint >= 0 && hint < size()) ? hint : 0;
   double d2 = distance2(x_[v], y_[v], px, py);
