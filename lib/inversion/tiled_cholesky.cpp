@@ -49,8 +49,9 @@ bool tiled_cholesky_in_place(Eigen::MatrixXd& a, int tile_size, TiledCholeskySta
     // 4.9-5.2 (medians 4.7-5.0 against 5.4-5.6); one tall triangular solve instead of one per
     // tile was not faster, nor one product per column strip for the trailing update (issue
     // 7 item 6), nor products instead of rank updates on the diagonal tiles (3.7 against 3.5),
-    // nor 72-wide tiles (a multiple of Eigen's 24-row kernel; 4.3 against 4.2). The inverse of a diagonal tile of an SPD matrix has error ~cond(L_kk) eps,
-    // cond(L_kk) = sqrt(cond) (tested on a condition number > 1e8).
+    // nor 72-wide tiles (a multiple of Eigen's 24-row kernel; 4.3 against 4.2). The inverse
+    // of a diagonal tile of an SPD matrix has error ~cond(L_kk) eps, cond(L_kk) = sqrt(cond)
+    // (tested on a condition number > 1e8).
     int first = -1, last = -1;
     for (int i = k + 1; i < tiles; ++i)
       if (flag(i, k)) last = i, first = first < 0 ? i : first;
