@@ -8,6 +8,7 @@
 #endif
 
 #include <algorithm>
+#include <array>
 #include <ctime>
 #include <cmath>
 #include <string>
@@ -132,22 +133,48 @@ void build_mapping(const InversionProblem& problem, const double* sx, const doub
     // Walking from the previous sub-pixel's cell usually ends in one step. A lookup grid
     // over the source plane (cells inside one Voronoi cell answered by a load, 8 or 32 cells
     // per source pixel) was measured slower: 3.1-3.2 ms against 2.2 (issue 7 item 6).
+    // Consecutive sub-pixels mostly share a cell: a run of them is counted in a register
+    // and added once, count / per (the same sum as one add per sub-pixel when per is a
+    // power of 2, as the 4 x 4 sub-grid; to rounding otherwise), instead of a chain of
+    // read-modify-writes through the accumulator's memory (bench likelihood, CPU minima of
+    // 30 calls: 1.86-1.97 ms against 2.18-2.23; issue 7 item 6).
     int v = 0;
     for (int i = 0; i < n; ++i) {
+      int run_cell = -1, run = 0;
       for (int k = i * per; k < (i + 1) * per; ++k) {
         v = mesh.nearest(sx[k], sy[k], v);
-        acc.add(v, weight);
+        if (v != run_cell) {
+          if (run) acc.add(run_cell, run * weight);
+          run_cell = v, run = 0;
+        }
+        ++run;
       }
+      acc.add(run_cell, run * weight);
       acc.end_row(m);
     }
   } else {
+    // As above, a run of sub-pixels with the same vertices sums its weights in registers
+    // and adds them once (equal to rounding to one add per sub-pixel): bench likelihood,
+    // 3 interleaved rounds, Delaunay mapping CPU minima 5.9-6.0 ms against 6.7-6.9.
     int t = mesh.triangle_of_vertex(0);
     for (int i = 0; i < n; ++i) {
+      std::array<int, 3> run_vertex{-1, -1, -1};
+      std::array<double, 3> run_weight{0, 0, 0};
+      auto flush = [&] {
+        for (int e = 0; e < 3; ++e)
+          if (run_vertex[e] >= 0 && run_weight[e] > 0) acc.add(run_vertex[e], run_weight[e]);
+      };
       for (int k = i * per; k < (i + 1) * per; ++k) {
         const Barycentric b = mesh.interpolate(sx[k], sy[k], t);
+        if (b.vertex != run_vertex) {
+          flush();
+          run_vertex = b.vertex;
+          run_weight = {0, 0, 0};
+        }
         for (int e = 0; e < 3; ++e)
-          if (b.vertex[e] >= 0 && b.weight[e] > 0) acc.add(b.vertex[e], weight * b.weight[e]);
+          if (b.weight[e] > 0) run_weight[e] += weight * b.weight[e];
       }
+      flush();
       acc.end_row(m);
     }
   }
@@ -180,6 +207,12 @@ void transpose(const SparseRows& a, int columns, SparseRows& out) {
 // The read-back covers, per frame row, the span of the stamps that reach it (per-row
 // extents of the column's pixels, grown by the kernel half-width).
 // B's rows, needed for F, come from a transpose with sorted columns.
+// Measured and not faster (issue 7 item 6; bench likelihood, 9 x 9 Gaussian PSF, CPU minima
+// of 30 calls): the separable kernel as an x pass of 9 taps per M entry then an 8-lane
+// y pass (2.37 ms against 2.40: of it, M's transpose 0.14, stamps + read-back 1.55, B's
+// transpose 1.2, so the 81-tap stamps are not the cost); B made row by row from the two
+// 1-D passes through a dense accumulator (3.4 ms: chains of read-modify-writes on the
+// accumulator's slots); the transpose through 128-row buckets (2.97 against 2.57).
 void build_blurred(const InversionProblem& problem, InversionWorkspace::Impl& w) {
   const InversionProblem::PsfFrame& frame = problem.psf_frame();
   const ImagePlane& im = problem.image();
@@ -338,7 +371,9 @@ void add_curvature(const InversionProblem& problem, InversionWorkspace::Impl& w)
   // from M and 16-lane PSF weight vectors, its Gram matrix accumulated in AVX-512 registers
   // and added to F once per block: 4.5 ms for blurring + curvature against 4.6, because the
   // ~22 source pixels reaching a block give ~400 scattered F updates per 16 pixels, and the
-  // model image then needs a separate P (M s), +0.4 ms).
+  // model image then needs a separate P (M s), +0.4 ms); summing each 8 x 8 (or 4 x 4) image
+  // tile's row updates into a dense Gram matrix over its source pixels, then adding that
+  // into F (curvature 5.0 ms against 2.6; 4 x 4: 8.7 against 3.5 on a loaded machine).
   w.curvature.resize(s_count, s_count);
   for (int c = 0; c < s_count; ++c)
     std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,
