@@ -193,7 +193,9 @@ TEST(InversionSolve, NearestCellMappingEqualsBruteForceForEachSubGrid) {
     SCOPED_TRACE(sub_grid);
     for (int i = 0; i < m.rows(); ++i)
       for (int j = 0; j < m.cols(); ++j) {
-        if (sub_grid != 3) ASSERT_EQ(m(i, j), expected(i, j)) << "pixel " << i << " source " << j;
+        if (sub_grid != 3) {
+          ASSERT_EQ(m(i, j), expected(i, j)) << "pixel " << i << " source " << j;
+        }
         ASSERT_TRUE(IsClose(m(i, j), expected(i, j), 1e-15, 1e-16)) << "pixel " << i << " source " << j;
       }
   }
