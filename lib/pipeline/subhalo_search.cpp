@@ -347,9 +347,12 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   out["log_evidence"] = result["log_evidence"];
   out["max_log_likelihood"] = result["max_log_likelihood"];
   const double base_logl = grid_result.at("baseline").at("max_log_likelihood").number();
-  const double base_logz = grid_result.at("baseline").at("log_evidence").number();
   out["delta_log_likelihood"] = result["max_log_likelihood"].get<double>() - base_logl;
-  out["delta_log_evidence"] = result["log_evidence"].get<double>() - base_logz;
+  // An optimised grid's baseline has no evidence (cell_search "optimise"): Delta ln Z is null.
+  const io::JsonNode base_logz = grid_result.at("baseline").at("log_evidence");
+  out["delta_log_evidence"] = base_logz.raw().is_number()
+                                  ? io::Json(result["log_evidence"].get<double>() - base_logz.number())
+                                  : io::Json();
   out["calls"] = result["calls"];
   out["wall_s"] = result["wall_s"];
   // What a second-subhalo grid needs (grid-search --with-subhalo): the model with its priors
