@@ -28,7 +28,8 @@
 # Knobs (environment): INJECTION_LIVE_POINTS (50), INJECTION_SLICES (0: one slice per free
 # parameter), INJECTION_SUB_GRID (2; the simulation uses the same sub-grid as the fit unless
 # INJECTION_SIMULATION_SUB_GRID says otherwise), INJECTION_NOISE_MAP (expected_counts),
-# INJECTION_SEED (1).
+# INJECTION_SEED (1), INJECTION_PEAK_SNR (80: Table 1's peak S/N; a lower one scales the
+# source's intensity down at the same exposure and sky, i.e. a fainter source).
 #
 # What the settings do (measured 2026-12-13, 50 live points): with one slice per free
 # parameter every eBPL truth is inside its 99% interval (chi^2/N 0.928 on the 4 x 4 sub-grid,
@@ -94,7 +95,8 @@ settings = {"schema": "sublens/simulate-settings", "version": 1,
             "image": {"pixel_scale": 0.1, "size": 50,
                       "sub_grid": int(simulation_sub_grid)},
             "psf": {"sigma": 0.1, "half_width_sigmas": 3.0},
-            "noise": {"exposure_time": 8000.0, "sky": 0.1, "peak_snr": 80.0,
+            "noise": {"exposure_time": 8000.0, "sky": 0.1,
+                      "peak_snr": float(env("INJECTION_PEAK_SNR", "80")),
                       "noise_map_from": env("INJECTION_NOISE_MAP", "expected_counts")},
             "central_image": {"radius_einstein_fraction": 0.3, "noise_factor": 10000.0}}
 json.dump(settings, open("settings.json", "w"))
