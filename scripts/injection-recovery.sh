@@ -28,7 +28,8 @@
 # Knobs (environment): INJECTION_LIVE_POINTS (50), INJECTION_SLICES (0: one slice per free
 # parameter), INJECTION_SUB_GRID (2; the simulation uses the same sub-grid as the fit unless
 # INJECTION_SIMULATION_SUB_GRID says otherwise), INJECTION_NOISE_MAP (expected_counts),
-# INJECTION_SEED (1), INJECTION_PEAK_SNR (80: Table 1's peak S/N; a lower one scales the
+# INJECTION_SEED (1: the fit's), INJECTION_NOISE_SEED (the simulation's noise, 3 for the ebpl
+# cases and 4 for decomposed), INJECTION_PEAK_SNR (80: Table 1's peak S/N; a lower one scales the
 # source's intensity down at the same exposure and sky, i.e. a fainter source).
 #
 # What the settings do (measured 2026-12-13, 50 live points): with one slice per free
@@ -183,12 +184,12 @@ timed() { /usr/bin/time -f '%U %S %e' -o cpu.txt "$@"; }
 if [[ "$case_name" == ebpl || "$case_name" == ebpl-pixelised ]]; then
   source_kind=parametric
   [[ "$case_name" == ebpl-pixelised ]] && source_kind=pixelised
-  "$bin/simulate" --lens lens.json --settings settings.json --seed 3 -q -o data.fits --truth truth.json \
+  "$bin/simulate" --lens lens.json --settings settings.json --seed "${INJECTION_NOISE_SEED:-3}" -q -o data.fits --truth truth.json \
     || fail "simulate (eBPL)"
   timed "$bin/fit-smooth" data.fits --model ebpl --source "$source_kind" --pipeline pipeline.json --seed "$seed" -q \
     -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth ($case_name)"; }
 else
-  "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed 4 -q -o data.fits \
+  "$bin/simulate" --lens stars.json --lens dark.json --settings settings.json --seed "${INJECTION_NOISE_SEED:-4}" -q -o data.fits \
     --truth truth.json || fail "simulate (decomposed)"
   timed "$bin/fit-smooth" data.fits --model decomposed --source parametric --stellar stars.json \
     --pipeline pipeline.json --seed "$seed" -q -o fit 2> fit-err.txt || { cat fit-err.txt; fail "fit-smooth (decomposed)"; }
