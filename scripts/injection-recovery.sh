@@ -51,12 +51,12 @@
 # point rarely crosses between them, so at 50-100 live points the live set drifts into one;
 # the same drift shows on a curved 17-D ridge with a known answer (results/bench/
 # sampler-curved.md: ln Z +4.8 nats and the posterior too narrow at 50 live points, near
-# right only at 400). So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
+# right only at 400). So of these two only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
 # `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
 # parameter when INJECTION_SLICES is 0.
-# The pixelised case is not recovered yet (measured 2026-12-13, 25 live points in the mass
-# search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay 6 of 10
-# lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
+# The pixelised case at Table 1's S/N 80 is not recovered (measured 2026-12-13, 25 live points
+# in the mass search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay
+# 6 of 10 lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
 # chi^2/N 0.81), with nearest_cell 1 of 10 (slopes 0.03/0.96 for 0.3/1.1; chi^2/N 0.79). Not
 # the sampler: its best point beats the truth's ln L (the brightness search's maximum, same mesh
 # and coefficients) by 28.5 (delaunay) and 49.1 (nearest_cell) nats, against ~5 for an unbiased
@@ -65,7 +65,27 @@
 # S/N 25 for it). 50 live points change nothing (68.7k calls: 6 of 10, +27.3 nats); 600
 # source pixels (22 x 22 magnification mesh) halve the excess (+13.4 nats; 8 of 10, the
 # Einstein radius 0.9025 [0.9003, 0.9048] and gamma1 [0.0227, 0.0293] just outside; 25k calls,
-# 241 s CPU). Hence no e2e test for it yet; `make bench` reports it.
+# 241 s CPU). `make bench` reports this configuration (the defaults).
+# A fainter source is recovered for the right reason (measured 2026-12-13, delaunay, 25 live
+# points, fit seed 1; "excess" = max ln L - ln L at the truth, k/2 = 5 expected; sum z^2 =
+# sum over the 10 parameters of ((posterior mean - truth)/sd)^2, ~10 when the bias is below
+# the statistical error; CPU = the whole fit-smooth run):
+#   peak S/N  pixels  noise seed  inside 99%  excess  sum z^2 (max |z|)  chi^2/N  calls  CPU s
+#     80        300       3         6/10      +28.5     95.3 (5.05)      0.808    28.6k   164
+#     40        300       3        10/10      +14.9      8.2 (1.83)      0.853    22.9k   116
+#     40        300       4        10/10      +10.8      7.8 (2.21)      0.872    21.2k   119
+#     40        300       5        10/10       +9.2     12.1 (2.11)      0.863    21.1k   102
+#     40        600       3         9/10      +10.3     19.9 (2.90 e1)   0.833    23.0k   257
+#     25        300       3        10/10      +12.4     12.3 (1.65)      0.880    19.1k   124
+# At S/N 80 the parameter offsets are up to 5 sd (a bias growing as S/N^2 against the errors);
+# at 40 and 25 they are within ~2 sd, 30 of 30 truths inside over three noise seeds. The excess
+# keeps a floor of ~+5-10 nats over k/2 that does not fall from S/N 40 to 25, so it is not that
+# bias (which would fall 2.6-fold); likely the likelihood's roughness as the mesh is re-traced
+# with the mass (a best point on a rough surface gains a few nats; not measured further); the
+# intervals do not show it. The 600-pixel run's e1 (0.0877 [0.0702, 0.1049] for 0.1094) is
+# likely seed 3's low e1 (0.095 in the 300-pixel run) with a narrower posterior; one seed only.
+# tests/e2e/injection_pixelised.sh is therefore peak S/N 40, 300 pixels, delaunay, 25 live
+# points (noise seed 3, ~2 min CPU).
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
