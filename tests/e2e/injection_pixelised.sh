@@ -7,7 +7,8 @@
 # free lens/shear truth inside its 99% interval and chi^2/N inside the pixelised sanity bound.
 # The source is fainter than Table 1's (peak S/N 40, not 80): at 80 the 300-pixel mesh's
 # discretisation bias exceeds the statistical error (the script's header has the measurements);
-# at 40 it is below it (every |posterior mean - truth| < 2 sd, noise seeds 3, 4, 5).
+# at 40 it is below it (every |posterior mean - truth| < 2.3 sd and 30 of 30 truths inside
+# over noise seeds 3, 4, 5).
 # ~2 min CPU.
 set -uo pipefail
 INJECTION_CHECK=1 INJECTION_PEAK_SNR=40 INJECTION_LIVE_POINTS=25 INJECTION_SOURCE_PIXELS=300 \
