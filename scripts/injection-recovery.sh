@@ -86,6 +86,21 @@
 # likely seed 3's low e1 (0.095 in the 300-pixel run) with a narrower posterior; one seed only.
 # tests/e2e/injection_pixelised.sh is therefore peak S/N 40, 300 pixels, delaunay, 25 live
 # points (noise seed 3, ~2 min CPU).
+# At S/N 80 the bias is not the source pixel count alone (measured 2026-12-13, delaunay, 25 live
+# points; the 600-pixel row is the run above, its z's not kept):
+#   pixels  noise seed  inside 99%  excess  sum z^2 (max |z|)   chi^2/N  calls  CPU s
+#    300        3         6/10      +28.5     95.3 (5.0 e1)      0.808    28.6k   164
+#    300        4         8/10      +31.0     61.0 (5.3 cy)      0.870    27.8k   142
+#    600        3         8/10      +13.4       -                  -       25k    241
+#   1000        3         6/10      +19.2    116.0 (8.6 cy)      0.737    28.4k   723
+# The same offsets come back for both noise seeds and for 300 and 1000 pixels: lens centre
+# (-2, -3) mas (z -2.3..-3.4 and -4.4..-8.6), e2 and gamma1 low (z -1.7..-4.1), so a systematic
+# of the pixelised fit at this S/N that more pixels do not remove (the posterior narrows, the
+# offsets stay). At S/N 40 (posteriors ~3.5 times wider) the same offsets would be ~2 sd; the
+# three seeds there show centre_y -2.4, +0.7, +0.5 mas instead, so the offset itself depends on
+# the S/N (small at 40, ~3 mas at 80), as a bias from the fit's choices would. Not identified;
+# candidates: the adaptive regularisation's smoothing of the compact (r_e 0.11", n 2, 0.01"
+# core) source, the 4 x 4 sub-grid's sampling of its cusp, the mesh re-tracing with the mass.
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
