@@ -60,8 +60,8 @@
 # chi^2/N 0.81), with nearest_cell 1 of 10 (slopes 0.03/0.96 for 0.3/1.1; chi^2/N 0.79). Not
 # the sampler: its best point beats the truth's ln L (the brightness search's maximum, same mesh
 # and coefficients) by 28.5 (delaunay) and 49.1 (nearest_cell) nats, against ~5 for an unbiased
-# 10-parameter likelihood, so at S/N 80 the 300-pixel mesh's discretisation, not the noise,
-# sets the error budget (the same as tests/unit/pipeline/pixelised_chain_test.cpp, which uses
+# 10-parameter likelihood, so at S/N 80 the pixelised fit's bias, not the noise, sets the error
+# budget (below: not the pixel count alone) (the same as tests/unit/pipeline/pixelised_chain_test.cpp, which uses
 # S/N 25 for it). 50 live points change nothing (68.7k calls: 6 of 10, +27.3 nats); 600
 # source pixels (22 x 22 magnification mesh) halve the excess (+13.4 nats; 8 of 10, the
 # Einstein radius 0.9025 [0.9003, 0.9048] and gamma1 [0.0227, 0.0293] just outside; 25k calls,
