@@ -61,7 +61,7 @@
 # the sampler: its best point beats the truth's ln L (the brightness search's maximum, same mesh
 # and coefficients) by 28.5 (delaunay) and 49.1 (nearest_cell) nats, against ~5 for an unbiased
 # 10-parameter likelihood, so at S/N 80 the pixelised fit's bias, not the noise, sets the error
-# budget (below: not the pixel count alone) (the same as tests/unit/pipeline/pixelised_chain_test.cpp, which uses
+# budget (below: not the pixel count alone; tests/unit/pipeline/pixelised_chain_test.cpp uses
 # S/N 25 for it). 50 live points change nothing (68.7k calls: 6 of 10, +27.3 nats); 600
 # source pixels (22 x 22 magnification mesh) halve the excess (+13.4 nats; 8 of 10, the
 # Einstein radius 0.9025 [0.9003, 0.9048] and gamma1 [0.0227, 0.0293] just outside; 25k calls,
