@@ -93,6 +93,7 @@
 #    300        4         8/10      +31.0     61.0 (5.3 cy)      0.870    27.8k   142
 #    600        3         8/10      +13.4       -                  -       25k    241
 #   1000        3         6/10      +19.2    116.0 (8.6 cy)      0.737    28.4k   723
+#   1000 nearest_cell 3   3/10      +29.0     88.4 (5.9 e2)      0.698    30.3k   559
 # The same offsets come back for both noise seeds and for 300 and 1000 pixels: lens centre
 # (-2, -3) mas (z -2.3..-3.4 and -4.4..-8.6), e2 and gamma1 low (z -1.7..-4.1), so a systematic
 # of the pixelised fit at this S/N that more pixels do not remove (the posterior narrows, the
@@ -101,6 +102,12 @@
 # the S/N (small at 40, ~3 mas at 80), as a bias from the fit's choices would. Not identified;
 # candidates: the adaptive regularisation's smoothing of the compact (r_e 0.11", n 2, 0.01"
 # core) source, the 4 x 4 sub-grid's sampling of its cusp, the mesh re-tracing with the mass.
+# The paper's choice (nearest-cell, ~1000 pixels) at S/N 80 (last row) has the same offsets and
+# more (e1, Einstein radius, gamma2 out too): its macro model is expected to be biased by
+# several sd at Table 1's S/N, with the best point ~24 nats above the truth's ln L beyond k/2,
+# the size of the paper's Delta L detection threshold (10) and of its false positives (~25), so
+# part of a subhalo's Delta L there could be this bias. This mock is smaller than Table 1's
+# (0.1" pixels, 2.2" mask), so the numbers are indicative only.
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
