@@ -28,7 +28,9 @@
 # Knobs (environment): INJECTION_LIVE_POINTS (50), INJECTION_SLICES (0: one slice per free
 # parameter), INJECTION_SUB_GRID (2; the simulation uses the same sub-grid as the fit unless
 # INJECTION_SIMULATION_SUB_GRID says otherwise), INJECTION_NOISE_MAP (expected_counts),
-# INJECTION_SEED (1).
+# INJECTION_SEED (1: the fit's), INJECTION_NOISE_SEED (the simulation's noise, 3 for the ebpl
+# cases and 4 for decomposed), INJECTION_PEAK_SNR (80: Table 1's peak S/N; a lower one scales the
+# source's intensity down at the same exposure and sky, i.e. a fainter source).
 #
 # What the settings do (measured 2026-12-13, 50 live points): with one slice per free
 # parameter every eBPL truth is inside its 99% interval (chi^2/N 0.928 on the 4 x 4 sub-grid,
@@ -71,18 +73,60 @@
 # `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
 # parameter when INJECTION_SLICES is 0; INJECTION_PSI_PRIOR "low,high" the stars'
 # mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes.
-# The pixelised case is not recovered yet (measured 2026-12-13, 25 live points in the mass
-# search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay 6 of 10
-# lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
+# The pixelised case at Table 1's S/N 80 is not recovered (measured 2026-12-13, 25 live points
+# in the mass search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay
+# 6 of 10 lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
 # chi^2/N 0.81), with nearest_cell 1 of 10 (slopes 0.03/0.96 for 0.3/1.1; chi^2/N 0.79). Not
 # the sampler: its best point beats the truth's ln L (the brightness search's maximum, same mesh
 # and coefficients) by 28.5 (delaunay) and 49.1 (nearest_cell) nats, against ~5 for an unbiased
-# 10-parameter likelihood, so at S/N 80 the 300-pixel mesh's discretisation, not the noise,
-# sets the error budget (the same as tests/unit/pipeline/pixelised_chain_test.cpp, which uses
+# 10-parameter likelihood, so at S/N 80 the pixelised fit's bias, not the noise, sets the error
+# budget (below: not the pixel count alone; tests/unit/pipeline/pixelised_chain_test.cpp uses
 # S/N 25 for it). 50 live points change nothing (68.7k calls: 6 of 10, +27.3 nats); 600
 # source pixels (22 x 22 magnification mesh) halve the excess (+13.4 nats; 8 of 10, the
 # Einstein radius 0.9025 [0.9003, 0.9048] and gamma1 [0.0227, 0.0293] just outside; 25k calls,
-# 241 s CPU). Hence no e2e test for it yet; `make bench` reports it.
+# 241 s CPU). `make bench` reports this configuration (the defaults).
+# A fainter source is recovered for the right reason (measured 2026-12-13, delaunay, 25 live
+# points, fit seed 1; "excess" = max ln L - ln L at the truth, k/2 = 5 expected; sum z^2 =
+# sum over the 10 parameters of ((posterior mean - truth)/sd)^2, ~10 when the bias is below
+# the statistical error; CPU = the whole fit-smooth run):
+#   peak S/N  pixels  noise seed  inside 99%  excess  sum z^2 (max |z|)  chi^2/N  calls  CPU s
+#     80        300       3         6/10      +28.5     95.3 (5.05)      0.808    28.6k   164
+#     40        300       3        10/10      +14.9      8.2 (1.83)      0.853    22.9k   116
+#     40        300       4        10/10      +10.8      7.8 (2.21)      0.872    21.2k   119
+#     40        300       5        10/10       +9.2     12.1 (2.11)      0.863    21.1k   102
+#     40        600       3         9/10      +10.3     19.9 (2.90 e1)   0.833    23.0k   257
+#     25        300       3        10/10      +12.4     12.3 (1.65)      0.880    19.1k   124
+# At S/N 80 the parameter offsets are up to 5 sd (a bias growing as S/N^2 against the errors);
+# at 40 and 25 they are within ~2 sd, 30 of 30 truths inside over three noise seeds. The excess
+# keeps a floor of ~+5-10 nats over k/2 that does not fall from S/N 40 to 25, so it is not that
+# bias (which would fall 2.6-fold); likely the likelihood's roughness as the mesh is re-traced
+# with the mass (a best point on a rough surface gains a few nats; not measured further); the
+# intervals do not show it. The 600-pixel run's e1 (0.0877 [0.0702, 0.1049] for 0.1094) is
+# likely seed 3's low e1 (0.095 in the 300-pixel run) with a narrower posterior; one seed only.
+# tests/e2e/injection_pixelised.sh is therefore peak S/N 40, 300 pixels, delaunay, 25 live
+# points (noise seed 3, ~2 min CPU).
+# At S/N 80 the bias is not the source pixel count alone (measured 2026-12-13, delaunay, 25 live
+# points; the 600-pixel row is the run above, its z's not kept):
+#   pixels  noise seed  inside 99%  excess  sum z^2 (max |z|)   chi^2/N  calls  CPU s
+#    300        3         6/10      +28.5     95.3 (5.0 e1)      0.808    28.6k   164
+#    300        4         8/10      +31.0     61.0 (5.3 cy)      0.870    27.8k   142
+#    600        3         8/10      +13.4       -                  -       25k    241
+#   1000        3         6/10      +19.2    116.0 (8.6 cy)      0.737    28.4k   723
+#   1000 nearest_cell 3   3/10      +29.0     88.4 (5.9 e2)      0.698    30.3k   559
+# The same offsets come back for both noise seeds and for 300 and 1000 pixels: lens centre
+# (-2, -3) mas (z -2.3..-3.4 and -4.4..-8.6), e2 and gamma1 low (z -1.7..-4.1), so a systematic
+# of the pixelised fit at this S/N that more pixels do not remove (the posterior narrows, the
+# offsets stay). At S/N 40 (posteriors ~3.5 times wider) the same offsets would be ~2 sd; the
+# three seeds there show centre_y -2.4, +0.7, +0.5 mas instead, so the offset itself depends on
+# the S/N (small at 40, ~3 mas at 80), as a bias from the fit's choices would. Not identified;
+# candidates: the adaptive regularisation's smoothing of the compact (r_e 0.11", n 2, 0.01"
+# core) source, the 4 x 4 sub-grid's sampling of its cusp, the mesh re-tracing with the mass.
+# The paper's choice (nearest-cell, ~1000 pixels) at S/N 80 (last row) has the same offsets and
+# more (e1, Einstein radius, gamma2 out too): its macro model is expected to be biased by
+# several sd at Table 1's S/N, with the best point ~24 nats above the truth's ln L beyond k/2,
+# the size of the paper's Delta L detection threshold (10) and of its false positives (~25), so
+# part of a subhalo's Delta L there could be this bias. This mock is smaller than Table 1's
+# (0.1" pixels, 2.2" mask), so the numbers are indicative only.
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
@@ -113,7 +157,8 @@ settings = {"schema": "sublens/simulate-settings", "version": 1,
             "image": {"pixel_scale": 0.1, "size": 50,
                       "sub_grid": int(simulation_sub_grid)},
             "psf": {"sigma": 0.1, "half_width_sigmas": 3.0},
-            "noise": {"exposure_time": 8000.0, "sky": 0.1, "peak_snr": 80.0,
+            "noise": {"exposure_time": 8000.0, "sky": 0.1,
+                      "peak_snr": float(env("INJECTION_PEAK_SNR", "80")),
                       "noise_map_from": env("INJECTION_NOISE_MAP", "expected_counts")},
             "central_image": {"radius_einstein_fraction": 0.3, "noise_factor": 10000.0}}
 json.dump(settings, open("settings.json", "w"))
