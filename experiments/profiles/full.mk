@@ -22,11 +22,13 @@ GRID_CELLS_PER_SIDE := 5
 # polish, most of them unconverged. Each cell now screens 200 subhaloes drawn from its priors
 # on the smooth macro model and runs BOBYQA (3000 calls) from the best three of those and of
 # the cell's centre at log10 m200 8, 9, 10; the baseline from the smooth fit's maximum.
-# Measured on the full-size p1/smooth eBPL grid (results/comparison/nested-cells/README.md):
-# optimised cells (before the screening) reached a higher maximum than the sampled-and-polished
-# ones in 22 of 25 cells (median +1.8 nats, up to +33), 10.8 and 6.2 nats lower in two (cells 4
-# and 20: the basin lay away from the cell's centre, which the screening was added for), in 6x
-# fewer calls (4.8 CPU minutes for the grid against ~70). The cells have no evidence (Delta ln Z).
+# Measured on the full-size p1/smooth grids (results/comparison/nested-cells/README.md): eBPL,
+# the optimised cells' maxima higher than the sampled-and-polished ones' in 22 of 25 cells
+# (median +1.8 nats), 0.03-6.7 lower in 3, max Delta L 231.3 against 214.5 in the neighbouring
+# cell, 5.9x fewer calls (4.4 CPU minutes for the grid against ~70); decomposed, 14 of 22 higher
+# but 6 lower by 1-18 nats (cells whose optimum lies far from the smooth macro model), max
+# Delta L 73.4 against 72.4. The verdicts agree; weaker cells are lower bounds. The cells
+# have no evidence (Delta ln Z).
 # For the paper's nested cells: make PROFILE=full GRID_OPTIONS='$(GRID_OPTIONS_NESTED)' ...
 GRID_OPTIONS := --half-extent 1.0 --cell-search optimise --polish-method bobyqa --polish-calls 3000 \
                 --live-points 50 --baseline-live-points 100
