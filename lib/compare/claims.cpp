@@ -159,18 +159,20 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
                            (b.truth_in_99 ? (*b.truth_in_99 ? "yes" : "no") : "not refined") + ")");
   }
   {  // C5: the decomposed model gives no false positive anywhere.
-    bool run = true, holds = true;
+    bool run = true, holds = true, contradicted = false;
     std::string evidence;
     for (const char* source : {"pixelised", "parametric"}) {
       for (int projection : {1, 2}) {
         const auto r = ours_for("decomposed", source, projection, "smooth");
         run = run && r.present;
         holds = holds && r.present && r.max_delta_logl < 5;
+        contradicted = contradicted || (r.present && !(r.max_delta_logl < 5));
         evidence += std::string(evidence.empty() ? "" : "; ") + source + " p" + std::to_string(projection) +
                     ": dL " + dl(r);
       }
     }
-    add(4, run, holds, evidence + " (each needs < 5)");
+    // "Anywhere": one false positive decides it, whether or not the other cases have run.
+    add(4, run || contradicted, holds, evidence + " (each needs < 5)");
   }
   {  // C6: the decomposed model recovers injected masses within 99%; 5e9 detected in both projections.
     bool run = true, holds = true;

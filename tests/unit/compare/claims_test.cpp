@@ -51,6 +51,13 @@ TEST(Claims, DecisionsFollowTheStatedRules) {
   write_grid(root + "/p2/smooth/ebpl-pixelised", false_positive);
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[1].status, "not reproduced");
   EXPECT_NE(report.markdown().find("| ebpl | pixelised | 1 | smooth | 21.4 |"), std::string::npos);
+  // C5 ("no false positive for either projection, with either source"): not run while every
+  // case is missing or clean, decided by one false positive however many cases have run.
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not run");
+  write_grid(root + "/p1/smooth/decomposed-parametric", flat);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not run");
+  write_grid(root + "/p1/smooth/decomposed-pixelised", false_positive);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not reproduced");
 }
 
 }  // namespace
