@@ -25,7 +25,7 @@ GRID_CELLS_PER_SIDE := 5
 # Measured on the full-size p1/smooth grids (results/comparison/nested-cells/README.md): eBPL,
 # the optimised cells' maxima higher than the sampled-and-polished ones' in 22 of 25 cells
 # (median +1.8 nats), 0.03-6.7 lower in 3, max Delta L 231.3 against 214.5 in the neighbouring
-# cell, 5.9x fewer calls (4.4 CPU minutes for the grid against ~70); decomposed, 14 of 22 higher
+# cell, 5.9x fewer calls (4.4 CPU minutes for the grid; the nested cells' CPU was not recorded, their median wall was 183 s a cell); decomposed, 14 of 22 higher
 # but 6 lower by 1-18 nats (cells whose optimum lies far from the smooth macro model), max
 # Delta L 73.4 against 72.4. The verdicts agree; weaker cells are lower bounds. The cells
 # have no evidence (Delta ln Z).

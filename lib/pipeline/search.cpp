@@ -132,17 +132,13 @@ Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<doubl
       return std::numeric_limits<double>::infinity();
     }
   };
-  Polished out;
+  auto polished = [&](const auto& run) {
+    return Polished{theta_of(run.x), -run.f, run.calls, run.converged, run.restarts};
+  };
   if (method == "bobyqa") {
     optimize::BobyqaSettings settings;
     settings.max_calls = calls;
-    const optimize::BobyqaResult run = optimize::bobyqa_unit_cube(negative_log_likelihood, unit_start, step, settings);
-    out.theta = theta_of(run.x);
-    out.log_likelihood = -run.f;
-    out.calls = run.calls;
-    out.converged = run.converged;
-    out.restarts = run.restarts;
-    return out;
+    return polished(optimize::bobyqa_unit_cube(negative_log_likelihood, unit_start, step, settings));
   }
   if (method != "nelder_mead") {
     throw core::InputError(core::Location{"", "polish_method"}, "unknown polish method", "\"" + method + "\"",
@@ -150,13 +146,17 @@ Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<doubl
   }
   optimize::NelderMeadSettings nm;
   nm.max_calls = calls;
-  const optimize::NelderMeadResult run = optimize::nelder_mead_unit_cube(negative_log_likelihood, unit_start, step, nm);
-  out.theta = theta_of(run.x);
-  out.log_likelihood = -run.f;
-  out.calls = run.calls;
-  out.converged = run.converged;
-  out.restarts = run.restarts;
-  return out;
+  return polished(optimize::nelder_mead_unit_cube(negative_log_likelihood, unit_start, step, nm));
+}
+
+// The first polish step of a parameter in the unit cube: twice its posterior sd there (at
+// most 0.1), when `posterior` (name -> {median, sd}) has it; `fallback` otherwise.
+double posterior_unit_step(const sampler::Prior& prior, const std::string& name, double value,
+                           const io::Json& posterior, double fallback) {
+  if (!posterior.is_object() || !posterior.contains(name) || !posterior[name].contains("sd")) return fallback;
+  const double median = posterior[name].value("median", value);
+  const double sd = posterior[name]["sd"].get<double>();
+  return std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
 }
 
 // Two results' adapt images are the same when their contents are (search, checksum, HDU,
@@ -361,13 +361,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     starts.push_back(std::move(theta));
   }
   for (std::size_t p = 0; p < names.size(); ++p) {
-    const io::Json& posterior = sampling.start_posterior;
-    if (posterior.is_object() && posterior.contains(names[p]) && posterior[names[p]].contains("sd")) {
-      const double median = posterior[names[p]].value("median", starts[0][p]);
-      const double sd = posterior[names[p]]["sd"].get<double>();
-      const sampler::Prior& prior = evaluator.priors[p];
-      step[p] = std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
-    }
+    step[p] = posterior_unit_step(evaluator.priors[p], names[p], starts[0][p], sampling.start_posterior, step[p]);
     if (sampling.start_steps.contains(names[p])) step[p] = sampling.start_steps[names[p]].get<double>();
   }
   auto log_likelihood_or_rejected = [&](const std::vector<double>& theta) {
@@ -639,12 +633,7 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
                             "a value for every free parameter");
     }
     theta[p] = by_name[names[p]].get<double>();
-    if (posterior.is_object() && posterior.contains(names[p]) && posterior[names[p]].contains("sd")) {
-      const double median = posterior[names[p]].value("median", theta[p]);
-      const double sd = posterior[names[p]]["sd"].get<double>();
-      const sampler::Prior& prior = evaluator->priors[p];
-      step[p] = std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
-    }
+    step[p] = posterior_unit_step(evaluator->priors[p], names[p], theta[p], posterior, step[p]);
     if (unit_steps.is_object() && unit_steps.contains(names[p])) step[p] = unit_steps[names[p]].get<double>();
   }
   double start_log_likelihood = -std::numeric_limits<double>::infinity();

@@ -279,18 +279,6 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
   s.plateau_left = r.get<std::int64_t>(); s.plateau_log_dvol = r.get<double>();
   s.failed_chains = r.get<std::int64_t>(); s.stale_proposals = r.get<std::int64_t>();
   s.wall_before = r.get<double>();
-  for (auto* list : {&s.bound, &s.uniform_bound}) {
-    const auto ellipsoids = r.get<std::int64_t>();
-    for (std::int64_t k = 0; k < ellipsoids; ++k) {
-      Vector centre = r.get_vector(d);
-      Matrix shape(d, d);
-      for (int j = 0; j < d; ++j)
-        for (int i = 0; i < d; ++i) shape(i, j) = r.get<double>();
-      list->emplace_back(std::move(centre), shape);
-    }
-  }
-  s.use_uniform = r.get<std::int64_t>() != 0;
-  s.uniform_points = r.get<std::int64_t>();
   auto read_ellipsoids = [&](std::vector<Ellipsoid>& list) {
     const auto ellipsoids = r.get<std::int64_t>();
     for (std::int64_t k = 0; k < ellipsoids; ++k) {
@@ -301,6 +289,10 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
       list.emplace_back(std::move(centre), shape);
     }
   };
+  read_ellipsoids(s.bound);
+  read_ellipsoids(s.uniform_bound);
+  s.use_uniform = r.get<std::int64_t>() != 0;
+  s.uniform_points = r.get<std::int64_t>();
   const auto labelled = version == 2 ? 0 : r.get<std::int64_t>();
   for (std::int64_t k = 0; k < labelled; ++k) s.live_cluster.push_back(static_cast<int>(r.get<std::int64_t>()));
   const auto clusters = version == 2 ? 0 : r.get<std::int64_t>();
