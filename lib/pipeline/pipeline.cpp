@@ -64,7 +64,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
       sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls",
-                                  "clustering"});
+                                  "clustering", "search", "polish_method"});
       if (sampler.has("live_points")) search.sampling.live_points = static_cast<int>(sampler.at("live_points").integer());
       search.sampling.dlogz = sampler.number_or("dlogz", search.sampling.dlogz);
       if (sampler.has("max_calls")) search.sampling.max_calls = static_cast<int>(sampler.at("max_calls").integer());
@@ -97,6 +97,28 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
         } catch (const std::exception&) {
           throw DataError(sampler.at("method").where(), "unknown sampler method", search.sampling.method,
                           "auto, uniform, slice or walk");
+        }
+      }
+      if (sampler.has("search")) {
+        search.sampling.search = sampler.at("search").string();
+        if (search.sampling.search != "nested" && search.sampling.search != "optimise") {
+          throw DataError(sampler.at("search").where(), "unknown search kind", search.sampling.search, "nested or optimise");
+        }
+      }
+      if (sampler.has("polish_method")) {
+        search.sampling.polish_method = sampler.at("polish_method").string();
+        if (search.sampling.polish_method != "nelder_mead" && search.sampling.polish_method != "bobyqa") {
+          throw DataError(sampler.at("polish_method").where(), "unknown polish method", search.sampling.polish_method,
+                          "nelder_mead or bobyqa");
+        }
+      }
+      if (search.sampling.search == "optimise") {
+        if (search.priors_from.empty()) {
+          throw DataError(node.at("sampler").where(), "an optimised search starts from an earlier search's maximum",
+                          "no priors_from", "priors_from naming an earlier search");
+        }
+        if (search.sampling.polish_calls <= 0) {
+          throw DataError(sampler.where(), "an optimised search needs a call budget", {}, "polish_calls > 0");
         }
       }
       if (search.sampling.live_points < 2) {

@@ -66,8 +66,13 @@ std::map<std::string, PosteriorEstimate> posterior_estimates(const io::JsonNode&
     const io::JsonNode entry = posterior.at(name);
     PosteriorEstimate estimate;
     estimate.median = entry.at("median").number();
-    const auto interval = entry.at("interval_68").numbers();
-    estimate.sigma = 0.5 * (interval.at(1) - interval.at(0));
+    if (entry.has("interval_68") || !entry.has("sd_carried")) {
+      const auto interval = entry.at("interval_68").numbers();
+      estimate.sigma = 0.5 * (interval.at(1) - interval.at(0));
+    } else {
+      // An optimised search's entry: the width it carried from the search before it.
+      estimate.sigma = entry.at("sd_carried").number();
+    }
     estimate.max_likelihood = entry.number_or("max_likelihood", estimate.median);
     estimates[name] = estimate;
   }

@@ -153,9 +153,12 @@ Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<doubl
 // most 0.1), when `posterior` (name -> {median, sd}) has it; `fallback` otherwise.
 double posterior_unit_step(const sampler::Prior& prior, const std::string& name, double value,
                            const io::Json& posterior, double fallback) {
-  if (!posterior.is_object() || !posterior.contains(name) || !posterior[name].contains("sd")) return fallback;
-  const double median = posterior[name].value("median", value);
-  const double sd = posterior[name]["sd"].get<double>();
+  if (!posterior.is_object() || !posterior.contains(name)) return fallback;
+  const io::Json& entry = posterior[name];
+  const char* key = entry.contains("sd") ? "sd" : "sd_carried";  // an optimised search's carried width
+  if (!entry.contains(key)) return fallback;
+  const double median = entry.value("median", value);
+  const double sd = entry[key].get<double>();
   return std::clamp(2.0 * std::abs(prior.to_unit(median + sd) - prior.to_unit(median)), 1e-7, 0.1);
 }
 
@@ -686,8 +689,35 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
     if (!model.contains("redshifts")) {
       model["redshifts"] = {{"lens", dataset.dataset->z_lens}, {"source", dataset.dataset->z_source}};
     }
-    last = run_search(search.name, model, search.sampling, likelihood_settings(pipeline, search), dataset, options,
+    SearchSampling sampling = search.sampling;
+    if (sampling.search == "optimise") {
+      // An optimised search of a chain (a mass refit of the pixelised source stage, paper §3.2
+      // searches [2] and [4]): BOBYQA or Nelder-Mead from the maximum of the search it takes
+      // its priors from, first steps twice that search's posterior sd.
+      const io::Json& previous = finished.at(search.priors_from);
+      sampling.starts = io::Json::array({max_likelihood_by_name(previous)});
+      sampling.start_posterior = previous.value("posterior", io::Json::object());
+    }
+    last = run_search(search.name, model, sampling, likelihood_settings(pipeline, search), dataset, options,
                       directory, provenance, adapt ? &*adapt : nullptr);
+    if (sampling.search == "optimise") {
+      // No posterior was sampled: the widths passed on are the previous search's, re-centred on
+      // this search's maximum (so the next search's priors are max(3 sd, floor) wide about it,
+      // as if this search had measured the same sd). Rewritten in place; idempotent on reuse.
+      const std::string previous_file = directory + "/" + search.priors_from + ".json";
+      const auto widths = posterior_estimates(io::JsonNode(finished.at(search.priors_from), previous_file));
+      for (auto& [name, entry] : last["posterior"].items()) {
+        const auto found = widths.find(name);
+        if (found == widths.end()) {
+          throw core::DataError(core::Location{previous_file, "posterior." + name},
+                                "an optimised search's parameter has no posterior width in the search it starts from");
+        }
+        const double best = entry.at("max_likelihood").get<double>();
+        entry = {{"max_likelihood", best}, {"median", best}, {"sd_carried", found->second.sigma},
+                 {"sd_carried_from", search.priors_from}};
+      }
+      io::write_json((fs::path(directory) / (search.name + ".json")).string(), last);
+    }
     finished[search.name] = last;
     if (search.name == options.stop_after) return last;
   }
@@ -717,7 +747,7 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
   for (const auto& search : pipeline.searches) {
     const io::Json& r = finished[search.name];
     chain.push_back({{"search", search.name},
-                     {"log_evidence", r.value("log_evidence", 0.0)},
+                     {"log_evidence", r.contains("log_evidence") ? r["log_evidence"] : io::Json()},
                      {"max_log_likelihood", r.value("max_log_likelihood", 0.0)},
                      {"calls", r.value("calls", 0)},
                      {"wall_s", r.value("wall_s", 0.0)}});

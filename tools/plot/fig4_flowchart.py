@@ -55,8 +55,12 @@ def main():
         ax.text(column + 0.5, 0.35, title, ha="center", va="center", fontsize=10, weight="bold")
         for row, search in enumerate(pipeline["searches"]):
             mass, source = describe_model(search["model"])
-            live = search.get("sampler", {}).get("live_points", 50)
-            lines = [search["name"], f"mass: {mass}", f"source: {source}", f"{live} live points"]
+            sampler = search.get("sampler", {})
+            if sampler.get("search") == "optimise":
+                effort = f"maximised: {sampler.get('polish_method', 'nelder_mead')}, {sampler.get('polish_calls')} calls"
+            else:
+                effort = f"{sampler.get('live_points', 50)} live points"
+            lines = [search["name"], f"mass: {mass}", f"source: {source}", effort]
             if search.get("priors_from"):
                 lines.append(f"priors from {search['priors_from']}")
             y = -row - 0.5

@@ -147,6 +147,79 @@ TEST(PixelisedChain, RecoversTheInjectedLensAndHandsOverTheAdaptImage) {
   EXPECT_EQ(copied["wall_s"], smooth["wall_s"]);
 }
 
+// An optimised mass refit (the full profile's source-stage searches [2] and [4]): BOBYQA from
+// the previous search's maximum with that search's source fixed; it reaches at least that
+// maximum, carries the previous widths re-centred on its own maximum, and the next search
+// fixes the mass there.
+TEST(PixelisedChain, OptimisedRefitStartsAtThePreviousMaximumAndCarriesItsWidths) {
+  const testing::ScratchDir scratch;
+  const imaging::Simulation mock = small_mock();
+  const std::string optimised = R"({"name": "mass_refit", "priors_from": "mass", "source_from": "mass",
+    "sampler": {"search": "optimise", "polish_method": "bobyqa", "polish_calls": 400},
+    "model": {"schema": "sublens/model", "version": 1, "mass": )" + mass(true) + R"(, "source": )" + kMagnification + "}}";
+  const std::string text = R"({"schema": "sublens/pipeline", "version": 1, "likelihood": {"mask_radius": 1.8},
+    "searches": [)" + search("mass", "", 15, true, kMagnification) + ", " + optimised + ", " +
+                           search("refit", R"("priors_from": "mass_refit", "fix": ["lens.*", "shear.*"], )", 10, true,
+                                  kMagnification) + "]}";
+  const Pipeline pipeline = Pipeline::from_json(io::parse_json(text, "chain.json"));
+  ASSERT_EQ(pipeline.searches[1].sampling.search, "optimise");
+  const DatasetRef dataset{&mock.dataset, "mock", "0123456789abcdef0123456789abcdef"};
+  RunOptions options;
+  options.seed = 5;
+  options.quiet = true;
+  options.checkpoint_seconds = 1e9;
+  const std::string dir = scratch.path().string();
+  run_pipeline(pipeline, dataset, nullptr, options, dir, io::Provenance{});
+
+  const auto nested = io::read_json(scratch.file("mass.json")).root;
+  const auto refit = io::read_json(scratch.file("mass_refit.json")).root;
+  EXPECT_EQ(refit["termination"], "optimised");
+  EXPECT_TRUE(refit["log_evidence"].is_null());
+  EXPECT_EQ(refit["model"]["source"], nested["max_likelihood_model"]["source"]);
+  for (const auto& [name, value] : refit["optimisation"]["runs"][0]["start"].items()) {
+    EXPECT_EQ(value, nested["max_likelihood"][name]) << name;
+  }
+  EXPECT_EQ(refit["optimisation"]["runs"][0]["start"].size(), 3u);
+  EXPECT_GE(refit["max_log_likelihood"].get<double>(), nested["max_log_likelihood"].get<double>() - 1e-9);
+  for (const char* name : {"lens.einstein_radius", "shear.gamma1", "shear.gamma2"}) {
+    const io::Json& entry = refit["posterior"][name];
+    const io::Json& before = nested["posterior"][name];
+    const double half_68 = 0.5 * (before["interval_68"][1].get<double>() - before["interval_68"][0].get<double>());
+    EXPECT_DOUBLE_EQ(entry["sd_carried"].get<double>(), half_68) << name;
+    EXPECT_EQ(entry["sd_carried_from"], "mass") << name;
+    EXPECT_EQ(entry["median"], entry["max_likelihood"]) << name;
+    EXPECT_EQ(entry["max_likelihood"], refit["max_likelihood"][name]) << name;
+  }
+  // The truth near the optimum: within 5 carried sd (the nested posterior's widths).
+  const std::pair<const char*, double> truth[] = {
+      {"lens.einstein_radius", kEinsteinRadius}, {"shear.gamma1", kGamma1}, {"shear.gamma2", kGamma2}};
+  for (const auto& [name, value] : truth) {
+    const io::Json& entry = refit["posterior"][name];
+    EXPECT_LE(std::abs(entry["max_likelihood"].get<double>() - value), 5.0 * entry["sd_carried"].get<double>())
+        << name << " " << entry.dump();
+  }
+  // The next search fixes the mass at the optimised maximum.
+  const auto last = io::read_json(scratch.file("refit.json")).root;
+  EXPECT_EQ(last["model"]["mass"][0]["einstein_radius"]["fixed"], refit["max_likelihood"]["lens.einstein_radius"]);
+  EXPECT_EQ(last["model"]["mass"][1]["gamma2"]["fixed"], refit["max_likelihood"]["shear.gamma2"]);
+
+  // A rerun reuses the optimised search (same starts) and rewrites nothing.
+  run_pipeline(pipeline, dataset, nullptr, options, dir, io::Provenance{});
+  EXPECT_EQ(io::read_json(scratch.file("mass_refit.json")).root["wall_s"], refit["wall_s"]);
+
+  // An optimised search needs an earlier search to start from and a call budget.
+  const std::string orphan = R"({"schema": "sublens/pipeline", "version": 1, "searches": [{"name": "o",
+    "sampler": {"search": "optimise", "polish_calls": 100}, "model": {"schema": "sublens/model", "version": 1,
+    "mass": )" + mass(true) + R"(, "source": )" + kMagnification + "}}]}";
+  EXPECT_THROW(Pipeline::from_json(io::parse_json(orphan, "p.json")), core::DataError);
+  std::string no_budget = text;
+  no_budget.replace(no_budget.find("\"polish_calls\": 400"), 19, "\"polish_calls\": 0  ");
+  EXPECT_THROW(Pipeline::from_json(io::parse_json(no_budget, "p.json")), core::DataError);
+  std::string unknown = text;
+  unknown.replace(unknown.find("\"optimise\""), 10, "\"optimize\"");
+  EXPECT_THROW(Pipeline::from_json(io::parse_json(unknown, "p.json")), core::DataError);
+}
+
 TEST(PixelisedChain, BrightnessSearchWithoutAdaptImageNamesTheSearch) {
   const testing::ScratchDir scratch;
   const imaging::Simulation mock = small_mock();
@@ -189,7 +262,15 @@ TEST(PixelisedChain, ShippedPipelinesChainTheSearchesOfPaperSection32) {
     EXPECT_EQ(s[6].source_from, s[5].name);
     EXPECT_EQ(s[7].priors_from, "mass_total");
     EXPECT_EQ(s[7].adapt_image_from, "mass_total");
+    // The source stage's mass refits [2] and [4] are maximised from the previous maximum.
+    for (std::size_t i : {2u, 4u}) {
+      EXPECT_EQ(s[i].sampling.search, "optimise") << name << " " << s[i].name;
+      EXPECT_EQ(s[i].sampling.polish_method, "bobyqa") << name << " " << s[i].name;
+      EXPECT_EQ(s[i].sampling.polish_calls, 3000) << name << " " << s[i].name;
+    }
     for (std::size_t i = 0; i < s.size(); ++i) {
+      if (i == 2 || i == 4) continue;
+      EXPECT_EQ(s[i].sampling.search, "nested") << name << " " << s[i].name;
       EXPECT_EQ(s[i].sampling.slices_per_dimension, 1.0) << name << " " << s[i].name;
       const int live = s[i].sampling.live_points;
       EXPECT_TRUE(live == 30 || live == 50) << s[i].name;

@@ -42,5 +42,26 @@ TEST(PriorPassing, RewritesMatchingNamesFixesAndKeepsFresh) {
   EXPECT_DOUBLE_EQ(out["mass"][1]["gamma1"]["fixed"].get<double>(), 0.052);         // fixed at max L
 }
 
+TEST(PriorPassing, EstimatesReadSampledIntervalsAndCarriedWidths) {
+  const io::Json result = io::Json::parse(R"({"posterior": {
+    "a": {"median": 1.0, "interval_68": [0.8, 1.4], "max_likelihood": 1.1},
+    "b": {"median": 2.0, "max_likelihood": 2.0, "sd_carried": 0.25, "sd_carried_from": "earlier"},
+    "c": {"median": 3.0, "max_likelihood": 3.0}}})");
+  io::Json readable = result;
+  readable["posterior"].erase("c");
+  const auto estimates = posterior_estimates(io::JsonNode(readable, "r.json"));
+  EXPECT_DOUBLE_EQ(estimates.at("a").sigma, 0.3);
+  EXPECT_DOUBLE_EQ(estimates.at("a").max_likelihood, 1.1);
+  EXPECT_DOUBLE_EQ(estimates.at("b").sigma, 0.25);
+  EXPECT_DOUBLE_EQ(estimates.at("b").median, 2.0);
+  // An entry with neither a sampled interval nor a carried width is refused, naming it.
+  try {
+    posterior_estimates(io::JsonNode(result, "r.json"));
+    FAIL() << "an entry without a width was read";
+  } catch (const std::exception& error) {
+    EXPECT_NE(std::string(error.what()).find("interval_68"), std::string::npos) << error.what();
+  }
+}
+
 }  // namespace
 }  // namespace sublens::pipeline
