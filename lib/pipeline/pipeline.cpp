@@ -36,7 +36,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
   for (std::size_t i = 0; i < searches.size(); ++i) {
     const io::JsonNode node = searches.at(i);
     node.reject_unknown_keys({"name", "model", "priors_from", "fix", "fresh", "sampler", "likelihood",
-                              "description", "source_from", "adapt_image_from"});
+                              "description", "source_from", "adapt_image_from", "source_overrides"});
     SearchSpec search;
     search.name = node.at("name").string();
     if (pipeline.find(search.name)) {
@@ -59,12 +59,19 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
                         "\"" + *target + "\"", "the name of an earlier search");
       }
     }
+    if (node.has("source_overrides")) {
+      search.source_overrides = node.at("source_overrides").raw();
+      if (!search.source_overrides.is_object()) {
+        throw DataError(node.at("source_overrides").where(), "source overrides must be an object of source keys");
+      }
+    }
     if (node.has("fix")) search.fix = strings(node.at("fix"));
     if (node.has("fresh")) search.fresh = strings(node.at("fresh"));
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
       sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls",
-                                  "clustering", "search", "polish_method"});
+                                  "clustering", "search", "polish_method", "start_step", "screen_draws",
+                                  "screen_parameters", "polish_starts"});
       if (sampler.has("live_points")) search.sampling.live_points = static_cast<int>(sampler.at("live_points").integer());
       search.sampling.dlogz = sampler.number_or("dlogz", search.sampling.dlogz);
       if (sampler.has("max_calls")) search.sampling.max_calls = static_cast<int>(sampler.at("max_calls").integer());
@@ -111,6 +118,27 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
           throw DataError(sampler.at("polish_method").where(), "unknown polish method", search.sampling.polish_method,
                           "nelder_mead or bobyqa");
         }
+      }
+      for (const auto& [key, target] : {std::pair<const char*, int*>{"screen_draws", &search.sampling.screen_draws},
+                                        std::pair<const char*, int*>{"polish_starts", &search.sampling.polish_starts}}) {
+        if (!sampler.has(key)) continue;
+        *target = static_cast<int>(sampler.at(key).integer());
+        if (*target < 0) throw DataError(sampler.at(key).where(), "a negative count", std::to_string(*target), "0 or more");
+      }
+      search.sampling.screen_parameters = sampler.has("screen_parameters") ? sampler.at("screen_parameters").raw()
+                                          : search.sampling.screen_draws > 0 ? io::Json::array({"*"})
+                                                                             : io::Json::array();
+      if (sampler.has("start_step")) {
+        search.start_step = sampler.at("start_step").number();
+        if (!(search.start_step > 0.0 && search.start_step <= 0.5)) {
+          throw DataError(sampler.at("start_step").where(), "a unit-cube step out of range",
+                          std::to_string(search.start_step), "in (0, 0.5]");
+        }
+      }
+      if (search.sampling.search != "optimise" &&
+          (sampler.has("start_step") || sampler.has("screen_draws") || sampler.has("polish_starts"))) {
+        throw DataError(sampler.where(), "start_step, screen_draws and polish_starts belong to an optimised search", {},
+                        "\"search\": \"optimise\"");
       }
       if (search.sampling.search == "optimise") {
         if (search.priors_from.empty()) {

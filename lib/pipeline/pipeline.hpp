@@ -51,7 +51,10 @@ struct SearchSampling {
   // A local polish from the cell's centre can miss the basin a subhalo elsewhere in the cell
   // reaches (full-size p1/smooth eBPL, cell 4: 10.8 nats short of the sampled cell).
   int screen_draws = 0;
-  io::Json screen_parameters = io::Json::array();
+  io::Json screen_parameters = io::Json::array();  // names or globs
+  // Starts polished after screening: the best this many of the starts and the draws (0: as
+  // many as `starts`).
+  int polish_starts = 0;
   // Per-cluster volumes for separated modes (sampler Settings::clustering).
   bool clustering = false;
 };
@@ -69,7 +72,14 @@ struct SearchSpec {
   // image of a brightness mesh / adaptive regularisation (pipeline/search.hpp AdaptImage).
   std::string source_from;
   std::string adapt_image_from;
+  // Keys set on the model's source after source_from (e.g. {"interpolation": "delaunay"}: an
+  // optimised mass refit on the continuous Delaunay likelihood, which a local optimiser can
+  // climb, where the nearest-cell mesh's jumps stop it within a few hundred calls).
+  io::Json source_overrides = io::Json::object();
   SearchSampling sampling;
+  // An optimised search's first step in the unit cube for every parameter (sampler
+  // "start_step"; 0: twice the previous search's posterior sd).
+  double start_step = 0.0;
   io::Json likelihood;  // per-search overrides of the pipeline's likelihood settings
 };
 

@@ -1,5 +1,7 @@
 #include "pipeline/search.hpp"
 
+#include "core/glob.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -379,13 +381,19 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   io::Json screening = io::Json();
   if (sampling.screen_draws > 0) {
     std::vector<std::size_t> screened;
+    // Entries are names or globs ("*": every free parameter); each must match one.
     for (const auto& entry : sampling.screen_parameters) {
-      const auto it = std::find(names.begin(), names.end(), entry.get<std::string>());
-      if (it == names.end()) {
-        throw core::DataError(core::Location{directory + "/" + name, "screen_parameters"},
-                              "a screened parameter is not a free parameter of the model", entry.get<std::string>());
+      const std::string pattern = entry.get<std::string>();
+      bool matched = false;
+      for (std::size_t p = 0; p < names.size(); ++p) {
+        if (!core::glob_match(pattern, names[p])) continue;
+        matched = true;
+        if (std::find(screened.begin(), screened.end(), p) == screened.end()) screened.push_back(p);
       }
-      screened.push_back(static_cast<std::size_t>(it - names.begin()));
+      if (!matched) {
+        throw core::DataError(core::Location{directory + "/" + name, "screen_parameters"},
+                              "a screened parameter is not a free parameter of the model", pattern);
+      }
     }
     sampler::Random random(search_seed(options.seed, name), sampler::StreamPurpose::kScreen, 0);
     std::vector<std::pair<double, std::vector<double>>> candidates;
@@ -398,11 +406,14 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     calls += static_cast<std::int64_t>(candidates.size());
     std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     int from_draws = 0;
-    for (std::size_t s = 0; s < starts.size(); ++s) {
+    for (std::size_t s = 0; s < std::min(candidates.size(), std::max<std::size_t>(starts.size(), sampling.polish_starts)); ++s) {
       from_draws += std::find(starts.begin(), starts.end(), candidates[s].second) == starts.end();
     }
+    const std::size_t keep = std::min(candidates.size(), sampling.polish_starts > 0
+                                                             ? static_cast<std::size_t>(sampling.polish_starts)
+                                                             : starts.size());
     std::vector<std::vector<double>> chosen;
-    for (std::size_t s = 0; s < starts.size(); ++s) chosen.push_back(candidates[s].second);
+    for (std::size_t s = 0; s < keep; ++s) chosen.push_back(candidates[s].second);
     starts = std::move(chosen);
     screening = {{"draws", sampling.screen_draws}, {"parameters", sampling.screen_parameters},
                  {"starts_from_draws", from_draws}, {"best_log_likelihood", candidates[0].first}};
@@ -411,9 +422,11 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   double best_log_likelihood = -std::numeric_limits<double>::infinity();
   io::Json runs = io::Json::array();
   for (std::size_t s = 0; s < starts.size(); ++s) {
+    const double start_log_likelihood = log_likelihood_or_rejected(starts[s]);
     const Polished polished = polish_maximum(evaluator, starts[s], step, sampling.polish_calls, sampling.polish_method);
-    calls += polished.calls;
-    runs.push_back({{"max_log_likelihood", std::isfinite(polished.log_likelihood) ? io::Json(polished.log_likelihood) : io::Json()},
+    calls += polished.calls + 1;
+    runs.push_back({{"start_log_likelihood", std::isfinite(start_log_likelihood) ? io::Json(start_log_likelihood) : io::Json()},
+                    {"max_log_likelihood", std::isfinite(polished.log_likelihood) ? io::Json(polished.log_likelihood) : io::Json()},
                     {"calls", polished.calls},
                     {"converged", polished.converged},
                     {"restarts", polished.restarts},
@@ -458,6 +471,8 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     result["sampler"]["requested_screen_draws"] = sampling.screen_draws;
     result["sampler"]["requested_screen_parameters"] = sampling.screen_parameters;
   }
+  if (!sampling.start_steps.empty()) result["sampler"]["requested_start_steps"] = sampling.start_steps;
+  if (sampling.polish_starts > 0) result["sampler"]["requested_polish_starts"] = sampling.polish_starts;
   write_best_fit(evaluator, best, name, dataset, options, directory, provenance, adapt_json, result);
   io::write_json(result_path.string(), result);
   return result;
@@ -492,7 +507,12 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("requested_polish_method", std::string("nelder_mead")) == sampling.polish_method &&
         root["sampler"].value("requested_search", std::string("nested")) == sampling.search &&
         (sampling.search == "nested" || (root["sampler"].value("requested_starts", io::Json()) == sampling.starts &&
-                                         root["sampler"].value("requested_screen_draws", 0) == sampling.screen_draws)) &&
+                                         root["sampler"].value("requested_screen_draws", 0) == sampling.screen_draws &&
+                                         root["sampler"].value("requested_screen_parameters", io::Json::array()) ==
+                                             (sampling.screen_draws > 0 ? sampling.screen_parameters : io::Json::array()) &&
+                                         root["sampler"].value("requested_start_steps", io::Json::object()) ==
+                                             (sampling.start_steps.empty() ? io::Json::object() : sampling.start_steps) &&
+                                         root["sampler"].value("requested_polish_starts", 0) == sampling.polish_starts)) &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
         same_adapt_image(root.contains("adapt_image") ? root["adapt_image"] : io::Json(), adapt_json)) {
       return root;
@@ -684,6 +704,7 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
     if (!search.source_from.empty()) {
       model["source"] = finished.at(search.source_from).at("max_likelihood_model").at("source");
     }
+    for (const auto& [key, value] : search.source_overrides.items()) model["source"][key] = value;
     std::optional<AdaptImage> adapt;
     if (!search.adapt_image_from.empty()) adapt = read_adapt_image(search.adapt_image_from, directory);
     if (!model.contains("redshifts")) {
@@ -696,7 +717,16 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
       // its priors from, first steps twice that search's posterior sd.
       const io::Json& previous = finished.at(search.priors_from);
       sampling.starts = io::Json::array({max_likelihood_by_name(previous)});
-      sampling.start_posterior = previous.value("posterior", io::Json::object());
+      if (search.start_step > 0) {
+        // One unit-cube first step for every parameter: the previous posterior's sd can be far
+        // smaller than the distance to this search's maximum (a pixelised source after a
+        // parametric one: 70 sd in e1 on p1/smooth), and BOBYQA's trust region then shrinks
+        // on the nearest-cell mesh's jumps before it gets there.
+        sampling.start_steps = io::Json::object();
+        for (const auto& [key, value] : sampling.starts[0].items()) sampling.start_steps[key] = search.start_step;
+      } else {
+        sampling.start_posterior = previous.value("posterior", io::Json::object());
+      }
     }
     last = run_search(search.name, model, sampling, likelihood_settings(pipeline, search), dataset, options,
                       directory, provenance, adapt ? &*adapt : nullptr);

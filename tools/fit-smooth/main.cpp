@@ -66,8 +66,10 @@ int main(int argc, char** argv) {
     pipeline::DatasetRef ref{&dataset, dataset_path, dataset_file.sha256()};
     const io::Json smooth = pipeline::run_pipeline(pipeline, ref, stellar_node ? &*stellar_node : nullptr, options,
                                                    directory, tool.provenance());
+    const io::Json& evidence = smooth["log_evidence"];  // null after an optimised search
     tool.progress("max ln L " + core::to_string_exact(smooth["max_log_likelihood"].get<double>()) + ", ln Z " +
-                  core::to_string_exact(smooth["log_evidence"].get<double>()) + "; wrote " + directory + "/" +
+                  (evidence.is_number() ? core::to_string_exact(evidence.get<double>()) : std::string("none (optimised)")) +
+                  "; wrote " + directory + "/" +
                   (options.stop_after.empty() ? std::string("smooth") : options.stop_after) + ".json");
   });
 }

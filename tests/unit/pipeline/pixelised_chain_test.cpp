@@ -155,6 +155,7 @@ TEST(PixelisedChain, OptimisedRefitStartsAtThePreviousMaximumAndCarriesItsWidths
   const testing::ScratchDir scratch;
   const imaging::Simulation mock = small_mock();
   const std::string optimised = R"({"name": "mass_refit", "priors_from": "mass", "source_from": "mass",
+    "source_overrides": {"interpolation": "nearest_cell"},
     "sampler": {"search": "optimise", "polish_method": "bobyqa", "polish_calls": 400},
     "model": {"schema": "sublens/model", "version": 1, "mass": )" + mass(true) + R"(, "source": )" + kMagnification + "}}";
   const std::string text = R"({"schema": "sublens/pipeline", "version": 1, "likelihood": {"mask_radius": 1.8},
@@ -175,12 +176,19 @@ TEST(PixelisedChain, OptimisedRefitStartsAtThePreviousMaximumAndCarriesItsWidths
   const auto refit = io::read_json(scratch.file("mass_refit.json")).root;
   EXPECT_EQ(refit["termination"], "optimised");
   EXPECT_TRUE(refit["log_evidence"].is_null());
-  EXPECT_EQ(refit["model"]["source"], nested["max_likelihood_model"]["source"]);
+  // The previous search's source, but for the overridden key.
+  io::Json expected_source = nested["max_likelihood_model"]["source"];
+  EXPECT_EQ(expected_source["interpolation"], "delaunay");
+  expected_source["interpolation"] = "nearest_cell";
+  EXPECT_EQ(refit["model"]["source"], expected_source);
   for (const auto& [name, value] : refit["optimisation"]["runs"][0]["start"].items()) {
     EXPECT_EQ(value, nested["max_likelihood"][name]) << name;
   }
   EXPECT_EQ(refit["optimisation"]["runs"][0]["start"].size(), 3u);
-  EXPECT_GE(refit["max_log_likelihood"].get<double>(), nested["max_log_likelihood"].get<double>() - 1e-9);
+  // It climbs from its start (on the overridden, nearest-cell likelihood: not comparable with
+  // the Delaunay search's maximum).
+  EXPECT_GE(refit["max_log_likelihood"].get<double>(),
+            refit["optimisation"]["runs"][0]["start_log_likelihood"].get<double>() - 1e-9);
   for (const char* name : {"lens.einstein_radius", "shear.gamma1", "shear.gamma2"}) {
     const io::Json& entry = refit["posterior"][name];
     const io::Json& before = nested["posterior"][name];
