@@ -559,6 +559,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.label = name;
   settings.checkpoint_path = (fs::path(directory) / (name + ".checkpoint")).string();
   settings.checkpoint_seconds = options.checkpoint_seconds;
+  settings.replace_stale_checkpoint = true;  // this search reruns because its inputs changed
 
   if (sampling.search == "optimise") {
     return optimise_search(name, *evaluator, sampling, likelihood_settings, dataset, options, directory, provenance,

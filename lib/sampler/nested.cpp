@@ -244,7 +244,7 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
                     f.seed == expected.seed && f.dlogz == expected.dlogz &&
                     f.prior_probe == expected.prior_probe;
   if (!same) {
-    throw core::DataError(core::Location{path, {}},
+    throw StaleCheckpoint(core::Location{path, {}},
                           "the checkpoint belongs to a different run configuration",
                           "K " + std::to_string(f.live_points) + ", " +
                               std::to_string(f.free_dim) + " free parameters, seed " +
@@ -386,8 +386,18 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   RunState state;
   bool resumed = false;
   if (!settings.checkpoint_path.empty() && std::filesystem::exists(settings.checkpoint_path)) {
-    state = read_checkpoint(settings.checkpoint_path, fingerprint);
-    resumed = true;
+    try {
+      state = read_checkpoint(settings.checkpoint_path, fingerprint);
+      resumed = true;
+    } catch (const StaleCheckpoint& stale) {
+      if (!settings.replace_stale_checkpoint) throw;
+      const std::string aside = settings.checkpoint_path + ".stale";
+      std::filesystem::rename(settings.checkpoint_path, aside);
+      std::cerr << settings.label << ": " << settings.checkpoint_path
+                << " was written for another configuration; moved to " << aside << ", starting afresh" << std::endl;
+    }
+  }
+  if (resumed) {
     if (!settings.quiet) {
       std::cerr << settings.label << ": resuming from " << settings.checkpoint_path << " at iteration "
                 << state.iterations << " (" << state.calls << " calls)" << std::endl;

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "io/json.hpp"
 #include "io/provenance.hpp"
 #include "sampler/cluster.hpp"
@@ -33,6 +34,12 @@ namespace sublens::sampler {
 enum class Method { kAuto, kUniform, kSlice, kWalk };
 std::string method_name(Method method);
 Method parse_method(const std::string& name);  // "auto", "uniform", "slice", "walk"
+
+// A checkpoint written by another configuration (Settings::replace_stale_checkpoint).
+class StaleCheckpoint : public core::DataError {
+ public:
+  using core::DataError::DataError;
+};
 
 struct Settings {
   int live_points = 50;  // K
@@ -94,6 +101,11 @@ struct Settings {
   double checkpoint_seconds = 60.0;
   std::int64_t checkpoint_iterations = 0;
   bool keep_checkpoint = false;
+  // A checkpoint of another configuration (other priors, live points, seed...) is an error
+  // unless this is set: it is then moved aside to <path>.stale (a message on stderr) and the
+  // run starts afresh. The pipeline's searches set it: a search reruns only when its inputs
+  // changed, and then its old checkpoint can never be resumed.
+  bool replace_stale_checkpoint = false;
   // Progress on stderr every progress_seconds unless quiet; lines start with label.
   bool quiet = false;
   std::string label = "sampler";

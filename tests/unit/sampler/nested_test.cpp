@@ -205,9 +205,25 @@ TEST(SamplerNested, CheckpointOfAnotherConfigurationIsRefused) {
   s.keep_checkpoint = true;
   run_nested(priors, log_l, s);
   s.seed = 5;
-  EXPECT_THROW(run_nested(priors, log_l, s), core::DataError);
+  EXPECT_THROW(run_nested(priors, log_l, s), StaleCheckpoint);
+  // Asked to, a run moves a stale checkpoint aside and gives the fresh run's result.
+  Settings fresh = s;
+  fresh.checkpoint_path = dir.file("fresh.ckpt");
+  const Result reference = run_nested(priors, log_l, fresh);
+  s.replace_stale_checkpoint = true;
+  const Result replaced = run_nested(priors, log_l, s);
+  EXPECT_EQ(replaced.log_z, reference.log_z);
+  EXPECT_EQ(replaced.calls, reference.calls);
+  EXPECT_TRUE(std::filesystem::exists(s.checkpoint_path + ".stale"));
+  // A corrupt file is never "stale": it stays an error.
   io::write_text_atomic(s.checkpoint_path, "garbage");
   EXPECT_THROW(run_nested(priors, log_l, s), core::DataError);
+  try {
+    run_nested(priors, log_l, s);
+  } catch (const StaleCheckpoint&) {
+    ADD_FAILURE() << "a corrupt checkpoint was taken for a stale one";
+  } catch (const core::DataError&) {
+  }
 }
 
 TEST(SamplerNested, WritesSamplesFitsAndSummaryJson) {
