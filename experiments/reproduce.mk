@@ -24,6 +24,7 @@
 #   make p1 / make p2      one projection (of PROFILE, default quick)
 #   make report            the report of PROFILE (full: paper/report.md)
 #   make timings           the step timings of PROFILE
+#   make budget            the whole DAG's CPU projected from the steps measured so far
 #   make <any target>      e.g. make PROFILE=full results/p1/m5e9/ebpl-pixelised/grid.json
 # make -jN runs grid cells, fits and projections in parallel.
 
@@ -274,6 +275,13 @@ $(R)/timings.md: $(R)/claims.json $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/
 	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) -o $(TMP)
 	mv -f $(TMP) $@
 
+# The whole DAG's CPU projected from the steps measured so far (any time, on partial results):
+# make PROFILE=full budget -> results/budget.md.
+budget:
+	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) -o $(R)/.tmp.budget.md \
+	  --project "$(RUN_PROJECTIONS)" "$(RUN_DATASETS)" "$(RUN_FITS)" $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) ))
+	mv -f $(R)/.tmp.budget.md $(R)/budget.md
+
 # The report: every number read from $(R) by tools/report/make_report.py, never typed.
 $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/make_report.py \
     $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
@@ -283,7 +291,7 @@ $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) too
 	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) -o $(TMP)
 	mv -f $(TMP) $@
 
-.PHONY: experiments quick reproduce p1 p2 report timings claims figures
+.PHONY: experiments quick reproduce p1 p2 report timings claims figures budget
 # Everything of PROFILE.
 experiments: $(REPORT)
 claims: $(R)/claims.json

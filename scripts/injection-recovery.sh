@@ -24,7 +24,8 @@
 # 1 +- 3 sqrt(2/N). Prints one JSON line (stdout) and the table (stderr); exits 1 when the
 # recovery fails and INJECTION_CHECK=1 (the tests), 0 otherwise (the benchmark reports).
 #
-# Small configuration: a 50 x 50 image at 0.1" with Table 1's noise (S/N 80), a 2.2" mask.
+# Small configuration: a 50 x 50 image at 0.1" with Table 1's noise (S/N 80), a 2.2" mask
+# (INJECTION_SIZE, INJECTION_PIXEL_SCALE, INJECTION_MASK_RADIUS; Table 1's: 120, 0.05, 3.0).
 # Knobs (environment): INJECTION_LIVE_POINTS (50), INJECTION_SLICES (0: one slice per free
 # parameter), INJECTION_SUB_GRID (2; the simulation uses the same sub-grid as the fit unless
 # INJECTION_SIMULATION_SUB_GRID says otherwise), INJECTION_NOISE_MAP (expected_counts),
@@ -154,7 +155,7 @@ settings = {"schema": "sublens/simulate-settings", "version": 1,
             "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30.0,
                        "intensity": 2.0, "effective_radius": 0.11, "sersic_index": 2.0,
                        "radius_break": 0.01, "gamma": 0.0, "alpha": 2.0},
-            "image": {"pixel_scale": 0.1, "size": 50,
+            "image": {"pixel_scale": float(env("INJECTION_PIXEL_SCALE", "0.1")), "size": int(env("INJECTION_SIZE", "50")),
                       "sub_grid": int(simulation_sub_grid)},
             "psf": {"sigma": 0.1, "half_width_sigmas": 3.0},
             "noise": {"exposure_time": 8000.0, "sky": 0.1,
@@ -181,7 +182,7 @@ def sampler_settings(live_points):
 live_points = int(env("INJECTION_LIVE_POINTS", "50"))
 def pipeline(mass):
     return {"schema": "sublens/pipeline", "version": 1,
-            "likelihood": {"mask_radius": 2.2, "sub_grid": fit_sub_grid},
+            "likelihood": {"mask_radius": float(env("INJECTION_MASK_RADIUS", "2.2")), "sub_grid": fit_sub_grid},
             "searches": [{"name": "injection", "sampler": sampler_settings(live_points),
                           "model": {"schema": "sublens/model", "version": 1, "mass": mass + [shear_prior],
                                     "source": source}}]}
@@ -222,7 +223,7 @@ def pixelised_pipeline():
         searches.append(search("refit", [ebpl_prior, shear_prior], brightness, mesh_live,
                                priors_from="injection", fix=["lens.*", "shear.*"], adapt_image_from="injection"))
     return {"schema": "sublens/pipeline", "version": 1,
-            "likelihood": {"mask_radius": 2.2, "sub_grid": fit_sub_grid}, "searches": searches}
+            "likelihood": {"mask_radius": float(env("INJECTION_MASK_RADIUS", "2.2")), "sub_grid": fit_sub_grid}, "searches": searches}
 if case in ("ebpl", "ebpl-pixelised"):
     json.dump(model([true_lens, shear]), open("lens.json", "w"))
     json.dump(pipeline([ebpl_prior]) if case == "ebpl" else pixelised_pipeline(), open("pipeline.json", "w"))

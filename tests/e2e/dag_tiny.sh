@@ -66,6 +66,18 @@ if [[ -x /usr/bin/time ]]; then
     || fail "timings.md lacks the CPU time of the cells"
 fi
 grep -qE "^\| C1 .*\| (reproduced|not reproduced|not run) \|" "$results/report.md" || fail "report.md has no claims table"
+# make budget projects the DAG's CPU from the measured steps: every kind of this profile's
+# DAG is measured (the tiny run made them all), and the total is the sum of its rows.
+dag budget >"$work/budget.log" 2>&1 || { tail -5 "$work/budget.log"; fail "make budget failed"; }
+grep -q "^| grid cell ebpl-parametric | 18 | 18 |" "$results/budget.md" || fail "budget.md does not count the 2 x 9 eBPL cells"
+grep -q "not measured" "$results/budget.md" && fail "budget.md has unmeasured steps after a complete run"
+"$PYTHON" - "$results/budget.md" <<'PY' || fail "budget.md's projected total is not the sum of its rows"
+import re, sys
+text = open(sys.argv[1]).read()
+total = float(re.search(r"Projected total: ([0-9.]+) CPU s", text).group(1))
+rows = [float(m.group(1)) for m in re.finditer(r"^\| [^|]+ \| \d+ \| \d+ \| [0-9.]+ \| ([0-9.]+) \|", text, re.M)]
+sys.exit(not rows or abs(sum(rows) - total) > 0.5 * len(rows) + 1)
+PY
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
   fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"
 fi

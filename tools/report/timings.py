@@ -71,8 +71,8 @@ def collect(results):
                 path = os.path.join(folder, name)
                 wall, rss, command, cpu = parse(path)
                 target = os.path.relpath(path[: -len(".time")], results)
-                steps.append({"target": target, "kind": kind_of(command), "wall_s": wall, "max_rss_kb": rss,
-                              "cpu_s": cpu})
+                steps.append({"target": target, "kind": kind_of(command), "budget_kind": budget_kind(command),
+                              "wall_s": wall, "max_rss_kb": rss, "cpu_s": cpu})
     return steps
 
 
@@ -104,12 +104,115 @@ def markdown(steps, profile):
     return "\n".join(out)
 
 
+def budget_kind(command):
+    """A finer kind for the projection: which fit chain a step belongs to."""
+    words = command.split()
+    tool = words[0] if words else "?"
+    def option(flag):
+        return words[words.index(flag) + 1] if flag in words and words.index(flag) + 1 < len(words) else None
+    def chain(path_suffix):
+        # .../<model>-<source>/<file>: the chain folder of the input (grid-search, refine).
+        for word in words[1:]:
+            if word.endswith(path_suffix):
+                return os.path.basename(os.path.dirname(word))
+        return "?"
+    if tool == "fit-smooth":
+        stop = option("--stop-after")
+        if stop == "source_parametric":
+            return "first search (per dataset)"
+        if stop:
+            return "pixelised source stage (per dataset)"
+        return f"smooth fit {option('--model')}-{option('--source')}"
+    if tool == "grid-search":
+        for flag, name in (("--baseline", "baseline"), ("--cell", "cell"), ("--collect", "collect")):
+            if flag in words:
+                return f"grid {name} {chain('/smooth.json')}"
+    if tool == "refine":
+        return f"refine {chain('/grid.json')}"
+    return kind_of(command)
+
+
+def projection_markdown(steps, results, projections, datasets, fits, cells):
+    """The whole DAG's CPU projected from the measured medians (issue 9 item 7, until make
+    reproduce is run whole): every step kind's median CPU (wall where CPU was not recorded)
+    times its count in the DAG (a step that reused a finished result counts as measured: its
+    time is short, so rerun such steps' results or read the medians with care); refines count only where the grid's max Delta L > 5 (unknown grids: assumed)."""
+    groups = {}
+    for step in steps:
+        # Only the DAG's own steps (not results/comparison/ or other side runs).
+        if step["target"].split(os.sep)[0] not in set(projections) | {"galaxy"}:
+            continue
+        seconds = step["cpu_s"] if step.get("cpu_s") is not None else step["wall_s"]
+        groups.setdefault(step["budget_kind"], []).append((seconds, step.get("cpu_s") is None))
+    n_sets = len(projections) * len(datasets)
+    counts = {"galaxy": 1, "kappa-map": len(projections), "mge-fit": 2 * len(projections),
+              "fit-light": len(projections), "simulate": n_sets, "first search (per dataset)": n_sets}
+    if any(f.endswith("pixelised") for f in fits):
+        counts["pixelised source stage (per dataset)"] = n_sets
+    refines = {}
+    for fit in fits:
+        counts[f"smooth fit {fit}"] = n_sets
+        counts[f"grid baseline {fit}"] = n_sets
+        counts[f"grid cell {fit}"] = n_sets * cells
+        counts[f"grid collect {fit}"] = n_sets
+        needed = 0
+        for p in projections:
+            for d in datasets:
+                path = os.path.join(results, p, d, fit, "grid.json")
+                try:
+                    with open(path) as handle:
+                        needed += json.load(handle)["max"]["delta_log_likelihood"] > 5
+                except (OSError, KeyError, ValueError):
+                    needed += 1
+        counts[f"refine {fit}"] = needed
+        refines[fit] = needed
+    def median(values):
+        values = sorted(values)
+        n = len(values)
+        return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
+    # A kind with no measured step borrows the median of the same step for the other model
+    # with the same source (marked), else stays unknown.
+    rows, total, unknown = [], 0.0, []
+    for kind, count in counts.items():
+        measured = groups.get(kind, [])
+        note = ""
+        if not measured:
+            for other in ("ebpl", "decomposed"):
+                for this in ("ebpl", "decomposed"):
+                    if this in kind and other != this and groups.get(kind.replace(this, other)):
+                        measured = groups[kind.replace(this, other)]
+                        note = f"as {kind.replace(this, other)}"
+        if not measured:
+            rows.append(f"| {kind} | {count} | 0 | - | - | not measured |")
+            if count:
+                unknown.append(kind)
+            continue
+        m = median([v for v, _ in measured])
+        wall_only = any(w for _, w in measured)
+        total += m * count
+        rows.append(f"| {kind} | {count} | {len(measured)} | {m:.1f} | {m * count:.0f} | "
+                    f"{'; '.join(x for x in (note, 'wall, not CPU, for some' if wall_only else '') if x)} |")
+    out = [f"## Projected CPU of the whole DAG ({len(projections)} projections x {len(datasets)} datasets x "
+           f"{len(fits)} fits, {cells} cells a grid)", "",
+           "From the medians of the steps measured so far (CPU where recorded); refines only where the "
+           "grid's max Delta L > 5 (" + ", ".join(f"{f} {n}" for f, n in refines.items()) +
+           "; a grid not yet made counts as refined).", "",
+           f"Projected total: {total:.0f} CPU s ({total / 3600:.1f} CPU h); on 2 cores at least "
+           f"{total / 7200:.1f} h of wall clock" + (f"; not measured at all: {', '.join(unknown)}" if unknown else "") + ".",
+           "", "| step | count in the DAG | measured | median [s] | projected [s] | note |",
+           "| --- | ---: | ---: | ---: | ---: | --- |"] + rows + [""]
+    return "\n".join(out)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("results", help="the DAG's results folder")
     parser.add_argument("--profile", default="?", help="profile name for the title")
     parser.add_argument("--json", help="also write the steps as JSON here")
     parser.add_argument("-o", "--output", required=True, help="markdown file to write")
+    parser.add_argument("--project", nargs=4, metavar=("PROJECTIONS", "DATASETS", "FITS", "CELLS"),
+                        help="also project the whole DAG's CPU from the measured medians: space-separated "
+                             "lists (\"p1 p2\" \"smooth m5e8 m5e9\" \"ebpl-pixelised ...\") and the cells a grid")
     args = parser.parse_args()
     if not os.path.isdir(args.results):
         fail(f"{args.results}: not a folder")
@@ -117,6 +220,13 @@ def main():
     if not steps:
         fail(f"{args.results}: no *.time files (run the DAG first)")
     text = markdown(steps, args.profile)
+    if args.project:
+        projections, datasets, fits, cells = args.project
+        try:
+            cells = int(cells)
+        except ValueError:
+            fail(f"--project CELLS: expected an integer, got {cells!r}")
+        text += "\n" + projection_markdown(steps, args.results, projections.split(), datasets.split(), fits.split(), cells)
     with open(args.output, "w") as handle:
         handle.write(text)
     if args.json:
