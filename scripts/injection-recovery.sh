@@ -23,6 +23,8 @@
 # Then every free parameter's truth must lie inside its 99% interval and chi^2/N inside
 # 1 +- 3 sqrt(2/N). Prints one JSON line (stdout) and the table (stderr); exits 1 when the
 # recovery fails and INJECTION_CHECK=1 (the tests), 0 otherwise (the benchmark reports).
+# INJECTION_CRITERION (decomposed only): marginal (the default: every truth inside its 99%
+# interval) or likelihood (chi^2/N and the truth's ln L decide; below).
 #
 # Small configuration: a 50 x 50 image at 0.1" with Table 1's noise (S/N 80), a 2.2" mask
 # (INJECTION_SIZE, INJECTION_PIXEL_SCALE, INJECTION_MASK_RADIUS; Table 1's: 120, 0.05, 3.0).
@@ -70,8 +72,15 @@
 # unit prior is e^3.6 at equal peak likelihood), with ln L at the truth typical (9.6 below the
 # maximum). Clustering the live points (sampler Settings::clustering, "clustering": true here
 # with INJECTION_CLUSTERING=1) does not apply: at 100 live points Psi is one continuous ridge
-# (0.96-1.18), not two separated modes. So only the eBPL case is a test (tests/e2e/injection_ebpl.sh);
-# `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
+# (0.96-1.18), not two separated modes. Table 1's size does not change it (measured
+# 2026-12-13: INJECTION_SIZE=120 INJECTION_PIXEL_SCALE=0.05 INJECTION_MASK_RADIUS=3.0, 100 live
+# points, noise seed 4: 488k calls, 630 s CPU, chi^2/N 0.989, 12 of 17 inside 99%: dark
+# centre_y, e2 and kappa_s, gamma1 and the source's e2 out, the same directions; ln L at the
+# truth 5.4 below the maximum, ~8.5 expected). So the eBPL case is tested on its marginal
+# intervals (tests/e2e/injection_ebpl.sh) and the decomposed case on the likelihood
+# (INJECTION_CRITERION=likelihood, tests/e2e/injection_decomposed.sh: chi^2/N in the band and
+# ln L at the truth within half the chi^2_k 99% quantile of the maximum, the marginal misses
+# reported); `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
 # parameter when INJECTION_SLICES is 0; INJECTION_PSI_PRIOR "low,high" the stars'
 # mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes.
 # The pixelised case at Table 1's S/N 80 is not recovered (measured 2026-12-13, 25 live points
@@ -136,6 +145,7 @@ set -uo pipefail
 case_name="${1:?usage: injection-recovery.sh ebpl|decomposed|ebpl-pixelised WORKDIR}"
 work="${2:?usage: injection-recovery.sh ebpl|decomposed|ebpl-pixelised WORKDIR}"
 bin="${SUBLENS_BIN:?SUBLENS_BIN must name the bin/ folder}"
+export SUBLENS_BIN="$bin"
 python="${PYTHON:-/usr/bin/python3}"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 [[ "$case_name" == ebpl || "$case_name" == decomposed || "$case_name" == ebpl-pixelised ]] \
@@ -326,6 +336,50 @@ for name, entry in result["posterior"].items():
           f"99% [{lo:+.5f}, {hi:+.5f}] {'ok' if inside else 'OUTSIDE'}", file=sys.stderr)
     if not inside:
         failures.append(name)
+# The likelihood at the truth (the decomposed case): the same search with every parameter
+# fixed at its true value but Psi, which keeps a box of +-1e-5 about it (the stellar entry
+# needs one free parameter). max ln L - that is ~ k/2 for an unbiased likelihood and a sampler
+# that found the maximum; above half the chi^2_k 99% quantile the fit is wrong (a likelihood
+# that differs from the simulation's, or a missed mode), whatever the marginal intervals say.
+truth_excess = None
+if case == "decomposed":
+    import subprocess
+    pipeline = json.load(open("pipeline.json"))
+    search = pipeline["searches"][0]
+    model = search["model"]
+    for profile in model["mass"] + [model["source"]]:
+        name = profile.get("name")
+        for key in list(profile):
+            if key in ("type", "name"):
+                continue
+            if key == "centre":
+                profile[key] = [truth[name + ".centre_x"], truth[name + ".centre_y"]]
+            elif key == "mass_to_light":
+                t = truth["stars.mass_to_light"]
+                profile[key] = {"uniform": [t - 1e-5, t + 1e-5]}
+            else:
+                profile[key] = truth[name + "." + key]
+    search["sampler"] = {"live_points": 10, "dlogz": 0.5}
+    json.dump(pipeline, open("truth-pipeline.json", "w"))
+    subprocess.run([os.path.join(os.environ["SUBLENS_BIN"], "fit-smooth"), "data.fits", "--model", "decomposed",
+                    "--source", "parametric", "--stellar", "stars.json", "--pipeline", "truth-pipeline.json", "-q",
+                    "-o", "truth-fit"], check=True)
+    truth_log_likelihood = json.load(open("truth-fit/smooth.json"))["max_log_likelihood"]
+    truth_excess = result["max_log_likelihood"] - truth_log_likelihood
+    k = len(rows)
+    # chi^2_k 99% quantile (Wilson-Hilferty; 33.4 for k = 17, exact 33.41).
+    quantile = k * (1 - 2 / (9 * k) + 2.3263 * math.sqrt(2 / (9 * k))) ** 3
+    print(f"  max ln L {result['max_log_likelihood']:.2f}, ln L at the truth {truth_log_likelihood:.2f} "
+          f"(difference {truth_excess:+.2f}; ~{k / 2:.1f} expected, at most {quantile / 2:.1f} at 99%)", file=sys.stderr)
+    if os.environ.get("INJECTION_CRITERION", "marginal") == "likelihood":
+        # Only the fit's quality and the truth's likelihood decide; the marginal intervals are
+        # reported (the decomposed posterior's mass lies along a ridge away from the truth).
+        marginal = [f for f in failures if f in truth]
+        failures = [f for f in failures if f not in truth]
+        if marginal:
+            print("  outside their marginal 99% intervals (reported, not failed): " + ", ".join(marginal), file=sys.stderr)
+        if truth_excess > quantile / 2:
+            failures.append(f"ln L at the truth {truth_excess:.2f} below the maximum (at most {quantile / 2:.1f})")
 sampler = json.load(open("fit/injection.json")).get("sampler", {})
 user, system, wall = (float(v) for v in open("cpu.txt").read().split()[-3:])
 searches = [{"search": s["search"], "calls": s["calls"], "wall_s": s["wall_s"]} for s in result.get("chain", [])]
@@ -337,6 +391,10 @@ line = {"name": f"injection/{case.replace('-', '_')}" + ("" if pixelised else "_
         "log_evidence": result.get("log_evidence"), "log_evidence_error": result.get("log_evidence_error"),
         "clustering": os.environ.get("INJECTION_CLUSTERING", "0") == "1",
         "recovered": not failures, "table": rows}
+if truth_excess is not None:
+    line["max_log_likelihood"] = result["max_log_likelihood"]
+    line["log_likelihood_at_truth"] = result["max_log_likelihood"] - truth_excess
+    line["criterion"] = os.environ.get("INJECTION_CRITERION", "marginal")
 if pixelised:
     pipeline = json.load(open("pipeline.json"))
     line["searches"] = searches
