@@ -203,7 +203,8 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     double median = 0;
     if (!ratios.empty()) {
       std::sort(ratios.begin(), ratios.end());
-      median = ratios[ratios.size() / 2];
+      const std::size_t half = ratios.size() / 2;
+      median = ratios.size() % 2 ? ratios[half] : 0.5 * (ratios[half - 1] + ratios[half]);
     }
     const bool run = !ratios.empty() && p2.present;
     add(6, run, run && median >= 10 && p2.max_delta_logl > 10,

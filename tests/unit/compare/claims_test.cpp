@@ -60,5 +60,30 @@ TEST(Claims, DecisionsFollowTheStatedRules) {
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not reproduced");
 }
 
+TEST(Claims, ParametricToPixelisedRatioIsTheMedianOverPairs) {
+  testing::ScratchDir dir;
+  const std::string root = dir.path().string();
+  const auto paper = io::read_json(testing::shared_reference("../paper/paper-values.json"));
+  auto grid_with_max = [](double value) {
+    std::vector<double> cells(25, 0.0);
+    cells[12] = value;
+    return cells;
+  };
+  // Two pairs, ratios 20 (p1) and 4 (p2): the median is their mean, 12, not the larger one.
+  write_grid(root + "/p1/smooth/ebpl-pixelised", grid_with_max(10.0));
+  write_grid(root + "/p1/smooth/ebpl-parametric", grid_with_max(200.0));
+  write_grid(root + "/p2/smooth/ebpl-pixelised", grid_with_max(8.0));
+  write_grid(root + "/p2/smooth/ebpl-parametric", grid_with_max(32.0));
+  ClaimsReport report = evaluate_claims(root, io::JsonNode(paper));
+  EXPECT_NE(report.claims[6].evidence.find("ratio 12.0 over 2 pairs"), std::string::npos) << report.claims[6].evidence;
+  EXPECT_EQ(report.claims[6].status, "reproduced") << report.claims[6].evidence;
+  // A third pair of ratio 2 makes the median 4: not an order of magnitude.
+  write_grid(root + "/p1/m5e9/ebpl-pixelised", grid_with_max(50.0));
+  write_grid(root + "/p1/m5e9/ebpl-parametric", grid_with_max(100.0));
+  report = evaluate_claims(root, io::JsonNode(paper));
+  EXPECT_NE(report.claims[6].evidence.find("ratio 4.0 over 3 pairs"), std::string::npos) << report.claims[6].evidence;
+  EXPECT_EQ(report.claims[6].status, "not reproduced") << report.claims[6].evidence;
+}
+
 }  // namespace
 }  // namespace sublens::compare
