@@ -76,7 +76,7 @@ assert abs(g["max"]["best"]["x"] - 1.0) < 0.2 and abs(g["max"]["best"]["y"] - 0.
 assert g["baseline"]["max_log_likelihood"] >= g0["baseline"]["max_log_likelihood"] - 1.0
 for a, b in zip(g["cells"], g0["cells"]):
     assert a["max_log_likelihood"] >= b["max_log_likelihood"] - 1.0, (a["index"], a["max_log_likelihood"], b["max_log_likelihood"])
-    assert a["delta_log_evidence"] is None and 0 < a["calls"] <= 3 * 1500 + 203  # 200 screening draws and the 3 starts
+    assert a["delta_log_evidence"] is None and 0 < a["calls"] <= 3 * (1500 + 1) + 203  # 200 screening draws, the 3 starts and their start ln L
 assert g["baseline"]["log_evidence"] is None
 PY
 "$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
