@@ -97,6 +97,20 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
     base.start = start_of(smooth.raw());
     base.start_posterior = smooth.has("posterior") ? smooth.at("posterior").raw() : io::Json::object();
   }
+  if (!settings.source_overrides.is_object())
+    throw DataError(core::Location{smooth.file(), "source overrides"}, "the source overrides must be an object of source keys");
+  if (!settings.source_overrides.empty()) {
+    const bool pixelised = base.model.contains("source") && base.model["source"].is_object() &&
+                           base.model["source"].value("type", std::string()) == "pixelised";
+    if (!pixelised)
+      throw DataError(core::Location{smooth.file(), "model.source.type"},
+                      "source overrides (--source-interpolation) need a pixelised source",
+                      base.model.contains("source") && base.model["source"].is_object()
+                          ? "\"" + base.model["source"].value("type", std::string()) + "\""
+                          : std::string("no source"),
+                      "\"pixelised\"");
+    for (const auto& [key, value] : settings.source_overrides.items()) base.model["source"][key] = value;
+  }
   base.subhalo_name = next_subhalo_name(base.model);
   base.adapt = adapt_image_of_result(smooth);
   return base;

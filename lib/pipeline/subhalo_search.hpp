@@ -54,6 +54,10 @@ struct SubhaloSearchSettings {
   int optimise_screen_draws = 200;
   std::string polish_method = "nelder_mead";
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
+  // Keys set on the macro model's source after the priors are passed (e.g. {"interpolation":
+  // "delaunay"}: the cells and baseline on the continuous Delaunay likelihood of the smooth
+  // fit's mesh instead of its nearest-cell one); empty: the smooth fit's source as it was.
+  io::Json source_overrides = io::Json::object();
 };
 
 // What a grid search adds its subhalo to, checked against the dataset and the grid.

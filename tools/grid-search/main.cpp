@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
   app.add_option("--optimise-log10-masses", settings.optimise_log10_masses, "with --cell-search optimise: the subhalo's starting log10 m200 values")->expected(1, 20)->capture_default_str();
   app.add_option("--optimise-screen-draws", settings.optimise_screen_draws, "with --cell-search optimise: subhaloes drawn from the cell's priors and evaluated on the smooth macro model before the polish, which starts from the best of them and the centre starts (0: centre starts only)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--sampler-method", settings.method, "proposal method")->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))->capture_default_str();
+  std::string source_interpolation;
+  app.add_option("--source-interpolation", source_interpolation, "a pixelised source's interpolation for the baseline and cells (default: the smooth fit's): nearest_cell (the paper's) or delaunay (continuous in the mass parameters)")->check(CLI::IsMember({"nearest_cell", "delaunay"}));
   app.add_option("--with-subhalo", with_subhalo, "refine.json of a first subhalo to keep in the model (second-subhalo search)");
   return tool.run([&] {
     options.seed = tool.common().seed;
@@ -69,6 +71,7 @@ int main(int argc, char** argv) {
       tool.record_input(with_subhalo, with_subhalo);
       refine.emplace(*refine_document);
     }
+    if (!source_interpolation.empty()) settings.source_overrides["interpolation"] = source_interpolation;
     const pipeline::GridBase base = pipeline::grid_base(smooth, refine ? &*refine : nullptr, settings, ref);
     if (cell >= 0) pipeline::cell_bounds(settings.grid, cell);  // the range check, before any output
     if (refine) tool.progress("second-subhalo search: the grid's subhalo is \"" + base.subhalo_name + "\"");

@@ -87,6 +87,33 @@ TEST_F(GridBaseTest, PlainGridPassesTheSmoothPriors) {
   EXPECT_EQ(base.model["mass"].size(), 1u);
 }
 
+// grid-search --source-interpolation: the cells and baseline of a pixelised smooth fit on the
+// other interpolation of the same mesh; every other source key and the passed priors unchanged.
+TEST_F(GridBaseTest, SourceOverridesSetThePixelisedSourcesInterpolation) {
+  io::Json smooth = smooth_result(ref.sha256);
+  smooth["model"]["source"] = io::Json::parse(R"({"type": "pixelised", "mesh": "magnification",
+      "mesh_shape": [12, 12], "interpolation": "nearest_cell",
+      "regularisation": {"type": "constant", "coefficient": 2.0}})");
+  SubhaloSearchSettings delaunay = settings;
+  delaunay.source_overrides = {{"interpolation", "delaunay"}};
+  const GridBase base = grid_base(io::JsonNode(smooth, "smooth.json"), nullptr, delaunay, ref);
+  EXPECT_EQ(base.model["source"]["interpolation"], "delaunay");
+  EXPECT_EQ(base.model["source"]["mesh_shape"], smooth["model"]["source"]["mesh_shape"]);
+  EXPECT_EQ(base.model["source"]["regularisation"], smooth["model"]["source"]["regularisation"]);
+  EXPECT_DOUBLE_EQ(base.model["mass"][0]["einstein_radius"]["gaussian"][1].get<double>(), 0.05);
+  // Without overrides the smooth fit's interpolation is kept.
+  const GridBase plain = grid_base(io::JsonNode(smooth, "smooth.json"), nullptr, settings, ref);
+  EXPECT_EQ(plain.model["source"]["interpolation"], "nearest_cell");
+  // A parametric source has no mesh to interpolate: refused, naming the source type.
+  try {
+    grid_base(io::JsonNode(smooth_result(ref.sha256), "smooth.json"), nullptr, delaunay, ref);
+    FAIL() << "a parametric source was given a source override";
+  } catch (const core::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("pixelised"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sersic"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(GridBaseTest, SecondSubhaloBaseKeepsTheFirstWithPassedPriors) {
   const io::Json smooth = smooth_result(ref.sha256);
   const io::Json refine = refine_result(smooth, ref.sha256);
