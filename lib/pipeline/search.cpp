@@ -644,6 +644,25 @@ io::Json max_likelihood_by_name(const io::Json& result) {
   return out;
 }
 
+double log_likelihood_at(const std::string& label, const io::Json& model_json, const io::Json& point,
+                         const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
+                         const AdaptImage* adapt) {
+  const std::unique_ptr<SearchEvaluator> evaluator = make_evaluator(label, model_json, likelihood, dataset, "", adapt);
+  const std::vector<std::string> names = evaluator->names();
+  std::vector<double> theta(names.size());
+  for (std::size_t p = 0; p < names.size(); ++p) {
+    if (!point.contains(names[p]))
+      throw core::DataError(core::Location{label, names[p]}, "the point lacks a parameter of the model", {},
+                            "a value for every free parameter");
+    theta[p] = point[names[p]].get<double>();
+  }
+  try {
+    return (*evaluator)(theta);
+  } catch (const core::NumericalError&) {
+    return -std::numeric_limits<double>::infinity();
+  }
+}
+
 io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& by_name,
                      const io::Json& posterior, std::int64_t calls, const model::LikelihoodSettings& likelihood,
                      const DatasetRef& dataset, const AdaptImage* adapt, const std::string& method,

@@ -228,18 +228,28 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
 
   // ΔL is a difference of maxima: the baseline is polished again from the macro model (the
   // subhalo dropped) of each of the best cells, so ΔL does not count how much further one
-  // optimisation went than the other.
+  // optimisation went than the other; and from the best cells' macro models that alone
+  // already beat the baseline (ln L at each cell's macro model is one call per cell): there
+  // the baseline's own search stopped short, and every cell's ΔL would carry that shortfall
+  // (measured on the Delaunay-interpolated p1/smooth grid: cells whose subhalo had 10^6.5 Msun
+  // 10 nats above a baseline BOBYQA had called converged).
   double base_logl = search_base_logl;
   io::Json repolished = io::Json::array();
+  std::vector<double> macro_logl(grid.cell_count(), std::nan(""));
   if (settings.polish_calls > 0 && settings.repolish_cells > 0) {
-    std::vector<int> order(grid.cell_count());
-    for (int k = 0; k < grid.cell_count(); ++k) order[k] = k;
     auto cell_logl = [&](int k) { return cell_results[k]["max_log_likelihood"].get<double>(); };
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cell_logl(a) > cell_logl(b); });
     const std::optional<AdaptImage> adapt = adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
-    for (int i = 0; i < std::min(settings.repolish_cells, grid.cell_count()); ++i) {
-      const int k = order[i];
-      if (!(cell_logl(k) - base_logl > settings.repolish_above)) break;
+    for (int k = 0; k < grid.cell_count(); ++k)
+      macro_logl[k] = log_likelihood_at("baseline at cell " + std::to_string(k) + "'s macro model", baseline["model"],
+                                        max_likelihood_by_name(cell_results[k]), base.likelihood, dataset,
+                                        adapt ? &*adapt : nullptr);
+    std::vector<int> by_cell(grid.cell_count()), by_macro(grid.cell_count());
+    for (int k = 0; k < grid.cell_count(); ++k) by_cell[k] = by_macro[k] = k;
+    std::stable_sort(by_cell.begin(), by_cell.end(), [&](int a, int b) { return cell_logl(a) > cell_logl(b); });
+    std::stable_sort(by_macro.begin(), by_macro.end(), [&](int a, int b) { return macro_logl[a] > macro_logl[b]; });
+    std::vector<bool> done(grid.cell_count(), false);
+    auto repolish = [&](int k, const char* reason) {
+      done[k] = true;
       const io::Json polished =
           polish_from("baseline (from cell " + std::to_string(k) + ")", baseline["model"],
                       max_likelihood_by_name(cell_results[k]), baseline["posterior"],
@@ -247,6 +257,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                       settings.polish_method);
       const double value = polished["max_log_likelihood"].get<double>();
       repolished.push_back({{"from_cell", k},
+                            {"reason", reason},
                             {"cell_max_log_likelihood", cell_logl(k)},
                             {"start_log_likelihood", polished["start_log_likelihood"]},
                             {"max_log_likelihood", value},
@@ -255,6 +266,16 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                             {"restarts", polished["restarts"]},
                             {"max_likelihood", polished["max_likelihood"]}});
       if (value > base_logl) base_logl = value;
+    };
+    for (int i = 0; i < std::min(settings.repolish_cells, grid.cell_count()); ++i) {
+      const int k = by_cell[i];
+      if (!(cell_logl(k) - base_logl > settings.repolish_above)) break;
+      repolish(k, "best cell");
+    }
+    for (int i = 0; i < std::min(settings.repolish_cells, grid.cell_count()); ++i) {
+      const int k = by_macro[i];
+      if (!(macro_logl[k] > base_logl)) break;
+      if (!done[k]) repolish(k, "macro model above the baseline");
     }
   }
 
@@ -299,6 +320,12 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                       {"posterior", subhalo_summary(cell, name)},
                       {"calls", cell.value("calls", 0)},
                       {"wall_s", cell.value("wall_s", 0.0)}};
+    // ln L of the cell's macro model with its subhalo dropped, against the baseline: how much
+    // of the cell's ΔL its lens alone carries (null when the repolish is off or it failed).
+    if (std::isfinite(macro_logl[k])) {
+      entry["macro_log_likelihood"] = macro_logl[k];
+      entry["delta_log_likelihood_macro"] = macro_logl[k] - base_logl;
+    }
     wall += cell.value("wall_s", 0.0);
     cells.push_back(entry);
     delta_logl(b.row, b.column) = dl;

@@ -50,7 +50,17 @@ print("baseline", b["search_max_log_likelihood"], "->", b["max_log_likelihood"],
       [(r["from_cell"], r["start_log_likelihood"], r["max_log_likelihood"], r["calls"]) for r in b["repolished"]])
 assert b["search_max_log_likelihood"] == g0["baseline"]["max_log_likelihood"]
 assert b["max_log_likelihood"] >= b["search_max_log_likelihood"]
-assert [r["from_cell"] for r in b["repolished"]][0] == 5 and 1 <= len(b["repolished"]) <= 2
+best_cells = [r for r in b["repolished"] if r["reason"] == "best cell"]
+assert best_cells[0]["from_cell"] == 5 and 1 <= len(best_cells) <= 2, b["repolished"]
+# Each cell's macro model alone (subhalo dropped) is evaluated; the best of them is polished
+# when it beats the baseline, so no cell's macro model ends above the final baseline.
+for c in g["cells"]:
+    assert abs(c["delta_log_likelihood_macro"] - (c["macro_log_likelihood"] - b["max_log_likelihood"])) < 1e-6, c
+assert max(c["macro_log_likelihood"] for c in g["cells"]) <= b["max_log_likelihood"] + 1e-9
+for r in b["repolished"]:
+    if r["reason"] != "best cell":
+        assert r["reason"] == "macro model above the baseline", r
+        assert abs(r["start_log_likelihood"] - g["cells"][r["from_cell"]]["macro_log_likelihood"]) < 1e-6, r
 for r in b["repolished"]:
     assert r["max_log_likelihood"] >= r["start_log_likelihood"] and r["calls"] <= 301
     assert "subhalo.m200" not in r["max_likelihood"] and "lens.einstein_radius" in r["max_likelihood"]
@@ -58,6 +68,32 @@ assert b["max_log_likelihood"] == max([b["search_max_log_likelihood"]] + [r["max
 dl = g["max"]["delta_log_likelihood"]
 assert g["max"]["cell"] == 5 and g["max"]["verdict"] == "detection", g["max"]
 assert abs(dl - (g0["max"]["delta_log_likelihood"] - (b["max_log_likelihood"] - b["search_max_log_likelihood"]))) < 1e-6
+PY
+# A baseline search that stopped short (its maximum lowered by 40 nats by hand): the cells'
+# macro models beat it, the collect polishes from the best of them, and the far cells' Delta L
+# comes back near zero instead of carrying the shortfall.
+cp -r grid grid_short
+"$py" - <<'PY' || fail "lowering the baseline's maximum"
+import json
+b = json.load(open("grid_short/baseline.json"))
+b["max_log_likelihood"] -= 40.0
+json.dump(b, open("grid_short/baseline.json", "w"))
+PY
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
+  --repolish-above 1e9 -o grid_short || fail "grid-search --collect with a short baseline"
+"$py" - <<'PY' || fail "grid.json: the short baseline repolished from the macro models"
+import json
+g0, g = (json.load(open(p + "/grid.json")) for p in ("grid", "grid_short"))
+b = g["baseline"]
+print("short baseline", b["search_max_log_likelihood"], "->", b["max_log_likelihood"],
+      [(r["from_cell"], r["reason"], r["start_log_likelihood"], r["max_log_likelihood"]) for r in b["repolished"]])
+assert b["search_max_log_likelihood"] == g0["baseline"]["max_log_likelihood"] - 40.0
+assert b["repolished"] and all(r["reason"] == "macro model above the baseline" for r in b["repolished"])
+assert b["max_log_likelihood"] >= max(c["macro_log_likelihood"] for c in g["cells"])
+assert b["max_log_likelihood"] > g0["baseline"]["max_log_likelihood"] - 5.0, b
+left = [c["delta_log_likelihood"] for c in g["cells"] if c["column"] == 0]
+left0 = [c["delta_log_likelihood"] for c in g0["cells"] if c["column"] == 0]
+assert max(left) < max(left0) + 5.0 and g["max"]["cell"] == 5, (left, left0, g["max"])
 PY
 # --cell-search optimise (no sampler; BOBYQA from the smooth maximum, the subhalo at each
 # cell's centre): the same verdict and cell; its maxima are at least the sampled cells' (20 live
