@@ -64,6 +64,9 @@ COMMON = --seed $(SEED) --threads $(THREADS) -q
 
 GRID_CELLS := $(shell seq 0 $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) - 1 )))
 GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(GRID_OPTIONS)
+# Options of the collect step alone (the baseline's repolish): a change re-collects the grids,
+# it does not rerun their cells.
+GRID_COLLECT_OPTIONS ?=
 
 # A step depends on its own settings, not on the whole profile file: $(call stamp,NAME,VARS)
 # is $(R)/.settings/NAME holding VARS' values, rewritten only when they change (so an edit of
@@ -82,6 +85,7 @@ STAMP_LIGHT := $(call stamp,light,LIGHT_OPTIONS SEED)
 STAMP_SIMULATE := $(call stamp,simulate,SEED)
 STAMP_FIT := $(call stamp,fit,FIT_OPTIONS SEED THREADS)
 STAMP_GRID := $(call stamp,grid,GRID_ALL_OPTIONS SEED THREADS)
+STAMP_COLLECT := $(call stamp,collect,GRID_COLLECT_OPTIONS)
 STAMP_REFINE := $(call stamp,refine,REFINE_OPTIONS REFINE_THRESHOLD SEED THREADS)
 # The shared first search depends on that search alone (and the pipeline's likelihood), not on
 # the rest of the eBPL pipeline file, so an edit of the eBPL mass search reruns only its chain.
@@ -189,9 +193,9 @@ $(5)/cells/%.json: $(5)/baseline.json $(STAMP_GRID) $(call T,grid-search)
 	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --cell $$* $$(GRID_ALL_OPTIONS) \
 	  $(COMMON) -o $(5)
 
-$(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(call T,grid-search)
+$(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(STAMP_COLLECT) $(call T,grid-search)
 	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --collect $$(GRID_ALL_OPTIONS) \
-	  $(COMMON) -o $(5)
+	  $$(GRID_COLLECT_OPTIONS) $(COMMON) -o $(5)
 
 # refine runs only when the grid's maximum Delta lnL is above 5 (paper §3.2.4); otherwise
 # refine.json records that it was skipped and why.

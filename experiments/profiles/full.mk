@@ -33,6 +33,12 @@ GRID_CELLS_PER_SIDE := 5
 GRID_OPTIONS := --half-extent 1.0 --cell-search optimise --polish-method bobyqa --polish-calls 3000 \
                 --live-points 50 --baseline-live-points 100
 GRID_OPTIONS_NESTED := --half-extent 1.0 --live-points 50 --baseline-live-points 100 --polish-calls 5000
+# The collect polishes the baseline (no subhalo) again from every cell's macro model, so the
+# baseline has as many starts as the grid has cells: on the nearest-cell likelihood the
+# 25 repolishes of p1/smooth eBPL-pixelised ended 34 nats apart (-7 to +27 over the baseline
+# search), and max Delta L was 9.7 with all 25 against 12.8 with the best three cells' and the
+# macro-model ones (results/comparison/baseline-starts/). ~170 CPU s a pixelised grid.
+GRID_COLLECT_OPTIONS := --repolish-cells 25 --repolish-above -1e300
 # Refine reports the subhalo's posterior, so it samples, with one slice per free parameter (5
 # slices left the smooth fits' intervals too narrow: scripts/injection-recovery.sh), and
 # polishes its maximum with BOBYQA.
