@@ -29,6 +29,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A point given by name as the evaluator's parameter vector (other names are ignored).
+std::vector<double> theta_by_names(const std::vector<std::string>& names, const io::Json& point,
+                                   const core::Location& where) {
+  std::vector<double> theta(names.size());
+  for (std::size_t p = 0; p < names.size(); ++p) {
+    if (!point.contains(names[p]))
+      throw core::DataError(core::Location{where.file, where.item + names[p]},
+                            "a point lacks a parameter of the model", {}, "a value for every free parameter");
+    theta[p] = point[names[p]].get<double>();
+  }
+  return theta;
+}
+
 // A per-search seed derived from the run's seed and the search's name (FNV-1a), so two
 // searches of one pipeline never share random streams and a rerun reproduces each.
 std::uint64_t search_seed(std::uint64_t seed, const std::string& name) {
@@ -354,16 +367,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   std::vector<std::vector<double>> starts;
   std::vector<double> step(names.size(), 0.01);
   for (std::size_t s = 0; s < sampling.starts.size(); ++s) {
-    const io::Json& start = sampling.starts[s];
-    std::vector<double> theta(names.size());
-    for (std::size_t p = 0; p < names.size(); ++p) {
-      if (!start.contains(names[p])) {
-        throw core::DataError(core::Location{directory + "/" + name, "starts[" + std::to_string(s) + "]." + names[p]},
-                              "a starting point lacks a parameter of the model", {}, "a value for every free parameter");
-      }
-      theta[p] = start[names[p]].get<double>();
-    }
-    starts.push_back(std::move(theta));
+    starts.push_back(theta_by_names(names, sampling.starts[s], {directory + "/" + name, "starts[" + std::to_string(s) + "]."}));
   }
   for (std::size_t p = 0; p < names.size(); ++p) {
     step[p] = posterior_unit_step(evaluator.priors[p], names[p], starts[0][p], sampling.start_posterior, step[p]);
@@ -644,23 +648,25 @@ io::Json max_likelihood_by_name(const io::Json& result) {
   return out;
 }
 
-double log_likelihood_at(const std::string& label, const io::Json& model_json, const io::Json& point,
-                         const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
-                         const AdaptImage* adapt) {
+std::vector<double> log_likelihoods_at(const std::string& label, const io::Json& model_json,
+                                       const std::vector<io::Json>& points,
+                                       const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
+                                       const AdaptImage* adapt) {
+  // One evaluator for every point: a pixelised one builds its inversion problem and mesh
+  // settings once, not once a point.
   const std::unique_ptr<SearchEvaluator> evaluator = make_evaluator(label, model_json, likelihood, dataset, "", adapt);
   const std::vector<std::string> names = evaluator->names();
-  std::vector<double> theta(names.size());
-  for (std::size_t p = 0; p < names.size(); ++p) {
-    if (!point.contains(names[p]))
-      throw core::DataError(core::Location{label, names[p]}, "the point lacks a parameter of the model", {},
-                            "a value for every free parameter");
-    theta[p] = point[names[p]].get<double>();
+  std::vector<double> out;
+  out.reserve(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::vector<double> theta = theta_by_names(names, points[k], {label, "points[" + std::to_string(k) + "]."});
+    try {
+      out.push_back((*evaluator)(theta));
+    } catch (const core::NumericalError&) {
+      out.push_back(-std::numeric_limits<double>::infinity());
+    }
   }
-  try {
-    return (*evaluator)(theta);
-  } catch (const core::NumericalError&) {
-    return -std::numeric_limits<double>::infinity();
-  }
+  return out;
 }
 
 io::Json polish_from(const std::string& label, const io::Json& model_json, const io::Json& by_name,
@@ -669,13 +675,9 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
                      const io::Json& unit_steps) {
   const std::unique_ptr<SearchEvaluator> evaluator = make_evaluator(label, model_json, likelihood, dataset, "", adapt);
   const std::vector<std::string> names = evaluator->names();
-  std::vector<double> theta(names.size()), step(names.size(), 0.01);
+  const std::vector<double> theta = theta_by_names(names, by_name, {label, ""});
+  std::vector<double> step(names.size(), 0.01);
   for (std::size_t p = 0; p < names.size(); ++p) {
-    if (!by_name.contains(names[p])) {
-      throw core::DataError(core::Location{label, names[p]}, "the starting point lacks a parameter of the model", {},
-                            "a value for every free parameter");
-    }
-    theta[p] = by_name[names[p]].get<double>();
     step[p] = posterior_unit_step(evaluator->priors[p], names[p], theta[p], posterior, step[p]);
     if (unit_steps.is_object() && unit_steps.contains(names[p])) step[p] = unit_steps[names[p]].get<double>();
   }

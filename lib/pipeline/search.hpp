@@ -89,11 +89,13 @@ io::Json run_search(const std::string& name, const io::Json& model, const Search
                     const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance, const AdaptImage* adapt = nullptr);
 
-// ln L of a model at a point given by name (as polish_from's `start`; other names ignored);
-// -infinity where the likelihood rejects the point (NumericalError, e.g. a failed inversion).
-double log_likelihood_at(const std::string& label, const io::Json& model_json, const io::Json& point,
-                         const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
-                         const AdaptImage* adapt = nullptr);
+// ln L of a model at each of `points`, given by name (as polish_from's `start`; other names
+// ignored), through one evaluator; -infinity where the likelihood rejects a point
+// (NumericalError, e.g. a failed inversion).
+std::vector<double> log_likelihoods_at(const std::string& label, const io::Json& model_json,
+                                       const std::vector<io::Json>& points,
+                                       const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
+                                       const AdaptImage* adapt = nullptr);
 
 // Polishes the maximum ln L of a model from a point given by name: `start` maps names to
 // values (every free parameter of the model must be there; other names, e.g. a grid cell's

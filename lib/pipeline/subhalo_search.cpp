@@ -100,15 +100,12 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
   if (!settings.source_overrides.is_object())
     throw DataError(core::Location{smooth.file(), "source overrides"}, "the source overrides must be an object of source keys");
   if (!settings.source_overrides.empty()) {
-    const bool pixelised = base.model.contains("source") && base.model["source"].is_object() &&
-                           base.model["source"].value("type", std::string()) == "pixelised";
-    if (!pixelised)
+    const io::Json* source = base.model.contains("source") && base.model["source"].is_object() ? &base.model["source"] : nullptr;
+    const std::string type = source ? source->value("type", std::string()) : std::string();
+    if (type != "pixelised")
       throw DataError(core::Location{smooth.file(), "model.source.type"},
                       "source overrides (--source-interpolation) need a pixelised source",
-                      base.model.contains("source") && base.model["source"].is_object()
-                          ? "\"" + base.model["source"].value("type", std::string()) + "\""
-                          : std::string("no source"),
-                      "\"pixelised\"");
+                      source ? "\"" + type + "\"" : std::string("no source"), "\"pixelised\"");
     for (const auto& [key, value] : settings.source_overrides.items()) base.model["source"][key] = value;
   }
   base.subhalo_name = next_subhalo_name(base.model);
@@ -239,10 +236,10 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   if (settings.polish_calls > 0 && settings.repolish_cells > 0) {
     auto cell_logl = [&](int k) { return cell_results[k]["max_log_likelihood"].get<double>(); };
     const std::optional<AdaptImage> adapt = adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
-    for (int k = 0; k < grid.cell_count(); ++k)
-      macro_logl[k] = log_likelihood_at("baseline at cell " + std::to_string(k) + "'s macro model", baseline["model"],
-                                        max_likelihood_by_name(cell_results[k]), base.likelihood, dataset,
-                                        adapt ? &*adapt : nullptr);
+    std::vector<io::Json> macro_points;
+    for (const io::Json& cell : cell_results) macro_points.push_back(max_likelihood_by_name(cell));
+    macro_logl = log_likelihoods_at("baseline at the cells' macro models", baseline["model"], macro_points,
+                                    base.likelihood, dataset, adapt ? &*adapt : nullptr);
     std::vector<int> by_cell(grid.cell_count()), by_macro(grid.cell_count());
     for (int k = 0; k < grid.cell_count(); ++k) by_cell[k] = by_macro[k] = k;
     std::stable_sort(by_cell.begin(), by_cell.end(), [&](int a, int b) { return cell_logl(a) > cell_logl(b); });

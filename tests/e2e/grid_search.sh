@@ -39,9 +39,14 @@ PY
 # Collecting with a polish budget polishes the baseline again from the best cells' macro models
 # (the subhalo dropped): never below the baseline search's maximum, and a real subhalo's gain
 # survives it (the macro model alone cannot reach the cell's maximum).
+# recollect DIR ABOVE: re-collect the grid's parts copied into DIR with a 300-call repolish of
+# the baseline from up to 2 best cells whose Delta L exceeds ABOVE (and the macro models).
+recollect() {
+  "$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
+    --repolish-above "$2" -o "$1"
+}
 cp -r grid grid_repolish
-"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
-  --repolish-above 0 -o grid_repolish || fail "grid-search --collect with the baseline repolish"
+recollect grid_repolish 0 || fail "grid-search --collect with the baseline repolish"
 "$py" - <<'PY' || fail "grid.json: the repolished baseline"
 import json
 g0, g = (json.load(open(p + "/grid.json")) for p in ("grid", "grid_repolish"))
@@ -71,7 +76,7 @@ assert abs(dl - (g0["max"]["delta_log_likelihood"] - (b["max_log_likelihood"] - 
 PY
 # A baseline search that stopped short (its maximum lowered by 40 nats by hand): the cells'
 # macro models beat it, the collect polishes from the best of them, and the far cells' Delta L
-# comes back near zero instead of carrying the shortfall.
+# comes back within 5 nats of the unshortened grid's instead of carrying the 40-nat shortfall.
 cp -r grid grid_short
 "$py" - <<'PY' || fail "lowering the baseline's maximum"
 import json
@@ -79,8 +84,7 @@ b = json.load(open("grid_short/baseline.json"))
 b["max_log_likelihood"] -= 40.0
 json.dump(b, open("grid_short/baseline.json", "w"))
 PY
-"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
-  --repolish-above 1e9 -o grid_short || fail "grid-search --collect with a short baseline"
+recollect grid_short 1e9 || fail "grid-search --collect with a short baseline"
 "$py" - <<'PY' || fail "grid.json: the short baseline repolished from the macro models"
 import json
 g0, g = (json.load(open(p + "/grid.json")) for p in ("grid", "grid_short"))
