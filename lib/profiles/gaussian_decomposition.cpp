@@ -101,12 +101,14 @@ GaussianDecomposition least_squares_amplitudes(const ProfileTable& table,
 }  // namespace
 
 DecompositionSettings DecompositionSettings::sersic_family(const core::Numerics& numerics,
-                                                           double effective_radius) {
+                                                           double effective_radius,
+                                                           double radius_break) {
   DecompositionSettings s;
   s.gaussians = numerics.decomposition_gaussians;
   s.euler_terms = numerics.decomposition_euler_terms;
-  s.sigma_min = numerics.decomposition_sigma_min_re * effective_radius;
-  s.sigma_max = numerics.decomposition_sigma_max_re * effective_radius;
+  const double scale = std::max(effective_radius, radius_break);
+  s.sigma_min = numerics.decomposition_sigma_min_re * scale;
+  s.sigma_max = numerics.decomposition_sigma_max_re * scale;
   return s;
 }
 

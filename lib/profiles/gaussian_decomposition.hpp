@@ -63,10 +63,15 @@ struct DecompositionSettings {
   int least_squares_rows_per_gaussian = 4;
   double kappa_floor = 1e-10;
 
-  // The paper's settings for Sersic-family profiles: N, P and sigma in
-  // [decomposition_sigma_min_re, decomposition_sigma_max_re] * effective_radius.
+  // The paper's settings for Sersic-family profiles (Table 3: 30 Gaussians, sigma in
+  // [0.01, 50] r_e): N, P and sigma in [decomposition_sigma_min_re, decomposition_sigma_max_re]
+  // * max(effective_radius, radius_break). The paper scales by r_e alone, which assumes r_e is
+  // the profile's size; a cored Sersic with r_b > r_e (light fits do this: the paper's own
+  // projection-1 component r_e 0.02", r_c 0.27") is flat inside r_b and extends over a few r_b,
+  // so the r_e rule drops the mass beyond ~0.3 sigma_max. Measured on our p1 light fit's
+  // components (r_e 0.005", r_b 0.29" and 0.96"): deflections 14% and 39% short at 1".
   static DecompositionSettings sersic_family(const core::Numerics& numerics,
-                                             double effective_radius);
+                                             double effective_radius, double radius_break = 0.0);
   // The paper's settings for the NFW: sigma in [decomposition_sigma_min_rs,
   // decomposition_sigma_max_rs] * scale_radius.
   static DecompositionSettings nfw(const core::Numerics& numerics, double scale_radius);

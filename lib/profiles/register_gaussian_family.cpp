@@ -123,7 +123,8 @@ void register_gaussian_family(Registry& registry) {
                           const ProfileContext& context) -> MassProfilePtr {
       const auto& v = spec.values;
       const auto settings =
-          DecompositionSettings::sersic_family(context.numerics, get(v, "effective_radius"));
+          DecompositionSettings::sersic_family(context.numerics, get(v, "effective_radius"),
+                                               cored ? get(v, "radius_break") : 0.0);
       return std::make_shared<SersicMass>(get(v, "centre_x"), get(v, "centre_y"), get(v, "q"),
                                           get(v, "phi"), read_sersic(v, cored),
                                           get(v, "mass_to_light"), settings);

@@ -3,6 +3,7 @@
 #include "profiles/sersic.hpp"
 
 #include <cmath>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -138,6 +139,32 @@ TEST(SersicMassDeflection, PaperEquationOneWithPaperSettings) {
   const double e = worst_against_oracle(cored(2.5, 0.8, 0.05), 0.7, 25.0, paper(0.8));
   EXPECT_LT(e, 1e-6);  // measured 2.2e-8
   EXPECT_LT(worst_against_oracle(cored(1.0, 1.5, 0.2), 0.25, -60.0, paper(1.5)), 1e-5);
+}
+
+TEST(SersicMassDeflection, CoreWiderThanEffectiveRadiusKeepsItsOuterMass) {
+  // Light fits give cored Sersics with r_b >> r_e (our p1 fit: r_e 0.005" at its prior's
+  // floor, r_b 0.29" and 0.96"). Sigma in [0.01, 50] r_e would end at 0.25": measured
+  // deflection errors 0.14 and 0.39 at 1". The settings scale with max(r_e, r_b).
+  for (const auto& [n, rb, q] : {std::tuple{7.56, 0.294, 0.45}, std::tuple{4.72, 0.962, 0.48}}) {
+    const SersicShape shape = cored(n, 0.005, rb);
+    EXPECT_GT(worst_against_oracle(shape, q, -45.0, paper(0.005)), 0.1) << n;
+    const auto settings = DecompositionSettings::sersic_family(core::Numerics{}, 0.005, rb);
+    EXPECT_LT(worst_against_oracle(shape, q, -45.0, settings), 1e-4) << n;
+  }
+  // Through the registry, as the decomposed model builds its stars.
+  const io::Json json = {{"type", "cored_sersic"}, {"centre", {0.02, -0.03}}, {"q", 0.48},
+                         {"phi", -45.0}, {"intensity", 1.0}, {"effective_radius", 0.005},
+                         {"sersic_index", 4.72}, {"radius_break", 0.962}};
+  const auto mass = make_mass_profile(parse_profile_spec(io::JsonNode(json, "model.json", "stars")), {});
+  const double x = 0.02 + 1.0, y = -0.03;
+  double ax = 0, ay = 0;
+  mass->add_deflections(&x, &y, 1, &ax, &ay);
+  const auto settings = DecompositionSettings::sersic_family(core::Numerics{}, 0.005, 0.962);
+  const SersicMass direct(0.02, -0.03, 0.48, -45.0, cored(4.72, 0.005, 0.962), 1.0, settings);
+  double bx = 0, by = 0;
+  direct.add_deflections(&x, &y, 1, &bx, &by);
+  EXPECT_DOUBLE_EQ(ax, bx);
+  EXPECT_DOUBLE_EQ(ay, by);
 }
 
 TEST(SersicMassDeflection, CuspySersicNeedsWiderSettings) {
