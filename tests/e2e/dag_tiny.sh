@@ -124,4 +124,18 @@ set +e
 status=$?
 set -e
 ((status == 5)) || fail "compare accepted max Delta lnL moved by 0.2 (exit $status, expected 5)"
+# tools/report/truth_gap.py on the DAG's fits: the truth's chi^2 on a fit's mask is a chi^2 of
+# N pixels (within 5 sd), and no fit's maximum beats the truth by more than its parameters allow
+# (gap >= -(k/2 + 5 sqrt(k/2))).
+$PYTHON "$root/tools/report/truth_gap.py" "$results" -o "$work/truth_gap.md" || fail "truth_gap.py failed"
+$PYTHON - "$work/truth_gap.json" "$results" <<'PY' || fail "truth_gap.py's figures are off"
+import json, math, sys
+rows = json.load(open(sys.argv[1]))["rows"]
+assert len(rows) >= 4, f"expected the 4 parametric fits, got {len(rows)}"
+for r in rows:
+    n = r["pixels"]
+    assert abs(r["chi_squared_truth"] - n) < 5 * math.sqrt(2 * n), r
+    k = len(json.load(open(f"{sys.argv[2]}/{r['run']}/smooth.json"))["parameters"])
+    assert r["gap"] >= -(k / 2 + 5 * math.sqrt(k / 2)), r
+PY
 echo "dag_tiny: ok in $((SECONDS - start)) s"
