@@ -251,12 +251,78 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
   std::fflush(stdout);
 }
 
+// The decomposed model's call (stars = 3 cored Sersics of fixed shape with one free Psi, as our
+// p1 light fit; elliptical NFW; shear) on the same mock: Psi changes every call. Printed with
+// what the stars' deflections at the sub-pixels cost when built per call (their 30-Gaussian
+// decompositions and Faddeeva evaluations), which the likelihood's Psi = 1 cache replaces.
+void run_likelihood_decomposed() {
+  using namespace sublens;
+  const char* lens_text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+    "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40, "einstein_radius": 1.0,
+              "inner_slope": 0.3, "outer_slope": 1.0, "break_radius": 0.1},
+             {"type": "shear", "gamma1": 0.02, "gamma2": -0.01}],
+    "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30, "intensity": 2.0,
+               "effective_radius": 0.15, "sersic_index": 1.5, "radius_break": 0.01}})";
+  const auto lens_document = io::parse_json(lens_text, "bench:lens");
+  imaging::SimulationSettings simulation;
+  simulation.size = 124;
+  const imaging::Simulation mock =
+      imaging::simulate(lensing::LensModel::from_json(io::JsonNode(lens_document)), simulation, 5);
+  const char* fit_text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+    "mass": [{"type": "cored_sersic", "name": "stars", "centre": [0.0, 0.0], "q": 0.45, "phi": -57, "intensity": 0.49,
+              "effective_radius": 0.005, "sersic_index": 7.56, "radius_break": 0.294, "mass_to_light": {"uniform": [0.8, 1.2]}},
+             {"type": "cored_sersic", "name": "stars_1", "centre": [0.0, 0.0], "q": 0.48, "phi": -32, "intensity": 0.031,
+              "effective_radius": 0.005, "sersic_index": 4.72, "radius_break": 0.962, "mass_to_light": {"same_as": "stars.mass_to_light"}},
+             {"type": "cored_sersic", "name": "stars_2", "centre": [0.0, 0.0], "q": 0.79, "phi": -26, "intensity": 0.25,
+              "effective_radius": 2.85, "sersic_index": 7.36, "radius_break": 0.885, "mass_to_light": {"same_as": "stars.mass_to_light"}},
+             {"type": "nfw", "name": "dark", "centre": [0.03, 0.01], "q": 0.7, "phi": -45, "kappa_s": 0.1, "scale_radius": 13.8},
+             {"type": "shear", "gamma1": -0.008, "gamma2": -0.057}],
+    "source": {"type": "pixelised", "mesh": "magnification", "mesh_shape": [36, 36], "interpolation": "nearest_cell",
+               "regularisation": {"type": "constant", "coefficient": 1.0}}})";
+  const auto fit_document = io::parse_json(fit_text, "bench:fit");
+  const auto model = model::ModelParameterisation::from_json(io::JsonNode(fit_document));
+  model::LikelihoodSettings settings;
+  settings.mask_radius = 3.0;
+  const model::PixelisedLikelihood likelihood(mock.dataset, model, settings);
+  const auto& problem = likelihood.problem();
+  const int sub = problem.sub_pixel_count();
+  std::vector<double> call_ms, stars_ms;
+  double log_z = 0;
+  for (int r = 0; r < kRepeats + 2; ++r) {
+    const double theta = 0.9 + 1e-3 * r;
+    const double t0 = cpu_ms();
+    log_z = likelihood.log_likelihood(model, &theta);
+    const double call = cpu_ms() - t0;
+    std::vector<profiles::ProfileSpec> mass;
+    model.mass_instance(&theta, mass);
+    profiles::ProfileContext context;
+    std::vector<double> ax(sub, 0.0), ay(sub, 0.0);
+    const double t1 = cpu_ms();
+    for (const auto& spec : mass)
+      if (spec.type == "cored_sersic")
+        profiles::make_mass_profile(spec, context)
+            ->add_deflections(problem.sub_pixel_x().data(), problem.sub_pixel_y().data(), sub, ax.data(), ay.data());
+    const double stars = cpu_ms() - t1;
+    if (r >= 2) {  // the first call fills the Psi = 1 cache
+      call_ms.push_back(call);
+      stars_ms.push_back(stars);
+    }
+  }
+  std::printf("{\"name\":\"inversion/likelihood_decomposed_shear/nearest_cell\",\"pixels\":%d,\"sub_pixels\":%d,"
+              "\"source_pixels\":%d,\"repeats\":%d,\"median_ms\":{\"stars_built_per_call_sub_pixels\":%.3f,"
+              "\"log_likelihood_call\":%.3f},\"ratio_to_goal_10ms\":%.3f,\"log_evidence\":%.9f}\n",
+              problem.pixel_count(), sub, likelihood.mesh_centres().size(), kRepeats, median(stars_ms),
+              median(call_ms), median(call_ms) / 10.0, log_z);
+  std::fflush(stdout);
+}
+
 // "bench-inversion likelihood" runs only the full-likelihood lines.
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "likelihood") {
     run_likelihood("nearest_cell");
     run_likelihood("delaunay");
     run_likelihood("nearest_cell", true);
+    run_likelihood_decomposed();
     return 0;
   }
   inv::InversionSettings settings;
@@ -290,5 +356,6 @@ int main(int argc, char** argv) {
   run_likelihood("nearest_cell");
   run_likelihood("delaunay");
   run_likelihood("nearest_cell", true);
+  run_likelihood_decomposed();
   return 0;
 }

@@ -17,20 +17,6 @@ namespace sublens::model {
 namespace {
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 
-bool is_linear_in_mass_to_light(const profiles::ProfileSpec& spec) {
-  return spec.values.count("mass_to_light") && spec.components.empty() &&
-         (spec.type == "cored_sersic" || spec.type == "sersic");
-}
-
-bool same_except_mass_to_light(const profiles::ProfileSpec& a, const profiles::ProfileSpec& b) {
-  if (a.type != b.type || a.values.size() != b.values.size()) return false;
-  for (const auto& [key, value] : a.values) {
-    if (key == "mass_to_light") continue;
-    auto found = b.values.find(key);
-    if (found == b.values.end() || found->second != value) return false;
-  }
-  return true;
-}
 }  // namespace
 
 LikelihoodSettings LikelihoodSettings::from_json(const io::JsonNode& node, bool allow_extra) {
@@ -85,6 +71,7 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
   for (std::size_t k = 0; k < ray_x_.size(); ++k) {
     ray_radius_max_ = std::max(ray_radius_max_, std::hypot(ray_x_[k], ray_y_[k]));
   }
+  linear_cache_ = std::make_unique<LinearMassCache>(ray_x_.data(), ray_y_.data(), ray_x_.size());
   for (int index : convolver_->mask_pixels()) {
     const double value = dataset.data.data()[index];
     const double sigma = dataset.noise.data()[index];
@@ -99,33 +86,12 @@ std::vector<ImagingLikelihood::MassTerm> ImagingLikelihood::mass_terms(
   // Deflections are only ever asked at these rays: decompositions may be fitted inside them.
   profiles::ProfileContext context = model_context;
   context.deflection_window = ray_radius_max_;
-  const std::size_t n = ray_x_.size();
-  {
-    std::lock_guard<std::mutex> lock(cache_mutex_);
-    if (linear_cache_.size() < mass.size()) {
-      for (std::size_t i = linear_cache_.size(); i < mass.size(); ++i) {
-        linear_cache_.push_back(std::make_unique<LinearCache>());
-      }
-    }
-  }
   std::vector<MassTerm> terms;
   for (std::size_t i = 0; i < mass.size(); ++i) {
     const profiles::ProfileSpec& spec = mass[i];
-    if (is_linear_in_mass_to_light(spec)) {
-      LinearCache& cache = *linear_cache_[i];
-      std::call_once(cache.filled, [&] {
-        cache.key = spec;
-        cache.key.values["mass_to_light"] = 1.0;
-        cache.alpha_x.assign(n, 0.0);
-        cache.alpha_y.assign(n, 0.0);
-        profiles::make_mass_profile(cache.key, context)
-            ->add_deflections(ray_x_.data(), ray_y_.data(), n, cache.alpha_x.data(), cache.alpha_y.data());
-        cache.usable = true;
-      });
-      if (cache.usable && same_except_mass_to_light(spec, cache.key)) {
-        terms.push_back({nullptr, &cache, spec.values.at("mass_to_light")});
-        continue;
-      }
+    if (const LinearMassCache::Unit* cached = linear_cache_->unit(i, spec, context)) {
+      terms.push_back({nullptr, cached, spec.values.at("mass_to_light")});
+      continue;
     }
     terms.push_back({profiles::make_mass_profile(spec, context), nullptr, 0.0});
   }

@@ -21,6 +21,7 @@
 #include "imaging/dataset.hpp"
 #include "io/json.hpp"
 #include "lensing/grid.hpp"
+#include "model/linear_mass_cache.hpp"
 #include "model/parameterisation.hpp"
 #include "profiles/profile.hpp"
 
@@ -73,11 +74,10 @@ class ImagingLikelihood {
   const imaging::Mask& mask() const { return mask_; }
 
  private:
-  struct LinearCache;
   // One mass profile of a call: built, or the linear-in-M/L cache scaled by mass_to_light.
   struct MassTerm {
     profiles::MassProfilePtr profile;
-    const LinearCache* cache = nullptr;
+    const LinearMassCache::Unit* cache = nullptr;
     double mass_to_light = 0;
   };
   std::vector<MassTerm> mass_terms(const profiles::ProfileContext& context,
@@ -99,15 +99,7 @@ class ImagingLikelihood {
   double ray_radius_max_ = 0;          // the farthest ray from the origin (the deflection window)
   std::vector<double> data_, inverse_variance_;
   double log_normalisation_ = 0;  // -1/2 sum ln 2 pi sigma^2
-
-  struct LinearCache {
-    std::once_flag filled;
-    profiles::ProfileSpec key;  // the spec at mass_to_light = 1
-    std::vector<double> alpha_x, alpha_y;
-    bool usable = false;
-  };
-  mutable std::vector<std::unique_ptr<LinearCache>> linear_cache_;
-  mutable std::mutex cache_mutex_;
+  std::unique_ptr<LinearMassCache> linear_cache_;  // at ray_x_, ray_y_
 };
 
 }  // namespace sublens::model

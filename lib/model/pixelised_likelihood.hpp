@@ -152,6 +152,10 @@ class PixelisedLikelihood {
   std::vector<double> adapt_image_;
   inversion::Points centres_;  // image plane; traced each call
   bool centres_ready_ = false;
+  void set_centres(inversion::Points centres);
+  // The Psi = 1 deflections of the decomposed model's stars at the sub-pixels and at centres_.
+  std::unique_ptr<LinearMassCache> sub_pixel_cache_, centre_cache_;
+  double sub_pixel_radius_max_ = 0.0, centre_radius_max_ = 0.0;  // the deflection window [arcsec]
   mutable std::mutex pool_mutex_;
   mutable std::mutex rejections_mutex_;
   mutable Rejections rejections_;
