@@ -170,11 +170,8 @@ void run_kmeans() {
   std::fflush(stdout);
 }
 
-// One full PixelisedLikelihood::log_likelihood call on a Table 1-like simulation: 0.05"
-// pixels, mask radius 3", 4x4 inversion sub-grid, 36x36 magnification mesh (~1000 source
-// pixels), eBPL + shear lens, constant regularisation. Tracing is timed apart by the same
-// profile calls the likelihood makes.
-void run_likelihood(const char* interpolation, bool fixed_mass = false) {
+// The Table 1-like mock both likelihood lines fit: 0.05" pixels, eBPL + shear lens, cored Sersic.
+sublens::imaging::Simulation table1_mock() {
   using namespace sublens;
   const char* lens_text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
     "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40, "einstein_radius": 1.0,
@@ -187,6 +184,16 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
   simulation.size = 124;
   const imaging::Simulation mock =
       imaging::simulate(lensing::LensModel::from_json(io::JsonNode(lens_document)), simulation, 5);
+  return mock;
+}
+
+// One full PixelisedLikelihood::log_likelihood call on a Table 1-like simulation: 0.05"
+// pixels, mask radius 3", 4x4 inversion sub-grid, 36x36 magnification mesh (~1000 source
+// pixels), eBPL + shear lens, constant regularisation. Tracing is timed apart by the same
+// profile calls the likelihood makes.
+void run_likelihood(const char* interpolation, bool fixed_mass = false) {
+  using namespace sublens;
+  const sublens::imaging::Simulation mock = table1_mock();
   const std::string fit_text = std::string(R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
     "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40,
               "einstein_radius": {"uniform": [0.5, 1.5]}, "inner_slope": 0.3, "outer_slope": 1.0, "break_radius": 0.1},
@@ -257,17 +264,7 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
 // decompositions and Faddeeva evaluations), which the likelihood's Psi = 1 cache replaces.
 void run_likelihood_decomposed() {
   using namespace sublens;
-  const char* lens_text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
-    "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40, "einstein_radius": 1.0,
-              "inner_slope": 0.3, "outer_slope": 1.0, "break_radius": 0.1},
-             {"type": "shear", "gamma1": 0.02, "gamma2": -0.01}],
-    "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30, "intensity": 2.0,
-               "effective_radius": 0.15, "sersic_index": 1.5, "radius_break": 0.01}})";
-  const auto lens_document = io::parse_json(lens_text, "bench:lens");
-  imaging::SimulationSettings simulation;
-  simulation.size = 124;
-  const imaging::Simulation mock =
-      imaging::simulate(lensing::LensModel::from_json(io::JsonNode(lens_document)), simulation, 5);
+  const sublens::imaging::Simulation mock = table1_mock();
   const char* fit_text = R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
     "mass": [{"type": "cored_sersic", "name": "stars", "centre": [0.0, 0.0], "q": 0.45, "phi": -57, "intensity": 0.49,
               "effective_radius": 0.005, "sersic_index": 7.56, "radius_break": 0.294, "mass_to_light": {"uniform": [0.8, 1.2]}},
