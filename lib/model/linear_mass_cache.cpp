@@ -18,8 +18,8 @@ bool same_except_mass_to_light(const profiles::ProfileSpec& a, const profiles::P
 }  // namespace
 
 bool is_linear_in_mass_to_light(const profiles::ProfileSpec& spec) {
-  return spec.values.count("mass_to_light") && spec.components.empty() &&
-         (spec.type == "cored_sersic" || spec.type == "sersic");
+  return spec.values.count("mass_to_light") &&
+         (spec.type == "cored_sersic" || spec.type == "sersic" || spec.type == "mge");
 }
 
 LinearMassCache::LinearMassCache(const double* x, const double* y, std::size_t n) : x_(x, x + n), y_(y, y + n) {}

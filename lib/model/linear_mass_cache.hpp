@@ -14,7 +14,7 @@
 
 namespace sublens::model {
 
-// A Sersic-family mass with a mass_to_light value (the decomposed model's stellar components).
+// A Sersic-family or MGE mass with a mass_to_light value (the decomposed model's stars).
 bool is_linear_in_mass_to_light(const profiles::ProfileSpec& spec);
 
 class LinearMassCache {

@@ -192,9 +192,9 @@ io::Json expand_stellar(const io::Json& model, const io::JsonNode& light) {
     for (std::size_t i = 0; i < components.size(); ++i) {
       io::Json profile = components.at(i).raw();
       const std::string type = profile.value("type", "");
-      if (type != "cored_sersic" && type != "sersic") {
-        throw DataError(components.at(i).where(), "a stellar component must be a Sersic-family profile",
-                        "\"" + type + "\"", "cored_sersic or sersic");
+      if (type != "cored_sersic" && type != "sersic" && type != "mge") {
+        throw DataError(components.at(i).where(), "a stellar component must be a Sersic-family profile or an MGE",
+                        "\"" + type + "\"", "cored_sersic, sersic or mge");
       }
       profile["name"] = i == 0 ? name : name + "_" + std::to_string(i);
       profile["mass_to_light"] =

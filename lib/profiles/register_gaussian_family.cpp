@@ -99,10 +99,14 @@ void register_gaussian_family(Registry& registry) {
     t.elliptical = false;  // each component carries its own q, phi
     t.component_parameters = {required("kappa0", 0.0, kInfinity, "", "peak convergence"),
                               sigma_info()};
+    // An MGE of the light as the decomposed model's stars (kappa = Psi x the light's MGE), the
+    // alternative to the paper's 3 cored Sersics: --stellar takes mge-fit's output.
+    t.parameters = {mass_to_light_info()};
     t.make_mass = [](const ProfileSpec& spec, const ProfileContext&) -> MassProfilePtr {
+      const double mass_to_light = get(spec.values, "mass_to_light");
       std::vector<GaussianComponent> gaussians;
       for (const auto& c : spec.components) {
-        gaussians.push_back({get(c, "kappa0"), get(c, "sigma"), get(c, "q"), get(c, "phi")});
+        gaussians.push_back({mass_to_light * get(c, "kappa0"), get(c, "sigma"), get(c, "q"), get(c, "phi")});
       }
       return std::make_shared<MgeMass>(get(spec.values, "centre_x"),
                                        get(spec.values, "centre_y"), gaussians);

@@ -2,6 +2,7 @@
 // the profiles built per call; anything else is built per call.
 #include "model/linear_mass_cache.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 #include <vector>
@@ -67,6 +68,29 @@ TEST(LinearMassCache, ScaledStarsEqualTheProfilesBuiltPerCall) {
   }
   EXPECT_NE(cache.unit(0, spec_of(stars(0.9)), {}), nullptr);
   EXPECT_EQ(cache.unit(1, spec_of(dark), {}), nullptr);  // not linear in Psi: built per call
+}
+
+TEST(LinearMassCache, AnMgeOfTheLightScalesLikeItsGaussians) {
+  // Psi x an MGE = the MGE with every kappa0 times Psi; the cache serves it.
+  const Points p = ring_points();
+  const LinearMassCache cache(p.x.data(), p.y.data(), p.x.size());
+  auto mge = [](double psi, double kappa_scale) {
+    return io::Json{{"type", "mge"}, {"centre", {0.01, 0.0}}, {"mass_to_light", psi},
+                    {"gaussians", {{{"kappa0", 0.9 * kappa_scale}, {"sigma", 0.05}, {"q", 0.3}, {"phi", 20.0}},
+                                   {{"kappa0", 0.2 * kappa_scale}, {"sigma", 0.6}, {"q", 0.8}, {"phi", -40.0}}}}};
+  };
+  const std::vector<profiles::ProfileSpec> cached = {spec_of(mge(1.0, 1.0))};
+  std::vector<double> ax(p.x.size(), 0.0), ay(p.x.size(), 0.0), bx, by;
+  cache.add_deflections({}, cached, ax.data(), ay.data());  // fills the cache
+  const std::vector<profiles::ProfileSpec> scaled = {spec_of(mge(1.15, 1.0))};
+  ASSERT_NE(cache.unit(0, scaled[0], {}), nullptr);
+  std::fill(ax.begin(), ax.end(), 0.0);
+  std::fill(ay.begin(), ay.end(), 0.0);
+  cache.add_deflections({}, scaled, ax.data(), ay.data());
+  direct({spec_of(mge(1.0, 1.15))}, p, bx, by);
+  expect_close(ax, bx, 1e-12);
+  expect_close(ay, by, 1e-12);
+  EXPECT_EQ(cache.unit(0, spec_of(mge(1.0, 1.2)), {}), nullptr);  // other Gaussians: built
 }
 
 TEST(LinearMassCache, AnotherShapeAtTheSameIndexIsBuiltNotTakenFromTheCache) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "model/parameterisation.hpp"
+
 #include "core/error.hpp"
 #include "support/test_support.hpp"
 
@@ -56,6 +58,27 @@ TEST(Pipeline, StellarPlaceholderBecomesSharedMassToLight) {
   EXPECT_EQ(out["mass"][2]["mass_to_light"]["same_as"], "stars.mass_to_light");
   EXPECT_EQ(out["mass"][3]["type"], "shear");
   EXPECT_FALSE(has_stellar_placeholder(out));
+}
+
+TEST(Pipeline, StellarPlaceholderTakesAnMgeOfTheLight) {
+  // mge-fit's output as the stars: one profile with its own free Psi; other types are refused.
+  const io::Json model = io::Json::parse(R"({"schema": "sublens/model", "version": 1,
+      "redshifts": {"lens": 0.2, "source": 2.5}, "mass": [
+      {"type": "stellar", "name": "stars", "mass_to_light": {"uniform": [0.8, 1.2]}}]})");
+  const io::JsonDocument light = io::parse_json(R"({"mass": [{"type": "mge", "centre": [0.0, 0.0],
+      "gaussians": [{"kappa0": 1.0, "sigma": 0.1, "q": 0.8, "phi": 10.0},
+                    {"kappa0": 0.2, "sigma": 0.5, "q": 0.6, "phi": -20.0}]}]})", "mge-stars.json");
+  const io::Json out = expand_stellar(model, io::JsonNode(light));
+  ASSERT_EQ(out["mass"].size(), 1u);
+  const auto parameterisation = model::ModelParameterisation::from_json(io::JsonNode(out, "model.json", ""));
+  ASSERT_EQ(parameterisation.free_parameters().size(), 1u);
+  EXPECT_EQ(parameterisation.free_parameters()[0].name, "stars.mass_to_light");
+  std::vector<profiles::ProfileSpec> mass;
+  const double psi = 1.1;
+  parameterisation.mass_instance(&psi, mass);
+  EXPECT_DOUBLE_EQ(mass[0].values.at("mass_to_light"), 1.1);
+  const io::JsonDocument bad = io::parse_json(R"({"mass": [{"type": "sie", "einstein_radius": 1.0}]})", "x.json");
+  EXPECT_THROW(expand_stellar(model, io::JsonNode(bad)), core::DataError);
 }
 
 }  // namespace
