@@ -78,6 +78,17 @@ total = float(re.search(r"Projected total: ([0-9.]+) CPU s", text).group(1))
 rows = [float(m.group(1)) for m in re.finditer(r"^\| [^|]+ \| \d+ \| \d+ \| [0-9.]+ \| ([0-9.]+) \|", text, re.M)]
 sys.exit(not rows or abs(sum(rows) - total) > 0.5 * len(rows) + 1)
 PY
+# A refine rerun on a re-collected grid reuses its finished search in a fraction of a second;
+# the timings count the search's wall time (refine.json's wall_s), not the re-read's.
+"$PYTHON" - "$root/tools/report" "$results/p1/m5e9/ebpl-parametric/refine.json" <<'PY' \
+  || fail "timings.py does not count a reused refine search at its own cost"
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import timings
+search = json.load(open(sys.argv[2]))["wall_s"]
+assert timings.refine_cost(sys.argv[2], search / 1000, search / 2000) == (search, None)
+assert timings.refine_cost(sys.argv[2], search, 0.9 * search) == (search, 0.9 * search)
+PY
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
   fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"
 fi

@@ -59,6 +59,21 @@ def kind_of(command):
     return tool
 
 
+def refine_cost(output, wall, cpu):
+    """A refine rerun on a new grid.json reuses its finished search (refine_search.json) and takes
+    a fraction of a second; what the step costs is that search, whose wall time refine.json
+    records (its CPU is not recorded: counted as wall)."""
+    try:
+        with open(output) as handle:
+            result = json.load(handle)
+    except (OSError, ValueError):
+        return wall, cpu
+    search_wall = result.get("wall_s")
+    if isinstance(search_wall, (int, float)) and search_wall > 100 * max(wall, 1e-3):
+        return float(search_wall), None
+    return wall, cpu
+
+
 def collect(results):
     steps = []
     for folder, subfolders, files in os.walk(results):
@@ -71,7 +86,10 @@ def collect(results):
                 path = os.path.join(folder, name)
                 wall, rss, command, cpu = parse(path)
                 target = os.path.relpath(path[: -len(".time")], results)
-                steps.append({"target": target, "kind": kind_of(command), "budget_kind": budget_kind(command),
+                kind = kind_of(command)
+                if kind == "refine":
+                    wall, cpu = refine_cost(path[: -len(".time")], wall, cpu)
+                steps.append({"target": target, "kind": kind, "budget_kind": budget_kind(command),
                               "wall_s": wall, "max_rss_kb": rss, "cpu_s": cpu})
     return steps
 
