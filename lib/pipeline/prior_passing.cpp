@@ -82,16 +82,25 @@ std::map<std::string, PosteriorEstimate> posterior_estimates(const io::JsonNode&
 namespace {
 
 // Walks one profile list, rewriting priors in place; names as model::ModelParameterisation.
+// `fixed_now`: the parameters fixed so far in this rewrite, by name. A value tied to one of them
+// ({"same_as": name}: the decomposed model's stellar components share one Psi) is fixed to the
+// same value, since a tie needs a free parameter to follow.
 void rewrite_group(io::Json& group, const std::string& group_name,
                    const std::map<std::string, PosteriorEstimate>& previous,
                    const PriorPassingSettings& settings, const std::vector<std::string>& fix,
-                   const std::vector<std::string>& fresh) {
+                   const std::vector<std::string>& fresh, std::map<std::string, double>& fixed_now) {
   auto rewrite_value = [&](io::Json& value, const std::string& name) {
-    if (!value.is_object() || value.contains("fixed") || value.contains("same_as")) return;
+    if (value.is_object() && value.contains("same_as") && value["same_as"].is_string()) {
+      auto tied = fixed_now.find(value["same_as"].get<std::string>());
+      if (tied != fixed_now.end()) value = io::Json{{"fixed", tied->second}};
+      return;
+    }
+    if (!value.is_object() || value.contains("fixed")) return;
     auto found = previous.find(name);
     if (found == previous.end() || glob_any(fresh, name)) return;
     if (glob_any(fix, name)) {
       value = io::Json{{"fixed", found->second.max_likelihood}};
+      fixed_now[name] = found->second.max_likelihood;
       return;
     }
     value = passed_prior(value, found->second, settings.floor_for(name), settings.sigma_multiple);
@@ -138,8 +147,9 @@ io::Json pass_priors(const io::Json& model, const std::map<std::string, Posterio
                      const PriorPassingSettings& settings, const std::vector<std::string>& fix,
                      const std::vector<std::string>& fresh) {
   io::Json out = model;
-  if (out.contains("mass")) rewrite_group(out["mass"], "mass", previous, settings, fix, fresh);
-  if (out.contains("source")) rewrite_group(out["source"], "source", previous, settings, fix, fresh);
+  std::map<std::string, double> fixed_now;
+  if (out.contains("mass")) rewrite_group(out["mass"], "mass", previous, settings, fix, fresh, fixed_now);
+  if (out.contains("source")) rewrite_group(out["source"], "source", previous, settings, fix, fresh, fixed_now);
   return out;
 }
 

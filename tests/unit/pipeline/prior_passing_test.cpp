@@ -42,6 +42,24 @@ TEST(PriorPassing, RewritesMatchingNamesFixesAndKeepsFresh) {
   EXPECT_DOUBLE_EQ(out["mass"][1]["gamma1"]["fixed"].get<double>(), 0.052);         // fixed at max L
 }
 
+TEST(PriorPassing, ValuesTiedToAFixedParameterAreFixedWithIt) {
+  // The decomposed chain's last source refit fixes the mass ("stars*"): stars_1's Psi, tied to
+  // stars.mass_to_light, must be fixed to the same value (a tie needs a free target), while a tie
+  // to a parameter that stays free is kept.
+  const io::Json model = io::Json::parse(R"({"mass": [
+      {"type": "cored_sersic", "name": "stars", "mass_to_light": {"uniform": [0.8, 1.2]}},
+      {"type": "cored_sersic", "name": "stars_1", "mass_to_light": {"same_as": "stars.mass_to_light"}},
+      {"type": "sersic", "name": "other", "mass_to_light": {"uniform": [0.5, 2.0]}},
+      {"type": "sersic", "name": "other_1", "mass_to_light": {"same_as": "other.mass_to_light"}}]})");
+  const std::map<std::string, PosteriorEstimate> previous = {{"stars.mass_to_light", {1.1, 0.02, 1.19}},
+                                                             {"other.mass_to_light", {1.0, 0.1, 1.02}}};
+  const io::Json out = pass_priors(model, previous, PriorPassingSettings{}, {"stars*"}, {});
+  EXPECT_DOUBLE_EQ(out["mass"][0]["mass_to_light"]["fixed"].get<double>(), 1.19);
+  EXPECT_DOUBLE_EQ(out["mass"][1]["mass_to_light"]["fixed"].get<double>(), 1.19);
+  EXPECT_TRUE(out["mass"][2]["mass_to_light"].contains("gaussian"));
+  EXPECT_EQ(out["mass"][3]["mass_to_light"]["same_as"], "other.mass_to_light");
+}
+
 TEST(PriorPassing, EstimatesReadSampledIntervalsAndCarriedWidths) {
   const io::Json result = io::Json::parse(R"({"posterior": {
     "a": {"median": 1.0, "interval_68": [0.8, 1.4], "max_likelihood": 1.1},
