@@ -187,6 +187,21 @@ sublens::imaging::Simulation table1_mock() {
   return mock;
 }
 
+// A pixelised fit model (JSON text) and its likelihood on a mock, with the 3" mask of Table 1.
+struct PixelisedFitOnMock {
+  PixelisedFitOnMock(const sublens::imaging::Simulation& mock, const std::string& fit_text)
+      : model(sublens::model::ModelParameterisation::from_json(
+            sublens::io::JsonNode(sublens::io::parse_json(fit_text, "bench:fit")))),
+        likelihood(mock.dataset, model, mask_radius_3()) {}
+  static sublens::model::LikelihoodSettings mask_radius_3() {
+    sublens::model::LikelihoodSettings settings;
+    settings.mask_radius = 3.0;
+    return settings;
+  }
+  sublens::model::ModelParameterisation model;
+  sublens::model::PixelisedLikelihood likelihood;
+};
+
 // One full PixelisedLikelihood::log_likelihood call on a Table 1-like simulation: 0.05"
 // pixels, mask radius 3", 4x4 inversion sub-grid, 36x36 magnification mesh (~1000 source
 // pixels), eBPL + shear lens, constant regularisation. Tracing is timed apart by the same
@@ -200,11 +215,9 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
              {"type": "shear", "gamma1": 0.02, "gamma2": -0.01}],
     "source": {"type": "pixelised", "mesh": "magnification", "mesh_shape": [36, 36], "interpolation": ")") +
                                interpolation + R"(", "regularisation": {"type": "constant", "coefficient": 1.0}}})";
-  const auto fit_document = io::parse_json(fit_text, "bench:fit");
-  const auto model = model::ModelParameterisation::from_json(io::JsonNode(fit_document));
-  model::LikelihoodSettings settings;
-  settings.mask_radius = 3.0;
-  const model::PixelisedLikelihood likelihood(mock.dataset, model, settings);
+  const PixelisedFitOnMock fit(mock, fit_text);
+  const auto& model = fit.model;
+  const auto& likelihood = fit.likelihood;
   const auto& problem = likelihood.problem();
   const int sub = problem.sub_pixel_count();
   std::vector<double> call_ms, trace_ms;
@@ -276,11 +289,9 @@ void run_likelihood_decomposed() {
              {"type": "shear", "gamma1": -0.008, "gamma2": -0.057}],
     "source": {"type": "pixelised", "mesh": "magnification", "mesh_shape": [36, 36], "interpolation": "nearest_cell",
                "regularisation": {"type": "constant", "coefficient": 1.0}}})";
-  const auto fit_document = io::parse_json(fit_text, "bench:fit");
-  const auto model = model::ModelParameterisation::from_json(io::JsonNode(fit_document));
-  model::LikelihoodSettings settings;
-  settings.mask_radius = 3.0;
-  const model::PixelisedLikelihood likelihood(mock.dataset, model, settings);
+  const PixelisedFitOnMock fit(mock, fit_text);
+  const auto& model = fit.model;
+  const auto& likelihood = fit.likelihood;
   const auto& problem = likelihood.problem();
   const int sub = problem.sub_pixel_count();
   std::vector<double> call_ms, stars_ms;

@@ -37,8 +37,6 @@ class LinearMassCache {
   void add_deflections(const profiles::ProfileContext& context, const std::vector<profiles::ProfileSpec>& mass,
                        double* alpha_x, double* alpha_y) const;
 
-  std::size_t size() const { return x_.size(); }
-
  private:
   struct Entry {
     std::once_flag filled;

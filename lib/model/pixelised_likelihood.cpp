@@ -34,8 +34,9 @@ bool same_mass(const std::vector<profiles::ProfileSpec>& a, const std::vector<pr
 }
 
 // Sums every mass profile's deflection at the cache's points (x, y) and writes the traced
-// points x - alpha. The stars of the decomposed model come from the cache, scaled by Psi: measured
-// on bench inversion's decomposed call, tracing ~0.4 s -> ~4 ms.
+// points x - alpha. The stars of the decomposed model come from the cache, scaled by Psi (bench
+// inversion: the three stars built per call cost 160-180 ms at the 181 k sub-pixels; the whole
+// decomposed call with the cache 17-23 ms).
 void trace(const profiles::ProfileContext& context, const std::vector<profiles::ProfileSpec>& mass,
            const LinearMassCache& points, const std::vector<double>& x, const std::vector<double>& y,
            std::vector<double>& traced_x, std::vector<double>& traced_y) {
