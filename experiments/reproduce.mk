@@ -173,14 +173,21 @@ $(R)/$(1)/$(2)/pixelised-source/$(PIXELISED_SOURCE_LAST).json: $(R)/$(1)/$(2)/da
 	  --stop-after $(PIXELISED_SOURCE_LAST) --reuse-from $(R)/$(1)/$(2)/first-search $(FIT_OPTIONS) $(COMMON) -o $$(@D)
 endef
 pixelised_source = $(if $(filter pixelised,$(1)),$(R)/$(2)/$(3)/pixelised-source/$(PIXELISED_SOURCE_LAST).json)
+# The decomposed pixelised mass search takes Psi's, the NFW's and the shear's priors from the
+# parametric-source decomposed fit of the same dataset (pixelised-decomposed.json
+# "external_priors"; from Table 2's broad priors it ended in a needle NFW far below a good fit).
+# $(1) model, $(2) source, $(3) projection, $(4) dataset.
+external_priors = $(if $(and $(filter decomposed,$(1)),$(filter pixelised,$(2))),$(call fit_folder,$(3),$(4),decomposed-parametric)/smooth.json)
 
 # $(1) projection, $(2) dataset, $(3) model, $(4) source; $(5) the fit folder.
 define fit_rule
 $(5)/smooth.json: $(R)/$(1)/$(2)/dataset.fits $(PIPELINES)/$(4)-$(3).json $(R)/$(1)/light.json \
-    $(R)/$(1)/$(2)/first-search/source_parametric.json $(call pixelised_source,$(4),$(1),$(2)) $(STAMP_FIT) $(call T,fit-smooth)
+    $(R)/$(1)/$(2)/first-search/source_parametric.json $(call pixelised_source,$(4),$(1),$(2)) \
+    $(call external_priors,$(3),$(4),$(1),$(2)) $(STAMP_FIT) $(call T,fit-smooth)
 	@mkdir -p $$(@D)
 	$$(RUN) bin/fit-smooth $$< --model $(3) --source $(4) --pipeline $(PIPELINES)/$(4)-$(3).json \
 	  --stellar $(R)/$(1)/light.json --reuse-from $(R)/$(1)/$(2)/first-search \
+	  $(addprefix --external-priors ,$(call external_priors,$(3),$(4),$(1),$(2))) \
 	  $(if $(filter pixelised,$(4)),--reuse-from $(R)/$(1)/$(2)/pixelised-source) $(FIT_OPTIONS) $(COMMON) -o $$(@D)
 
 # The no-subhalo refit the cells are measured against (Delta lnL = cell - baseline).
@@ -226,8 +233,10 @@ $(5)/fig7_corner.png: $(5)/refine.json $(R)/$(1)/$(2)/truth.json tools/plot/fig7
 endef
 fit_folder = $(R)/$(1)/$(2)/$(3)
 # The fits of a dataset: RUN_FITS, or RUN_FITS_<dataset> when the profile sets it.
-fits_of = $(or $(RUN_FITS_$(1)),$(RUN_FITS))
-ALL_FITS = $(sort $(RUN_FITS) $(foreach d,$(RUN_DATASETS),$(RUN_FITS_$(d))))
+# decomposed-pixelised brings decomposed-parametric, whose smooth.json gives it its mass priors.
+with_prior_fits = $(sort $(1) $(if $(filter decomposed-pixelised,$(1)),decomposed-parametric))
+fits_of = $(call with_prior_fits,$(or $(RUN_FITS_$(1)),$(RUN_FITS)))
+ALL_FITS = $(call with_prior_fits,$(RUN_FITS) $(foreach d,$(RUN_DATASETS),$(RUN_FITS_$(d))))
 $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(eval $(call first_search_rule,$(p),$(d)))))
 $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(if $(filter %-pixelised,$(call fits_of,$(d))),\
   $(eval $(call pixelised_source_rule,$(p),$(d))))))

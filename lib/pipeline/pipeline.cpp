@@ -36,7 +36,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
   for (std::size_t i = 0; i < searches.size(); ++i) {
     const io::JsonNode node = searches.at(i);
     node.reject_unknown_keys({"name", "model", "priors_from", "fix", "fresh", "sampler", "likelihood",
-                              "description", "source_from", "adapt_image_from", "source_overrides"});
+                              "description", "source_from", "adapt_image_from", "source_overrides", "external_priors"});
     SearchSpec search;
     search.name = node.at("name").string();
     if (pipeline.find(search.name)) {
@@ -67,6 +67,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
     }
     if (node.has("fix")) search.fix = strings(node.at("fix"));
     if (node.has("fresh")) search.fresh = strings(node.at("fresh"));
+    if (node.has("external_priors")) search.external_priors = strings(node.at("external_priors"));
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
       sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls",

@@ -65,6 +65,14 @@ struct SearchSpec {
   std::string priors_from;
   std::vector<std::string> fix;
   std::vector<std::string> fresh;
+  // Globs of parameters whose priors are passed, after priors_from, from the result file
+  // given to fit-smooth --external-priors (RunOptions::external_priors), when one is given;
+  // without it the search keeps the chain's priors. The decomposed pixelised mass search
+  // starts from the parametric-source decomposed fit this way: from Table 2's broad priors
+  // its nested search ended on the rough nearest-cell likelihood in a needle-shaped NFW
+  // (|e| > 1, q clipped to 0.0005, Psi at its lower bound), thousands of nats below the fit
+  // the parametric chain finds.
+  std::vector<std::string> external_priors;
   // Pixelised chain (paper §3.2, notes/pyautolens.md §7): "source_from" replaces the model's
   // source entry by an earlier search's maximum-likelihood source (fixed), so that a mass
   // refit takes its mass priors from one search and its source from another;

@@ -1,7 +1,5 @@
 #include "pipeline/search.hpp"
 
-#include "core/glob.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <iostream>
 
 #include "core/error.hpp"
+#include "core/glob.hpp"
 #include "inversion/pixelisation.hpp"
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
@@ -722,6 +721,19 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
       const io::Json& previous = finished.at(search.priors_from);
       const auto estimates = posterior_estimates(io::JsonNode(previous, directory + "/" + search.priors_from + ".json"));
       model = pass_priors(model, estimates, pipeline.prior_passing, search.fix, search.fresh);
+    }
+    if (!search.external_priors.empty() && !options.external_priors.empty()) {
+      const auto document = io::read_json(options.external_priors);
+      auto estimates = posterior_estimates(io::JsonNode(document));
+      std::erase_if(estimates, [&](const auto& entry) {
+        return std::none_of(search.external_priors.begin(), search.external_priors.end(),
+                            [&](const std::string& pattern) { return core::glob_match(pattern, entry.first); });
+      });
+      if (estimates.empty()) {
+        throw core::DataError(core::Location{options.external_priors, "posterior"},
+                              "no parameter of search " + search.name + "'s external_priors in this result");
+      }
+      model = pass_priors(model, estimates, pipeline.prior_passing, {}, search.fresh);
     }
     if (!search.source_from.empty()) {
       model["source"] = finished.at(search.source_from).at("max_likelihood_model").at("source");

@@ -37,6 +37,9 @@ struct RunOptions {
   // return that search's result (the DAG runs a dataset's shared first search once and the
   // four chains reuse it).
   std::string stop_after;
+  // A result JSON (another chain's smooth.json or search result) whose posterior sets the
+  // priors of each search's SearchSpec::external_priors parameters; empty: not used.
+  std::string external_priors;
 };
 
 struct DatasetRef {

@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
   tool.app().add_option("--stop-after", options.stop_after,
                         "run the chain up to this search only (no smooth.json): a dataset's shared first search, "
                         "which the other chains then take with --reuse-from");
+  tool.app().add_option("--external-priors", options.external_priors,
+                        "a result JSON (e.g. another chain's smooth.json): the pipeline's searches with "
+                        "\"external_priors\" take those parameters' priors from its posterior");
   tool.app().add_option("--checkpoint-seconds", options.checkpoint_seconds, "sampler checkpoint interval")->capture_default_str();
   return tool.run([&] {
     options.seed = tool.common().seed;
@@ -61,6 +64,7 @@ int main(int argc, char** argv) {
       tool.record_input(stellar_path, stellar_path);
       stellar_node.emplace(*stellar);
     }
+    if (!options.external_priors.empty()) tool.record_input(options.external_priors, options.external_priors);
     const std::string directory = tool.common().output;
     std::filesystem::create_directories(directory);
     pipeline::DatasetRef ref{&dataset, dataset_path, dataset_file.sha256()};

@@ -5,6 +5,10 @@
 #include "model/parameterisation.hpp"
 
 #include "core/error.hpp"
+#include "imaging/simulation.hpp"
+#include "io/atomic_output.hpp"
+#include "lensing/lens_model.hpp"
+#include "pipeline/search.hpp"
 #include "support/test_support.hpp"
 
 namespace sublens::pipeline {
@@ -79,6 +83,74 @@ TEST(Pipeline, StellarPlaceholderTakesAnMgeOfTheLight) {
   EXPECT_DOUBLE_EQ(mass[0].values.at("mass_to_light"), 1.1);
   const io::JsonDocument bad = io::parse_json(R"({"mass": [{"type": "sie", "einstein_radius": 1.0}]})", "x.json");
   EXPECT_THROW(expand_stellar(model, io::JsonNode(bad)), core::DataError);
+}
+
+TEST(Pipeline, ExternalPriorsComeFromTheGivenResultOnlyForTheNamedParameters) {
+  // fit-smooth --external-priors (the decomposed pixelised mass search starts from the
+  // parametric decomposed fit): the globbed parameters take Gaussian priors from the given
+  // result's posterior (median, max(3 sd, floor), the original limits); others keep theirs,
+  // and without the option the search keeps the chain's priors.
+  const testing::ScratchDir scratch;
+  const auto truth = io::parse_json(R"({"schema": "sublens/model", "version": 1,
+    "redshifts": {"lens": 0.2, "source": 2.5},
+    "mass": [{"type": "sie", "centre": [0.0, 0.0], "q": 0.8, "phi": 30, "einstein_radius": 0.8},
+             {"type": "shear", "gamma1": 0.02, "gamma2": 0.0}],
+    "source": {"type": "sersic", "centre": [0.05, 0.0], "q": 0.7, "phi": 0, "intensity": 1.0,
+               "effective_radius": 0.2, "sersic_index": 1.0}})", "truth.json");
+  imaging::SimulationSettings settings;
+  settings.size = 30;
+  settings.pixel_scale = 0.1;
+  settings.peak_snr = 20.0;
+  const imaging::Simulation mock =
+      imaging::simulate(lensing::LensModel::from_json(io::JsonNode(truth)), settings, 3);
+  const std::string text = R"({"schema": "sublens/pipeline", "version": 1, "likelihood": {"mask_radius": 1.4},
+    "prior_passing": {"floors": {"shear.gamma*": 0.05}},
+    "searches": [{"name": "mass", "external_priors": ["shear.*"],
+      "sampler": {"live_points": 10, "dlogz": 5, "max_calls": 400},
+      "model": {"schema": "sublens/model", "version": 1,
+        "mass": [{"type": "sie", "name": "lens", "centre": [0.0, 0.0], "q": 0.8, "phi": 30,
+                  "einstein_radius": {"uniform": [0.6, 1.0]}},
+                 {"type": "shear", "name": "shear", "gamma1": {"uniform": [-0.2, 0.2]}, "gamma2": 0.0}],
+        "source": {"type": "sersic", "name": "source", "centre": [0.05, 0.0], "q": 0.7, "phi": 0, "intensity": 1.0,
+                   "effective_radius": 0.2, "sersic_index": 1.0}}}]})";
+  const Pipeline pipeline = Pipeline::from_json(io::parse_json(text, "chain.json"));
+  ASSERT_EQ(pipeline.searches[0].external_priors, std::vector<std::string>{"shear.*"});
+  const std::string external = scratch.file("other-chain.json");
+  io::write_json(external, io::Json::parse(R"({"schema": "sublens/result", "posterior": {
+      "shear.gamma1": {"median": 0.03, "interval_68": [0.02, 0.04], "max_likelihood": 0.031},
+      "lens.einstein_radius": {"median": 0.9, "interval_68": [0.89, 0.91], "max_likelihood": 0.9}}})"));
+  const DatasetRef dataset{&mock.dataset, "mock", "0123"};
+  RunOptions options;
+  options.quiet = true;
+  options.checkpoint_seconds = 1e9;
+
+  options.external_priors = external;
+  run_pipeline(pipeline, dataset, nullptr, options, scratch.file("with"), io::Provenance{});
+  const auto with = io::read_json(scratch.file("with/mass.json")).root;
+  const io::Json& gamma1 = with["model"]["mass"][1]["gamma1"];
+  EXPECT_DOUBLE_EQ(gamma1["gaussian"][0].get<double>(), 0.03);
+  EXPECT_DOUBLE_EQ(gamma1["gaussian"][1].get<double>(), 0.05);  // 3 x 0.01 < the floor
+  EXPECT_DOUBLE_EQ(gamma1["limits"][1].get<double>(), 0.2);
+  EXPECT_TRUE(with["model"]["mass"][0]["einstein_radius"].contains("uniform"));  // not globbed
+
+  options.external_priors.clear();
+  run_pipeline(pipeline, dataset, nullptr, options, scratch.file("without"), io::Provenance{});
+  const auto without = io::read_json(scratch.file("without/mass.json")).root;
+  EXPECT_TRUE(without["model"]["mass"][1]["gamma1"].contains("uniform"));
+
+  // A result without any of the globbed parameters is refused, naming the file and the search.
+  const std::string unrelated = scratch.file("unrelated.json");
+  io::write_json(unrelated, io::Json::parse(R"({"schema": "sublens/result", "posterior": {
+      "dark.kappa_s": {"median": 0.1, "interval_68": [0.09, 0.11], "max_likelihood": 0.1}}})"));
+  options.external_priors = unrelated;
+  try {
+    run_pipeline(pipeline, dataset, nullptr, options, scratch.file("refused"), io::Provenance{});
+    FAIL() << "a result without the external_priors parameters was accepted";
+  } catch (const core::DataError& error) {
+    EXPECT_NE(std::string(error.what()).find("unrelated.json"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("mass"), std::string::npos) << error.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(scratch.file("refused/mass.json")));
 }
 
 }  // namespace

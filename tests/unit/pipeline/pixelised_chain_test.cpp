@@ -270,6 +270,14 @@ TEST(PixelisedChain, ShippedPipelinesChainTheSearchesOfPaperSection32) {
     EXPECT_EQ(s[6].source_from, s[5].name);
     EXPECT_EQ(s[7].priors_from, "mass_total");
     EXPECT_EQ(s[7].adapt_image_from, "mass_total");
+    // Only the decomposed mass search may start from another chain's fit (fit-smooth
+    // --external-priors: the parametric decomposed smooth.json in the DAG).
+    const bool decomposed = std::string(name) == "pixelised-decomposed.json";
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const std::vector<std::string> expected =
+          decomposed && i == 6 ? std::vector<std::string>{"stars.*", "dark.*", "shear.*"} : std::vector<std::string>{};
+      EXPECT_EQ(s[i].external_priors, expected) << name << " " << s[i].name;
+    }
     // The source stage's mass refits [2] and [4] are maximised from the previous maximum.
     for (std::size_t i : {2u, 4u}) {
       EXPECT_EQ(s[i].sampling.search, "optimise") << name << " " << s[i].name;
