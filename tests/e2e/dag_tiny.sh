@@ -110,6 +110,19 @@ if grep -q 'timed.sh [^ ]* bin/\(galaxy\|kappa-map\|mge-fit\|simulate\)\|timed.s
   fail "a changed eBPL pipeline reruns unrelated steps"
 fi
 
+# A decomposed pixelised fit brings the decomposed parametric fit of its dataset (even when
+# RUN_FITS does not name it) and takes its mass priors from that fit's smooth.json.
+# Planned (make -n) in an empty results folder: the stamps make writes while reading the
+# Makefile must not touch this DAG's.
+planned="$work/planned"
+plan="$(dag -n RESULTS="$planned" PIPELINES=experiments/pipelines RUN_FITS=decomposed-pixelised \
+  "$planned/p1/smooth/decomposed-pixelised/smooth.json" 2>&1)" ||
+  fail "no plan for a decomposed pixelised fit: $(tail -3 <<<"$plan")"
+grep -q "timed.sh [^ ]* bin/fit-smooth .*--model decomposed --source pixelised .*--external-priors $planned/p1/smooth/decomposed-parametric/smooth.json" <<<"$plan" ||
+  fail "the decomposed pixelised fit does not take its priors from the decomposed parametric fit"
+grep -q "timed.sh [^ ]* bin/fit-smooth .*--model decomposed --source parametric" <<<"$plan" ||
+  fail "the decomposed pixelised fit does not bring the decomposed parametric fit"
+
 # The comparison is not blind: a seed change of one cell's sampler moves its result outside
 # the tolerances, and so does a perturbed number in the reference.
 cell="p1/m5e9/ebpl-parametric/cells/4.json"
