@@ -171,4 +171,24 @@ void write_dataset(const std::string& target, const Dataset& d, const io::Proven
   output.commit();
 }
 
+std::string content_sha256(const Dataset& d) {
+  std::string bytes;
+  auto put_number = [&](double value) { bytes.append(reinterpret_cast<const char*>(&value), sizeof value); };
+  auto put_image = [&](const char* name, const auto& image) {
+    bytes += name;
+    put_number(static_cast<double>(image.rows()));
+    put_number(static_cast<double>(image.cols()));
+    for (Eigen::Index k = 0; k < image.size(); ++k) put_number(static_cast<double>(image.data()[k]));
+  };
+  put_image("DATA", d.data);
+  put_image("NOISE", d.noise);
+  put_image("PSF", d.psf.kernel());
+  if (d.mask) put_image("MASK", *d.mask);
+  if (d.noiseless) put_image("NOISELESS", *d.noiseless);
+  if (d.central_region) put_image("CENTRAL", *d.central_region);
+  bytes += "KEYWORDS";
+  for (double value : {d.pixel_scale, d.exposure_time, d.sky_level, d.z_lens, d.z_source}) put_number(value);
+  return io::sha256_of_bytes(bytes);
+}
+
 }  // namespace sublens::imaging

@@ -44,5 +44,11 @@ Dataset read_dataset(const std::string& local_path, const std::string& label = {
 void write_dataset(const std::string& target, const Dataset& dataset, const io::Provenance& provenance);
 // The checks read_dataset applies, for datasets built in code.
 void validate_dataset(const Dataset& dataset, const std::string& label);
+// Hex sha256 of what a fit reads: every image (DATA, NOISE, PSF, MASK, NOISELESS, CENTRAL:
+// shapes and values) and keyword (pixel scale, exposure time, sky, redshifts), not the FITS
+// headers' provenance. The results' "dataset": {"sha256"} is this, so that a dataset rebuilt
+// from the same inputs by another commit of the tools (its file differs only in the git commit
+// of its header) is the same dataset: finished searches are reused and a grid accepts the fit.
+std::string content_sha256(const Dataset& dataset);
 
 }  // namespace sublens::imaging

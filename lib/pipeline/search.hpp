@@ -45,7 +45,7 @@ struct RunOptions {
 struct DatasetRef {
   const imaging::Dataset* dataset = nullptr;
   std::string label;   // path as given
-  std::string sha256;  // of the dataset file
+  std::string sha256;  // imaging::content_sha256 of the dataset (not of its file: headers carry provenance)
 };
 
 // The adapt image of a pixelised search (paper §3.2; notes/pyautolens.md §6.1 and §7 search

@@ -24,4 +24,12 @@ done
   || { cat third.err; fail "fit-smooth --seed 2"; }
 if grep -q "reused" third.err; then fail "a search of another seed was reused"; fi
 [[ -z "$(ls third | grep '\.tmp$')" ]] || fail "temporary files left"
+# The same dataset made again by another command line (so another file: the header records it)
+# is the same dataset: its searches are reused (results key datasets by content).
+"$bin/simulate" --lens "$ref/lens.json" --settings "$ref/settings.json" --seed 4 --threads 2 -o again.fits \
+  --truth truth-again.json 2>/dev/null || fail "simulate again"
+cmp -s data.fits again.fits && fail "the second simulate wrote the very same file: the test proves nothing"
+"$bin/fit-smooth" again.fits --pipeline "$ref/pipeline.json" --reuse-from first -o fourth 2> fourth.err \
+  || { cat fourth.err; fail "fit-smooth on the rewritten dataset"; }
+grep -q "$search: reused the finished search in first" fourth.err || { cat fourth.err; fail "the rewritten dataset's search was not reused"; }
 echo "reuse: ok ($search)"

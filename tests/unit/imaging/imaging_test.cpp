@@ -276,6 +276,39 @@ TEST(ImagingDataset, RoundTrip) {
   EXPECT_EQ(back.z_source, 2.5);
 }
 
+TEST(ImagingDataset, ContentHashIgnoresTheHeadersProvenanceButNotOnePixel) {
+  // Two files of the same dataset written with different provenance (another git commit, another
+  // command line) differ as files but are the same dataset to the fits' reuse and checks.
+  testing::ScratchDir dir;
+  const Dataset d = small_dataset();
+  io::Provenance first = io::Provenance::for_tool("imaging-test", 0, nullptr), second = first;
+  second.git_commit = "0000000000ff-dirty";
+  second.command_line = "simulate --seed 2";
+  write_dataset(dir.file("a.fits"), d, first);
+  write_dataset(dir.file("b.fits"), d, second);
+  ASSERT_NE(io::sha256_of_file(dir.file("a.fits")), io::sha256_of_file(dir.file("b.fits")));
+  const std::string hash = content_sha256(read_dataset(dir.file("a.fits"), "a.fits"));
+  EXPECT_EQ(hash.size(), 64u);
+  EXPECT_EQ(hash, content_sha256(read_dataset(dir.file("b.fits"), "b.fits")));
+  EXPECT_EQ(hash, content_sha256(d));
+  // One pixel, one noise value, the mask, a keyword or a missing HDU make another dataset.
+  Dataset changed = d;
+  changed.data(1, 1) += 1e-12;
+  EXPECT_NE(content_sha256(changed), hash);
+  changed = d;
+  changed.noise(0, 0) *= 2;
+  EXPECT_NE(content_sha256(changed), hash);
+  changed = d;
+  (*changed.mask)(0, 0) = !(*changed.mask)(0, 0);
+  EXPECT_NE(content_sha256(changed), hash);
+  changed = d;
+  changed.z_source = 2.0;
+  EXPECT_NE(content_sha256(changed), hash);
+  changed = d;
+  changed.noiseless.reset();
+  EXPECT_NE(content_sha256(changed), hash);
+}
+
 // Writes a dataset file bypassing write_dataset's checks, then expects read_dataset to fail
 // with a message containing `expected`.
 void expect_bad(const std::function<void(io::FitsWriter&, Dataset&)>& write, const std::string& expected) {
