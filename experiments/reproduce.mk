@@ -285,15 +285,35 @@ $(R)/claims.json: $(ALL_REFINES) $(PAPER_VALUES) $(call T,compare)
 	mv -f $(R)/.tmp.claims.json $@
 
 $(R)/timings.md: $(R)/claims.json $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/timings.py
-	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) -o $(TMP)
+	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(TMP)
 	mv -f $(TMP) $@
+
+# Folders under RESULTS that hold no DAG steps (comparison runs, other profiles' results).
+TIMINGS_EXCLUDE ?= comparison bench quick tiny
+TIMINGS_OPTIONS = $(addprefix --exclude ,$(TIMINGS_EXCLUDE))
 
 # The whole DAG's CPU projected from the steps measured so far (any time, on partial results):
 # make PROFILE=full budget -> results/budget.md.
 budget:
-	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) -o $(R)/.tmp.budget.md \
+	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(R)/.tmp.budget.md \
 	  --project "$(RUN_PROJECTIONS)" "$(RUN_DATASETS)" "$(RUN_FITS)" $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) ))
 	mv -f $(R)/.tmp.budget.md $(R)/budget.md
+
+# The same on whatever is finished (a reproduction made in parts): the claims and timings of the
+# runs that have their grid, and the report with the others marked not run (any time):
+# make PROFILE=full report-partial -> RESULTS/claims-partial.*, timings-partial.md, REPORT_PARTIAL.
+REPORT_PARTIAL ?= $(patsubst %.md,%-partial.md,$(REPORT))
+report-partial:
+	$(RUN) bin/compare --claims $(R) $(PAPER_VALUES) -q -o $(R)/.tmp.claims-partial
+	for e in md tex json; do mv -f $(R)/.tmp.claims-partial.$$e $(R)/claims-partial.$$e; done
+	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(R)/.tmp.timings-partial.md
+	mv -f $(R)/.tmp.timings-partial.md $(R)/timings-partial.md
+	@mkdir -p $(dir $(REPORT_PARTIAL))
+	$(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
+	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
+	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
+	  --partial --claims $(R)/claims-partial.json --timings $(R)/timings-partial.md -o $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL))
+	mv -f $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL)) $(REPORT_PARTIAL)
 
 # The report: every number read from $(R) by tools/report/make_report.py, never typed.
 $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/make_report.py \
@@ -304,7 +324,7 @@ $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) too
 	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) -o $(TMP)
 	mv -f $(TMP) $@
 
-.PHONY: experiments quick reproduce p1 p2 report timings claims figures budget
+.PHONY: experiments quick reproduce p1 p2 report timings claims figures budget report-partial
 # Everything of PROFILE.
 experiments: $(REPORT)
 claims: $(R)/claims.json

@@ -78,6 +78,13 @@ total = float(re.search(r"Projected total: ([0-9.]+) CPU s", text).group(1))
 rows = [float(m.group(1)) for m in re.finditer(r"^\| [^|]+ \| \d+ \| \d+ \| [0-9.]+ \| ([0-9.]+) \|", text, re.M)]
 sys.exit(not rows or abs(sum(rows) - total) > 0.5 * len(rows) + 1)
 PY
+# make report-partial (a reproduction made in parts) writes the claims, timings and report of
+# what is finished; here everything is, so no run is 'not run' and the claims are those of make.
+dag report-partial >"$work/partial.log" 2>&1 || { tail -5 "$work/partial.log"; fail "make report-partial failed"; }
+grep -q "^\*\*Partial report\*\*" "$results/report-partial.md" || fail "report-partial.md does not say it is partial"
+grep -q "| not run | | |" "$results/report-partial.md" && fail "report-partial.md has a run not run after a complete DAG"
+cmp -s "$results/claims.json" "$results/claims-partial.json" || "$bin/compare" "$results/claims-partial.json" \
+  "$results/claims.json" --tolerances "$ref/tolerances.json" -q || fail "the partial claims differ from make's"
 # A refine rerun on a re-collected grid reuses its finished search in a fraction of a second;
 # the timings count the search's wall time (refine.json's wall_s), not the re-read's.
 "$PYTHON" - "$root/tools/report" "$results/p1/m5e9/ebpl-parametric/refine.json" <<'PY' \

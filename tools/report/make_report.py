@@ -12,7 +12,11 @@ differs from the paper and why, and the step timings (tools/report/timings.py).
         --dataset smooth ... --projection p1 ... -o paper/report.md
 
 Every figure is linked relative to the report's folder. A missing input is an error naming
-the file (the DAG makes the report only after every result it reads).
+the file (the DAG makes the report only after every result it reads). With --partial (a
+reproduction made in parts, e.g. `make reproduce` run one target at a time) a run without its
+grid is listed as not run, a missing refine or figure is said to be missing, and the report
+opens by saying it is partial; --claims and --timings then name the partial claims and
+timings files.
 """
 import argparse
 import json
@@ -70,8 +74,13 @@ def link(report_dir, target, text):
     return f"[{text}]({os.path.relpath(target, report_dir)})"
 
 
+PARTIAL = False  # --partial: missing results and figures are reported, not fatal
+
+
 def image(report_dir, target, alt):
     if not os.path.exists(target):
+        if PARTIAL:
+            return f"({alt}: not made yet: `{target}`)"
         fail(f"{target}: missing figure")
     return f"![{alt}]({os.path.relpath(target, report_dir)})"
 
@@ -182,7 +191,7 @@ def paper_dl(row):
 
 
 def results_section(args, paper, lines):
-    claims_path = os.path.join(args.results, "claims.json")
+    claims_path = args.claims or os.path.join(args.results, "claims.json")
     claims = load_json(claims_path)
     lines += ["## 4. Subhalo search: results", "",
               "Per fit: the smooth fit (`fit-smooth`), the Δ lnL grid (`grid-search`, paper §3.2.4) and, where the "
@@ -191,13 +200,18 @@ def results_section(args, paper, lines):
               "| --- | --- | --- | ---: | ---: | --- | --- | --- | --- |"]
     for projection, dataset, fit in args.runs:
                 folder = os.path.join(args.results, projection, dataset, fit)
-                smooth = load_json(os.path.join(folder, "smooth.json"))
                 grid_path = os.path.join(folder, "grid.json")
+                if PARTIAL and not os.path.exists(grid_path):
+                    lines.append(f"| {projection} | {dataset} | {fit} | not run | | | | | |")
+                    continue
+                smooth = load_json(os.path.join(folder, "smooth.json"))
                 grid = load_json(grid_path)
                 best = get(grid, grid_path, ["max"])
                 refine_path = os.path.join(folder, "refine.json")
-                refine = load_json(refine_path)
-                if refine.get("skipped"):
+                refine = load_json(refine_path) if not PARTIAL or os.path.exists(refine_path) else None
+                if refine is None:
+                    mass, inside = "not refined yet", "–"
+                elif refine.get("skipped"):
                     mass, inside = "skipped", "–"
                 else:
                     posterior = get(refine, refine_path, ["posterior", "subhalo.log10_m200"])
@@ -210,7 +224,7 @@ def results_section(args, paper, lines):
                              f"{best.get('verdict')} | {mass} | {inside} |")
     lines.append("")
     lines += ["### 4.1 The paper's claims", "",
-              f"From `compare --claims` ({link(args.report_dir, os.path.join(args.results, 'claims.md'), 'claims.md')}); "
+              f"From `compare --claims` ({link(args.report_dir, claims_path[:-len('.json')] + '.md', os.path.basename(claims_path[:-len('.json')] + '.md'))}); "
               "a claim whose runs are not in this profile is 'not run'.", ""]
     lines.append("| claim | status | evidence |")
     lines.append("| --- | --- | --- |")
@@ -231,11 +245,19 @@ def results_section(args, paper, lines):
     lines += ["### 4.3 Figures per fit (paper Figs 5-8, 10-13)", ""]
     for projection, dataset, fit in args.runs:
                 folder = os.path.join(args.results, projection, dataset, fit)
-                lines.append(f"**{projection} / {dataset} / {fit}**: " + " ".join(
-                    link(args.report_dir, os.path.join(folder, name), label)
-                    for name, label in (("fig5_residuals.png", "residuals"), ("fig6_delta_l.png", "Δ lnL map"),
-                                        ("fig7_corner.png", "subhalo posterior"))
-                    if os.path.exists(os.path.join(folder, name)) or fail(f"{os.path.join(folder, name)}: missing figure")))
+                if PARTIAL and not os.path.exists(os.path.join(folder, "grid.json")):
+                    continue
+                links = []
+                for name, label in (("fig5_residuals.png", "residuals"), ("fig6_delta_l.png", "Δ lnL map"),
+                                    ("fig7_corner.png", "subhalo posterior")):
+                    target = os.path.join(folder, name)
+                    if os.path.exists(target):
+                        links.append(link(args.report_dir, target, label))
+                    elif PARTIAL:
+                        links.append(f"{label}: not made yet")
+                    else:
+                        fail(f"{target}: missing figure")
+                lines.append(f"**{projection} / {dataset} / {fit}**: " + " ".join(links))
                 lines.append("")
                 lines.append(image(args.report_dir, os.path.join(folder, "fig6_delta_l.png"),
                                    f"Delta lnL map, {projection} {dataset} {fit}"))
@@ -256,13 +278,33 @@ def differences_section(args, paper, lines):
               f"- **Particle count.** This run used `GALAXY_OPTIONS = {settings.get('GALAXY_OPTIONS') or '(the model particle masses)'}`"
               " (profile file `" + args.profile_file + "`); fewer particles add shot noise to the κ maps, "
               "and so to the MGE lens of the mock data.",
-              "- **The pixelised source chain.** Our chain is SIE + shear → magnification mesh with constant "
-              "regularisation (mass fixed) → mass refit with the source settings fixed; the paper's brightness-"
-              "adaptive mesh and adaptive regularisation searches are not chained yet.",
+              "- **The pixelised source chain** follows paper §3.2: SIE + shear with a Sérsic source → magnification "
+              "mesh with constant regularisation (mass fixed) → mass refit → brightness mesh with adaptive "
+              "regularisation from the previous model image (mass fixed) → mass refit → mesh/regularisation refit → "
+              "the mass search → a last mesh/regularisation refit. The two source-stage mass refits are maximised "
+              "(BOBYQA on the Delaunay-interpolated likelihood of the same mesh), not sampled; the mesh sizes and the "
+              "brightness weights are fixed where the paper samples them.",
+              "- **Grid cells are maximised, not sampled** (`grid-search --cell-search optimise`: 200 subhaloes drawn "
+              "from the cell's priors and screened on the smooth macro model, then BOBYQA from the best starts), and "
+              "the no-subhalo baseline is polished again from every cell's macro model. Δ lnL is a difference of "
+              "maxima, as the paper's; a cell's value is a lower bound, and on the nearest-cell pixelised likelihood "
+              "a local optimiser stops on the mesh's jumps.",
+              "- **The decomposed model's stars.** Each cored Sérsic's Gaussian decomposition spans σ from 0.01 to "
+              "50 × max(r_e, r_b) (the paper's rule uses r_e): light fits with r_b ≫ r_e lost their outer mass "
+              "otherwise.",
               "- **Sampling.** Our own static nested sampler replaces dynesty/PyAutoFit; the live points per search "
               f"and the grid's are the profile's (`FIT_OPTIONS = {settings.get('FIT_OPTIONS') or '(none)'}`, "
               f"`GRID_OPTIONS = {settings.get('GRID_OPTIONS', '')}`, {settings.get('GRID_CELLS_PER_SIDE', '?')} × "
               f"{settings.get('GRID_CELLS_PER_SIDE', '?')} cells).",
+              ] + ([
+              "- **The decomposed pixelised mass search** takes Ψ's, the NFW's and the shear's priors from the "
+              "parametric-source decomposed fit of the same dataset (`fit-smooth --external-priors`; the pipeline's "
+              "`external_priors`), not Table 2's broad priors: from those it ended in a needle-shaped NFW "
+              "(|e| > 1, axis ratio clipped to 0.0005) far below a good fit."]
+              if "decomposed-pixelised" in args.fits and any(
+                  s.get("external_priors")
+                  for s in load_json(os.path.join(args.pipelines, "pixelised-decomposed.json")).get("searches", []))
+              else []) + [
               "- **Central image.** The paper down-weights the central image without giving the rule; we multiply the "
               "noise by a factor inside a fraction of the Einstein radius (the simulate settings' `central_image`).",
               ""]
@@ -289,8 +331,14 @@ def main():
     parser.add_argument("--run", dest="runs", action="append", required=True,
                         help="<projection>/<dataset>/<model>-<source>, a fit folder under --results")
     parser.add_argument("--map-projection", dest="map_projections", action="append")
+    parser.add_argument("--partial", action="store_true",
+                        help="a reproduction made in parts: runs without a grid are 'not run', missing figures noted")
+    parser.add_argument("--claims", help="the claims JSON (default RESULTS/claims.json)")
+    parser.add_argument("--timings", help="the timings Markdown (default RESULTS/timings.md)")
     parser.add_argument("-o", "--output", required=True)
     args = parser.parse_args()
+    global PARTIAL
+    PARTIAL = args.partial
     args.runs = [tuple(run.strip("/").split("/")) for run in args.runs]
     for run in args.runs:
         if len(run) != 3 or run[2].count("-") != 1:
@@ -307,7 +355,9 @@ def main():
     paper = load_json(args.paper_values)
     lines = ["# sublens: reproduction of He et al. 2022", "",
              f"Generated by `tools/report/make_report.py` from `{args.results}` (profile **{args.profile}**); "
-             "every number below is read from the results, none is typed.", "",
+             "every number below is read from the results, none is typed.", ""] + ([
+             "**Partial report**: the reproduction is being made in parts; the runs not finished yet are marked "
+             "'not run' and the claims they decide 'not run'.", ""] if args.partial else []) + [
              "## 1. Introduction", "",
              "He et al. 2022 ask whether a smooth lens model that is too simple produces false-positive subhalo "
              "detections, and whether a real subhalo's mass is recovered. We rerun their experiment end to end: "
@@ -319,7 +369,7 @@ def main():
     results_section(args, paper, lines)
     differences_section(args, paper, lines)
     lines += ["## 6. Timings", ""]
-    timings = read_text(os.path.join(args.results, "timings.md")).splitlines()
+    timings = read_text(args.timings or os.path.join(args.results, "timings.md")).splitlines()
     lines += [line if not line.startswith("# ") else "" for line in timings]
     lines.append("")
     with open(args.output, "w") as handle:

@@ -74,13 +74,16 @@ def refine_cost(output, wall, cpu):
     return wall, cpu
 
 
-def collect(results):
+def collect(results, exclude=()):
     steps = []
+    excluded = {os.path.normpath(os.path.join(results, name)) for name in exclude}
     for folder, subfolders, files in os.walk(results):
         # Another profile's results inside this one's (the full profile writes to results/,
-        # which also holds results/quick/): a folder with its own .settings is not ours.
+        # which also holds results/quick/): a folder with its own .settings is not ours, nor
+        # one named by --exclude (a fresh clone has no .settings; comparison runs are not steps).
         subfolders[:] = sorted(d for d in subfolders
-                               if not os.path.isdir(os.path.join(folder, d, ".settings")))
+                               if not os.path.isdir(os.path.join(folder, d, ".settings"))
+                               and os.path.normpath(os.path.join(folder, d)) not in excluded)
         for name in sorted(files):
             if name.endswith(".time") and not name.startswith("."):
                 path = os.path.join(folder, name)
@@ -228,13 +231,16 @@ def main():
     parser.add_argument("--profile", default="?", help="profile name for the title")
     parser.add_argument("--json", help="also write the steps as JSON here")
     parser.add_argument("-o", "--output", required=True, help="markdown file to write")
+    parser.add_argument("--exclude", action="append", default=[], metavar="FOLDER",
+                        help="a folder under RESULTS that holds no DAG steps (comparison runs, another "
+                             "profile's results); repeatable")
     parser.add_argument("--project", nargs=4, metavar=("PROJECTIONS", "DATASETS", "FITS", "CELLS"),
                         help="also project the whole DAG's CPU from the measured medians: space-separated "
                              "lists (\"p1 p2\" \"smooth m5e8 m5e9\" \"ebpl-pixelised ...\") and the cells a grid")
     args = parser.parse_args()
     if not os.path.isdir(args.results):
         fail(f"{args.results}: not a folder")
-    steps = collect(args.results)
+    steps = collect(args.results, args.exclude)
     if not steps:
         fail(f"{args.results}: no *.time files (run the DAG first)")
     text = markdown(steps, args.profile)
