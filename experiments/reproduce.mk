@@ -255,10 +255,11 @@ $(R)/figures/fig2_mge_contours.png: $(R)/$(FIRST_PROJECTION)/mge-stars.json tool
 	$(PY) tools/plot/fig2_mge_contours.py --map $(R)/$(FIRST_PROJECTION)/kappa.fits --hdu KAPPA_STARS \
 	  --mge $< --report $(R)/$(FIRST_PROJECTION)/mge-stars-report.json --label "$(FIRST_PROJECTION), $(PROFILE) profile" -o $(TMP)
 	mv -f $(TMP) $@
-$(R)/figures/fig3_maps.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/kappa.fits $(R)/$(p)/$(IMAGE_DATASET)/dataset.fits) tools/plot/fig3_maps.py
+$(R)/figures/fig3_maps.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/kappa.fits $(R)/$(p)/$(IMAGE_DATASET)/dataset.fits) \
+    $(DATASETS_FILE) tools/plot/fig3_maps.py
 	@mkdir -p $(@D)
 	$(PY) tools/plot/fig3_maps.py $(foreach p,$(MAP_PROJECTIONS),--map $(p)=$(R)/$(p)/kappa.fits) \
-	  $(foreach p,$(MAP_PROJECTIONS),--image $(p)=$(R)/$(p)/$(IMAGE_DATASET)/dataset.fits) -o $(TMP)
+	  $(foreach p,$(MAP_PROJECTIONS),--image $(p)=$(R)/$(p)/$(IMAGE_DATASET)/dataset.fits) --datasets $(DATASETS_FILE) -o $(TMP)
 	mv -f $(TMP) $@
 $(R)/figures/fig4_flowchart.png: $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json) tools/plot/fig4_flowchart.py
 	@mkdir -p $(@D)

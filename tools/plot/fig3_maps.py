@@ -4,9 +4,13 @@ sight (rows: projections; columns: stars, dark matter), log colour scale with is
 contours. The mock-image column comes once bin/simulate writes images (--image name=file).
 
 Usage: fig3_maps.py --map p1=kappa_p1.fits --map p2=kappa_p2.fits [--image p1=img.fits]
-           [--half-width 3] -o paper/fig3_maps.png
+           [--datasets experiments/datasets.json] [--half-width 3] -o paper/fig3_maps.png
+
+With --datasets, red crosses mark each projection's subhalo position on its mock image, as the
+paper's Fig. 3 does.
 """
 import argparse
+import json
 
 import matplotlib
 matplotlib.use("Agg")
@@ -40,10 +44,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--map", action="append", required=True)
     parser.add_argument("--image", action="append")
+    parser.add_argument("--datasets", help="simulate's datasets JSON: mark each projection's subhalo_centre")
     parser.add_argument("--half-width", type=float, default=3.0)
     parser.add_argument("-o", "--output", required=True)
     args = parser.parse_args()
     maps, images = parse(args.map), parse(args.image)
+    positions = {}
+    if args.datasets:
+        try:
+            with open(args.datasets) as handle:
+                projections = json.load(handle)["projections"]
+            positions = {name: entry["subhalo_centre"] for name, entry in projections.items() if "subhalo_centre" in entry}
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            raise SystemExit(f"fig3: {args.datasets}: expected a datasets JSON with projections.<name>.subhalo_centre ({error})")
     columns = 3 if images else 2
     fig, axes = plt.subplots(len(maps), columns, figsize=(3.3 * columns, 3.0 * len(maps)), squeeze=False)
     for row, (name, path) in enumerate(maps.items()):
@@ -71,6 +84,8 @@ def main():
                 ax.set_xlim(-args.half_width, args.half_width)
                 ax.set_ylim(-args.half_width, args.half_width)
                 ax.set_title(f"{name}: mock image", fontsize=9)
+                if name in positions:
+                    ax.plot(*positions[name], "+", color="red", markersize=10, markeredgewidth=1.5)
             else:
                 ax.axis("off")
     fig.tight_layout()
