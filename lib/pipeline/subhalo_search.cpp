@@ -128,6 +128,9 @@ SearchSampling optimise_sampling(const SubhaloSearchSettings& settings, const Gr
   sampling.search = "optimise";
   sampling.start_posterior = base.start_posterior;
   sampling.starts = io::Json::array();
+  if (settings.optimise_macro_step > 0) {
+    for (const auto& [key, value] : base.start.items()) sampling.start_steps[key] = settings.optimise_macro_step;
+  }
   if (!cell) {
     sampling.starts.push_back(base.start);
     return sampling;
@@ -141,7 +144,9 @@ SearchSampling optimise_sampling(const SubhaloSearchSettings& settings, const Gr
     sampling.starts.push_back(start);
   }
   // A quarter of the cell in position, 0.5 dex in mass (the prior's 5 dex are the unit).
-  sampling.start_steps = {{name + ".centre_x", 0.25}, {name + ".centre_y", 0.25}, {name + ".m200", 0.1}};
+  sampling.start_steps[name + ".centre_x"] = 0.25;
+  sampling.start_steps[name + ".centre_y"] = 0.25;
+  sampling.start_steps[name + ".m200"] = 0.1;
   sampling.screen_draws = settings.optimise_screen_draws;
   sampling.screen_parameters = {name + ".centre_x", name + ".centre_y", name + ".m200"};
   return sampling;

@@ -52,6 +52,11 @@ struct SubhaloSearchSettings {
   // the cell, log-uniform m200) on the smooth macro model, and polish from the best
   // optimise_log10_masses.size() of those and the centre starts together.
   int optimise_screen_draws = 200;
+  // > 0: the optimised searches' first step in the unit cube for every macro-model parameter
+  // (0: twice the smooth fit's posterior sd). A heavy subhalo moves the macro model by tens of
+  // those sd (p1/m5e9 eBPL + pixelised: the Einstein radius by 124 sd in the refine), which a
+  // local search on the nearest-cell likelihood does not travel from sd-sized first steps.
+  double optimise_macro_step = 0.0;
   std::string polish_method = "nelder_mead";
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
   // Keys set on the macro model's source after the priors are passed (e.g. {"interpolation":

@@ -119,6 +119,26 @@ for a, b in zip(g["cells"], g0["cells"]):
     assert a["delta_log_evidence"] is None and 0 < a["calls"] <= 3 * (1500 + 1) + 203  # 200 screening draws, the 3 starts and their start ln L
 assert g["baseline"]["log_evidence"] is None
 PY
+# --optimise-macro-step: the macro model's first steps are that many unit-cube widths (the
+# subhalo's keep theirs); the baseline and the detection cell are found as before.
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --cell-search optimise --polish-method bobyqa \
+  --polish-calls 1500 --optimise-macro-step 0.05 --baseline -o grid_step || fail "grid-search --optimise-macro-step (baseline)"
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --cell-search optimise --polish-method bobyqa \
+  --polish-calls 1500 --optimise-macro-step 0.05 --cell 5 -o grid_step || fail "grid-search --optimise-macro-step"
+"$py" - <<'PY' || fail "the optimised cell with --optimise-macro-step"
+import json
+cell, base = json.load(open("grid_step/cells/5.json")), json.load(open("grid_step/baseline.json"))
+default = json.load(open("grid_optimise/cells/5.json"))
+steps = cell["sampler"]["requested_start_steps"]
+macro = [k for k in cell["parameters"] if not k.startswith("subhalo.")]
+assert macro and all(steps[k] == 0.05 for k in macro), steps
+assert steps["subhalo.centre_x"] == 0.25 and steps["subhalo.m200"] == 0.1, steps
+assert all(base["sampler"]["requested_start_steps"][k] == 0.05 for k in macro), base["sampler"]
+assert "requested_start_steps" not in default["sampler"] or all(k.startswith("subhalo.") for k in default["sampler"]["requested_start_steps"])
+delta = cell["max_log_likelihood"] - base["max_log_likelihood"]
+print("macro step 0.05: cell 5 Delta L", round(delta, 1))
+assert delta > 10, delta
+PY
 "$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
   --threads 1 -q -o refine || fail "refine"
 "$py" - <<'PY' || fail "refine.json: the truth inside the 99% intervals"
