@@ -305,7 +305,7 @@ budget:
 # make PROFILE=full report-partial -> RESULTS/claims-partial.*, timings-partial.md, REPORT_PARTIAL.
 REPORT_PARTIAL ?= $(patsubst %.md,%-partial.md,$(REPORT))
 report-partial:
-	$(RUN) bin/compare --claims $(R) $(PAPER_VALUES) -q -o $(R)/.tmp.claims-partial
+	$(LAUNCH) bin/compare --claims $(R) $(PAPER_VALUES) -q -o $(R)/.tmp.claims-partial
 	for e in md tex json; do mv -f $(R)/.tmp.claims-partial.$$e $(R)/claims-partial.$$e; done
 	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(R)/.tmp.timings-partial.md
 	mv -f $(R)/.tmp.timings-partial.md $(R)/timings-partial.md
