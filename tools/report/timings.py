@@ -74,6 +74,16 @@ def refine_cost(output, wall, cpu):
     return wall, cpu
 
 
+def refine_skipped(output):
+    """A refine whose grid stayed at max Delta L <= 5 writes a skipped result in no time: it is
+    no measurement of what a refine costs."""
+    try:
+        with open(output) as handle:
+            return bool(json.load(handle).get("skipped"))
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 def collect(results, exclude=()):
     steps = []
     excluded = {os.path.normpath(os.path.join(results, name)) for name in exclude}
@@ -90,10 +100,15 @@ def collect(results, exclude=()):
                 wall, rss, command, cpu = parse(path)
                 target = os.path.relpath(path[: -len(".time")], results)
                 kind = kind_of(command)
+                skipped = False
                 if kind == "refine":
                     wall, cpu = refine_cost(path[: -len(".time")], wall, cpu)
-                steps.append({"target": target, "kind": kind, "budget_kind": budget_kind(command),
-                              "wall_s": wall, "max_rss_kb": rss, "cpu_s": cpu})
+                    skipped = refine_skipped(path[: -len(".time")])
+                step = {"target": target, "kind": kind, "budget_kind": budget_kind(command),
+                        "wall_s": wall, "max_rss_kb": rss, "cpu_s": cpu}
+                if skipped:
+                    step["skipped"] = True
+                steps.append(step)
     return steps
 
 
@@ -161,7 +176,7 @@ def projection_markdown(steps, results, projections, datasets, fits, cells):
     groups = {}
     for step in steps:
         # Only the DAG's own steps (not results/comparison/ or other side runs).
-        if step["target"].split(os.sep)[0] not in set(projections) | {"galaxy"}:
+        if step["target"].split(os.sep)[0] not in set(projections) | {"galaxy"} or step.get("skipped"):
             continue
         seconds = step["cpu_s"] if step.get("cpu_s") is not None else step["wall_s"]
         groups.setdefault(step["budget_kind"], []).append((seconds, step.get("cpu_s") is None))
