@@ -2,7 +2,9 @@
 // '?' one character; everything else, brackets included ("mass[1].q"), is literal.
 #pragma once
 
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace sublens::core {
 
@@ -24,6 +26,14 @@ inline bool glob_match(std::string_view pattern, std::string_view text) {
   }
   while (p < pattern.size() && pattern[p] == '*') ++p;
   return p == pattern.size();
+}
+
+// True when any of `patterns` matches `text`.
+inline bool glob_match_any(const std::vector<std::string>& patterns, std::string_view text) {
+  for (const auto& pattern : patterns) {
+    if (glob_match(pattern, text)) return true;
+  }
+  return false;
 }
 
 }  // namespace sublens::core

@@ -10,12 +10,7 @@
 namespace sublens::pipeline {
 
 namespace {
-bool glob_any(const std::vector<std::string>& patterns, const std::string& name) {
-  for (const auto& pattern : patterns) {
-    if (core::glob_match(pattern, name)) return true;
-  }
-  return false;
-}
+using core::glob_match_any;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
@@ -97,8 +92,8 @@ void rewrite_group(io::Json& group, const std::string& group_name,
     }
     if (!value.is_object() || value.contains("fixed")) return;
     auto found = previous.find(name);
-    if (found == previous.end() || glob_any(fresh, name)) return;
-    if (glob_any(fix, name)) {
+    if (found == previous.end() || glob_match_any(fresh, name)) return;
+    if (glob_match_any(fix, name)) {
       value = io::Json{{"fixed", found->second.max_likelihood}};
       fixed_now[name] = found->second.max_likelihood;
       return;

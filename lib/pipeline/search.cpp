@@ -725,10 +725,7 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
     if (!search.external_priors.empty() && !options.external_priors.empty()) {
       const auto document = io::read_json(options.external_priors);
       auto estimates = posterior_estimates(io::JsonNode(document));
-      std::erase_if(estimates, [&](const auto& entry) {
-        return std::none_of(search.external_priors.begin(), search.external_priors.end(),
-                            [&](const std::string& pattern) { return core::glob_match(pattern, entry.first); });
-      });
+      std::erase_if(estimates, [&](const auto& entry) { return !core::glob_match_any(search.external_priors, entry.first); });
       if (estimates.empty()) {
         throw core::DataError(core::Location{options.external_priors, "posterior"},
                               "no parameter of search " + search.name + "'s external_priors in this result");

@@ -9,6 +9,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "imaging/dataset.hpp"
@@ -46,6 +47,10 @@ struct DatasetRef {
   const imaging::Dataset* dataset = nullptr;
   std::string label;   // path as given
   std::string sha256;  // imaging::content_sha256 of the dataset (not of its file: headers carry provenance)
+  // What the tools pass: the dataset read from `label`, named by its content.
+  static DatasetRef of(const imaging::Dataset& dataset, std::string label) {
+    return {&dataset, std::move(label), imaging::content_sha256(dataset)};
+  }
 };
 
 // The adapt image of a pixelised search (paper §3.2; notes/pyautolens.md §6.1 and §7 search

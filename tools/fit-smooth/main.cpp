@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     if (!options.external_priors.empty()) tool.record_input(options.external_priors, options.external_priors);
     const std::string directory = tool.common().output;
     std::filesystem::create_directories(directory);
-    pipeline::DatasetRef ref{&dataset, dataset_path, imaging::content_sha256(dataset)};
+    pipeline::DatasetRef ref = pipeline::DatasetRef::of(dataset, dataset_path);
     const io::Json smooth = pipeline::run_pipeline(pipeline, ref, stellar_node ? &*stellar_node : nullptr, options,
                                                    directory, tool.provenance());
     const io::Json& evidence = smooth["log_evidence"];  // null after an optimised search

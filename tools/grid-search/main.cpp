@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     tool.record_input(dataset_path, dataset_file.local_path());
     tool.record_input(smooth_path, smooth_path);
     const imaging::Dataset dataset = imaging::read_dataset(dataset_file.local_path(), dataset_path);
-    const pipeline::DatasetRef ref{&dataset, dataset_path, imaging::content_sha256(dataset)};
+    const pipeline::DatasetRef ref = pipeline::DatasetRef::of(dataset, dataset_path);
     const auto smooth_document = io::read_json(smooth_path);
     io::require_schema(smooth_document, pipeline::kResultSchema, pipeline::kResultVersion);
     const io::JsonNode smooth(smooth_document);

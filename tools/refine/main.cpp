@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     const io::JsonNode grid(grid_document);
     // Every input is checked before the output folder is made.
     const imaging::Dataset dataset = imaging::read_dataset(dataset_file.local_path(), dataset_path);
-    const pipeline::DatasetRef ref{&dataset, dataset_path, imaging::content_sha256(dataset)};
+    const pipeline::DatasetRef ref = pipeline::DatasetRef::of(dataset, dataset_path);
     pipeline::require_same_dataset(grid, ref);
     std::optional<io::JsonDocument> truth;
     std::optional<io::JsonNode> truth_node;

@@ -59,29 +59,25 @@ def kind_of(command):
     return tool
 
 
-def refine_cost(output, wall, cpu):
-    """A refine rerun on a new grid.json reuses its finished search (refine_search.json) and takes
-    a fraction of a second; what the step costs is that search, whose wall time refine.json
-    records (its CPU is not recorded: counted as wall)."""
+def read_result(output):
+    """A step's JSON output, or {} when it is none (unreadable, not JSON, not an object)."""
     try:
         with open(output) as handle:
             result = json.load(handle)
     except (OSError, ValueError):
-        return wall, cpu
+        return {}
+    return result if isinstance(result, dict) else {}
+
+
+def refine_cost(output, wall, cpu, result=None):
+    """A refine rerun on a new grid.json reuses its finished search (refine_search.json) and takes
+    a fraction of a second; what the step costs is that search, whose wall time refine.json
+    records (its CPU is not recorded: counted as wall). `result`: refine.json already read."""
+    result = read_result(output) if result is None else result
     search_wall = result.get("wall_s")
     if isinstance(search_wall, (int, float)) and search_wall > 100 * max(wall, 1e-3):
         return float(search_wall), None
     return wall, cpu
-
-
-def refine_skipped(output):
-    """A refine whose grid stayed at max Delta L <= 5 writes a skipped result in no time: it is
-    no measurement of what a refine costs."""
-    try:
-        with open(output) as handle:
-            return bool(json.load(handle).get("skipped"))
-    except (OSError, ValueError, AttributeError):
-        return False
 
 
 def collect(results, exclude=()):
@@ -102,8 +98,11 @@ def collect(results, exclude=()):
                 kind = kind_of(command)
                 skipped = False
                 if kind == "refine":
-                    wall, cpu = refine_cost(path[: -len(".time")], wall, cpu)
-                    skipped = refine_skipped(path[: -len(".time")])
+                    result = read_result(path[: -len(".time")])
+                    wall, cpu = refine_cost(path[: -len(".time")], wall, cpu, result)
+                    # A refine whose grid stayed at max Delta L <= 5 writes a skipped result in
+                    # no time: no measurement of what a refine costs.
+                    skipped = bool(result.get("skipped"))
                 step = {"target": target, "kind": kind, "budget_kind": budget_kind(command),
                         "wall_s": wall, "max_rss_kb": rss, "cpu_s": cpu}
                 if skipped:

@@ -17,5 +17,14 @@ TEST(Glob, BracketsAreLiteralStarsAndQuestionMarksWild) {
   EXPECT_TRUE(glob_match("a*b*c", "aXbYbZc"));
 }
 
+TEST(Glob, AnyOfSeveralPatterns) {
+  const std::vector<std::string> patterns{"stars.*", "dark.*", "shear.*"};
+  EXPECT_TRUE(glob_match_any(patterns, "dark.kappa_s"));
+  EXPECT_TRUE(glob_match_any(patterns, "stars.mass_to_light"));
+  EXPECT_FALSE(glob_match_any(patterns, "source.intensity"));
+  EXPECT_FALSE(glob_match_any(patterns, "stars"));
+  EXPECT_FALSE(glob_match_any({}, "dark.kappa_s"));
+}
+
 }  // namespace
 }  // namespace sublens::core
