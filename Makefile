@@ -61,7 +61,10 @@ deps:
 build: $(TOOL_BINS) bin/unit-tests $(BENCH_BINS)
 
 # The git commit is baked into lib/core/version.cpp; the header is rewritten only when it changes.
-GIT_COMMIT := $(shell git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)
+# "-dirty" means the code differs from the commit: changes under results/ (the DAG's outputs,
+# rewritten by every run) do not count, so a running DAG never relinks the tools under itself.
+GIT_COMMIT := $(shell c=$$(git rev-parse --short=12 HEAD 2>/dev/null) || { echo unknown; exit; }; \
+  if git diff --quiet HEAD -- . ':(exclude)results' 2>/dev/null; then echo $$c; else echo $$c-dirty; fi)
 build/generated/git_commit.hpp: FORCE
 	@mkdir -p $(@D)
 	@t=$@.new.$$$$; echo '#pragma once' > $$t; echo '#define SUBLENS_GIT_COMMIT "$(GIT_COMMIT)"' >> $$t; \
