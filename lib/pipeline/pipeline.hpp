@@ -55,6 +55,15 @@ struct SearchSampling {
   // Starts polished after screening: the best this many of the starts and the draws (0: as
   // many as `starts`).
   int polish_starts = 0;
+  // Non-empty (source keys, e.g. {"interpolation": "delaunay"}): an optimised search first
+  // screens and polishes on a surrogate likelihood, the model with these keys set on its
+  // pixelised source, then polishes the surrogate's best point on the model's own likelihood
+  // with surrogate_polish_calls calls. The nearest-cell likelihood jumps as the mesh is
+  // re-traced, so a local search on it stalls where a heavy subhalo needs the macro model to
+  // travel tens of posterior sd (p1/m5e9 eBPL + pixelised: optimised cells 29.7 nats against
+  // the refine's 255.5); the Delaunay interpolation of the same mesh is continuous in the mass.
+  io::Json surrogate_source = io::Json::object();
+  int surrogate_polish_calls = 0;
   // Per-cluster volumes for separated modes (sampler Settings::clustering).
   bool clustering = false;
 };

@@ -349,12 +349,20 @@ void write_best_fit(const SearchEvaluator& evaluator, const std::vector<double>&
 
 // SearchSampling::search == "optimise": the polish from every start, the best kept; a result
 // with the maximum ln L and no evidence (log_evidence null) or posterior beyond that point.
+// With `surrogate` (SearchSampling::surrogate_source), the screening and the polish runs use
+// it, and its best point is then polished on `evaluator`, whose ln L the result reports.
 io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluator, const SearchSampling& sampling,
                          const model::LikelihoodSettings& likelihood_settings, const DatasetRef& dataset,
                          const RunOptions& options, const std::string& directory, const io::Provenance& provenance,
-                         const io::Json& adapt_json, const fs::path& result_path) {
+                         const io::Json& adapt_json, const fs::path& result_path,
+                         const SearchEvaluator* surrogate = nullptr) {
   const auto clock_start = std::chrono::steady_clock::now();
   const std::vector<std::string> names = evaluator.names();
+  if (surrogate && surrogate->names() != names) {
+    throw core::InputError(core::Location{directory + "/" + name, "surrogate_source"},
+                           "the surrogate likelihood's model has other free parameters than the search's");
+  }
+  const SearchEvaluator& search_on = surrogate ? *surrogate : evaluator;
   if (!sampling.starts.is_array() || sampling.starts.empty()) {
     throw core::InputError(core::Location{directory + "/" + name, "starts"}, "an optimised search needs starting points");
   }
@@ -374,7 +382,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   }
   auto log_likelihood_or_rejected = [&](const std::vector<double>& theta) {
     try {
-      const double value = evaluator(theta);
+      const double value = search_on(theta);
       return std::isfinite(value) ? value : -std::numeric_limits<double>::infinity();
     } catch (const core::NumericalError&) {
       return -std::numeric_limits<double>::infinity();
@@ -403,7 +411,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     for (const auto& theta : starts) candidates.emplace_back(log_likelihood_or_rejected(theta), theta);
     for (int d = 0; d < sampling.screen_draws; ++d) {
       std::vector<double> theta = starts[0];
-      for (std::size_t p : screened) theta[p] = evaluator.priors[p].from_unit(random.uniform());
+      for (std::size_t p : screened) theta[p] = search_on.priors[p].from_unit(random.uniform());
       candidates.emplace_back(log_likelihood_or_rejected(theta), std::move(theta));
     }
     calls += static_cast<std::int64_t>(candidates.size());
@@ -426,7 +434,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   io::Json runs = io::Json::array();
   for (std::size_t s = 0; s < starts.size(); ++s) {
     const double start_log_likelihood = log_likelihood_or_rejected(starts[s]);
-    const Polished polished = polish_maximum(evaluator, starts[s], step, sampling.polish_calls, sampling.polish_method);
+    const Polished polished = polish_maximum(search_on, starts[s], step, sampling.polish_calls, sampling.polish_method);
     calls += polished.calls + 1;
     runs.push_back({{"start_log_likelihood", std::isfinite(start_log_likelihood) ? io::Json(start_log_likelihood) : io::Json()},
                     {"max_log_likelihood", std::isfinite(polished.log_likelihood) ? io::Json(polished.log_likelihood) : io::Json()},
@@ -445,6 +453,42 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   }
   if (best.empty()) {
     throw core::NumericalError("search " + name + ": the likelihood rejected every optimisation start");
+  }
+  io::Json surrogate_json = io::Json();
+  if (surrogate) {
+    std::int64_t real_calls = 1;
+    double at_surrogate_best = -std::numeric_limits<double>::infinity();
+    try {
+      at_surrogate_best = evaluator(best);
+    } catch (const core::NumericalError&) {
+    }
+    Polished polished;
+    polished.log_likelihood = -std::numeric_limits<double>::infinity();
+    if (sampling.surrogate_polish_calls > 0) {
+      polished = polish_maximum(evaluator, best, step, sampling.surrogate_polish_calls, sampling.polish_method);
+      real_calls += polished.calls;
+    }
+    surrogate_json = {{"source", sampling.surrogate_source},
+                      {"max_log_likelihood", best_log_likelihood},
+                      {"max_likelihood", named(names, best)},
+                      {"calls", calls},
+                      {"log_likelihood_at_its_maximum", std::isfinite(at_surrogate_best) ? io::Json(at_surrogate_best) : io::Json()},
+                      {"polish_calls", polished.calls},
+                      {"polish_converged", polished.converged}};
+    calls += real_calls;
+    best_log_likelihood = at_surrogate_best;
+    if (std::isfinite(polished.log_likelihood) && polished.log_likelihood > best_log_likelihood) {
+      best_log_likelihood = polished.log_likelihood;
+      best = polished.theta;
+    }
+    if (!std::isfinite(best_log_likelihood)) {
+      throw core::NumericalError("search " + name + ": the likelihood rejected the surrogate's best point and its polish");
+    }
+    if (!options.quiet) {
+      std::fprintf(stderr, "search %s: surrogate max ln L %.3f; on the search's likelihood %.3f, polished %.3f after %ld calls\n",
+                   name.c_str(), surrogate_json["max_log_likelihood"].get<double>(), at_surrogate_best, best_log_likelihood,
+                   static_cast<long>(polished.calls));
+    }
   }
   io::Json result = io::make_document(kResultSchema, kResultVersion);
   result["search"] = name;
@@ -476,6 +520,11 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   }
   if (!sampling.start_steps.empty()) result["sampler"]["requested_start_steps"] = sampling.start_steps;
   if (sampling.polish_starts > 0) result["sampler"]["requested_polish_starts"] = sampling.polish_starts;
+  if (surrogate) {
+    result["sampler"]["requested_surrogate_source"] = sampling.surrogate_source;
+    result["sampler"]["requested_surrogate_polish_calls"] = sampling.surrogate_polish_calls;
+    result["surrogate"] = surrogate_json;
+  }
   write_best_fit(evaluator, best, name, dataset, options, directory, provenance, adapt_json, result);
   io::write_json(result_path.string(), result);
   return result;
@@ -515,7 +564,11 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
                                              (sampling.screen_draws > 0 ? sampling.screen_parameters : io::Json::array()) &&
                                          root["sampler"].value("requested_start_steps", io::Json::object()) ==
                                              (sampling.start_steps.empty() ? io::Json::object() : sampling.start_steps) &&
-                                         root["sampler"].value("requested_polish_starts", 0) == sampling.polish_starts)) &&
+                                         root["sampler"].value("requested_polish_starts", 0) == sampling.polish_starts &&
+                                         root["sampler"].value("requested_surrogate_source", io::Json::object()) ==
+                                             sampling.surrogate_source &&
+                                         root["sampler"].value("requested_surrogate_polish_calls", 0) ==
+                                             (sampling.surrogate_source.empty() ? 0 : sampling.surrogate_polish_calls))) &&
         root["sampler"].value("seed", std::uint64_t{0}) == search_seed(options.seed, name) &&
         same_adapt_image(root.contains("adapt_image") ? root["adapt_image"] : io::Json(), adapt_json)) {
       return root;
@@ -565,8 +618,19 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.replace_stale_checkpoint = true;  // this search reruns because its inputs changed
 
   if (sampling.search == "optimise") {
+    std::unique_ptr<SearchEvaluator> surrogate;
+    if (!sampling.surrogate_source.empty()) {
+      io::Json surrogate_model = model_json;
+      if (!surrogate_model.contains("source") || !surrogate_model["source"].is_object() ||
+          surrogate_model["source"].value("type", std::string()) != "pixelised") {
+        throw core::InputError(core::Location{directory + "/" + name, "model.source.type"},
+                               "a surrogate likelihood (--surrogate-interpolation) needs a pixelised source");
+      }
+      for (const auto& [key, value] : sampling.surrogate_source.items()) surrogate_model["source"][key] = value;
+      surrogate = make_evaluator(name, surrogate_model, likelihood_settings, dataset, directory, adapt);
+    }
     return optimise_search(name, *evaluator, sampling, likelihood_settings, dataset, options, directory, provenance,
-                           adapt_json, result_path);
+                           adapt_json, result_path, surrogate.get());
   }
   auto log_likelihood_of = [&](const std::vector<double>& theta) { return (*evaluator)(theta); };
   const sampler::Result run = sampler::run_nested(priors, log_likelihood_of, settings);

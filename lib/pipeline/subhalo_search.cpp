@@ -108,6 +108,14 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
                       source ? "\"" + type + "\"" : std::string("no source"), "\"pixelised\"");
     for (const auto& [key, value] : settings.source_overrides.items()) base.model["source"][key] = value;
   }
+  if (!settings.surrogate_source.empty()) {
+    const io::Json* source = base.model.contains("source") && base.model["source"].is_object() ? &base.model["source"] : nullptr;
+    const std::string type = source ? source->value("type", std::string()) : std::string();
+    if (type != "pixelised")
+      throw DataError(core::Location{smooth.file(), "model.source.type"},
+                      "a surrogate likelihood (--surrogate-interpolation) needs a pixelised source",
+                      source ? "\"" + type + "\"" : std::string("no source"), "\"pixelised\"");
+  }
   base.subhalo_name = next_subhalo_name(base.model);
   base.adapt = adapt_image_of_result(smooth);
   return base;
@@ -127,6 +135,8 @@ SearchSampling optimise_sampling(const SubhaloSearchSettings& settings, const Gr
   SearchSampling sampling = search_sampling(settings, live_points);
   sampling.search = "optimise";
   sampling.start_posterior = base.start_posterior;
+  sampling.surrogate_source = settings.surrogate_source;
+  sampling.surrogate_polish_calls = settings.surrogate_polish_calls;
   sampling.starts = io::Json::array();
   if (settings.optimise_macro_step > 0) {
     for (const auto& [key, value] : base.start.items()) sampling.start_steps[key] = settings.optimise_macro_step;

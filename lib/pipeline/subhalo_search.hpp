@@ -57,6 +57,11 @@ struct SubhaloSearchSettings {
   // those sd (p1/m5e9 eBPL + pixelised: the Einstein radius by 124 sd in the refine), which a
   // local search on the nearest-cell likelihood does not travel from sd-sized first steps.
   double optimise_macro_step = 0.0;
+  // Non-empty: the optimised baseline and cells search on this surrogate of a pixelised source
+  // (source keys, e.g. {"interpolation": "delaunay"}), then polish the surrogate's best point
+  // on the grid's own likelihood with surrogate_polish_calls calls (SearchSampling).
+  io::Json surrogate_source = io::Json::object();
+  int surrogate_polish_calls = 0;
   std::string polish_method = "nelder_mead";
   io::Json likelihood;                 // overrides of the smooth result's likelihood settings
   // Keys set on the macro model's source after the priors are passed (e.g. {"interpolation":

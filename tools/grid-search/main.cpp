@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
   app.add_option("--sampler-method", settings.method, "proposal method")->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))->capture_default_str();
   std::string source_interpolation;
   app.add_option("--source-interpolation", source_interpolation, "a pixelised source's interpolation for the baseline and cells (default: the smooth fit's): nearest_cell (the paper's) or delaunay (continuous in the mass parameters)")->check(CLI::IsMember({"nearest_cell", "delaunay"}));
+  std::string surrogate_interpolation;
+  app.add_option("--surrogate-interpolation", surrogate_interpolation, "with --cell-search optimise and a pixelised source: screen and polish the baseline and each cell on this interpolation of the mesh (delaunay: continuous in the mass parameters), then polish the best point on the grid's own likelihood")->check(CLI::IsMember({"nearest_cell", "delaunay"}));
+  app.add_option("--surrogate-polish-calls", settings.surrogate_polish_calls, "with --surrogate-interpolation: calls of that last polish (0: --polish-calls)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--with-subhalo", with_subhalo, "refine.json of a first subhalo to keep in the model (second-subhalo search)");
   return tool.run([&] {
     options.seed = tool.common().seed;
@@ -73,6 +76,14 @@ int main(int argc, char** argv) {
       refine.emplace(*refine_document);
     }
     if (!source_interpolation.empty()) settings.source_overrides["interpolation"] = source_interpolation;
+    if (!surrogate_interpolation.empty()) {
+      if (settings.cell_search != "optimise") {
+        throw core::InputError(core::Location{"", "--surrogate-interpolation"}, "a surrogate likelihood needs --cell-search optimise",
+                               settings.cell_search, "optimise");
+      }
+      settings.surrogate_source["interpolation"] = surrogate_interpolation;
+      if (settings.surrogate_polish_calls == 0) settings.surrogate_polish_calls = settings.polish_calls;
+    }
     const pipeline::GridBase base = pipeline::grid_base(smooth, refine ? &*refine : nullptr, settings, ref);
     if (cell >= 0) pipeline::cell_bounds(settings.grid, cell);  // the range check, before any output
     if (refine) tool.progress("second-subhalo search: the grid's subhalo is \"" + base.subhalo_name + "\"");

@@ -228,6 +228,69 @@ TEST(PixelisedChain, OptimisedRefitStartsAtThePreviousMaximumAndCarriesItsWidths
   EXPECT_THROW(Pipeline::from_json(io::parse_json(unknown, "p.json")), core::DataError);
 }
 
+// An optimised search on a surrogate likelihood (grid-search --surrogate-interpolation): the
+// screening and polish on the Delaunay interpolation of the mesh, then the surrogate's best
+// point polished on the search's own nearest-cell likelihood, whose ln L the result reports.
+TEST(PixelisedChain, SurrogateOptimisationReportsTheSearchsOwnLikelihood) {
+  const testing::ScratchDir scratch;
+  const imaging::Simulation mock = small_mock();
+  const std::string source = R"({"type": "pixelised", "name": "source", "mesh": "magnification", "mesh_shape": [12, 12],
+      "interpolation": "nearest_cell", "regularisation": {"type": "constant", "coefficient": 2.0}})";
+  const io::Json model = io::parse_json(R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+      "mass": )" + mass(true) + R"(, "source": )" + source + "}", "model.json").root;
+  model::LikelihoodSettings likelihood;
+  likelihood.mask_radius = 1.8;
+  const DatasetRef dataset{&mock.dataset, "mock", "0123456789abcdef0123456789abcdef"};
+  RunOptions options;
+  options.quiet = true;
+  SearchSampling sampling;
+  sampling.search = "optimise";
+  sampling.polish_method = "bobyqa";
+  sampling.polish_calls = 150;
+  sampling.starts = io::Json::array({{{"lens.einstein_radius", 0.82}, {"shear.gamma1", 0.0}, {"shear.gamma2", 0.0}}});
+  sampling.surrogate_source = {{"interpolation", "delaunay"}};
+  sampling.surrogate_polish_calls = 60;
+  const std::string dir = scratch.path().string();
+  const io::Json result = run_search("cell", model, sampling, likelihood, dataset, options, dir, io::Provenance{});
+
+  ASSERT_TRUE(result.contains("surrogate"));
+  const io::Json& surrogate = result["surrogate"];
+  EXPECT_EQ(surrogate["source"], sampling.surrogate_source);
+  EXPECT_EQ(result["model"]["source"]["interpolation"], "nearest_cell");
+  io::Json delaunay_model = model;
+  delaunay_model["source"]["interpolation"] = "delaunay";
+  // Each ln L is the one its likelihood gives at the point recorded with it.
+  const double delaunay_at_best = log_likelihoods_at("check", delaunay_model, {surrogate["max_likelihood"]}, likelihood, dataset)[0];
+  EXPECT_NEAR(delaunay_at_best, surrogate["max_log_likelihood"].get<double>(), 1e-9);
+  const double nearest_at_surrogate = log_likelihoods_at("check", model, {surrogate["max_likelihood"]}, likelihood, dataset)[0];
+  EXPECT_NEAR(nearest_at_surrogate, surrogate["log_likelihood_at_its_maximum"].get<double>(), 1e-9);
+  const double nearest_at_result = log_likelihoods_at("check", model, {result["max_likelihood"]}, likelihood, dataset)[0];
+  EXPECT_NEAR(nearest_at_result, result["max_log_likelihood"].get<double>(), 1e-9);
+  // The last polish only climbs, and the two interpolations differ (a surrogate, not a copy).
+  EXPECT_GE(result["max_log_likelihood"].get<double>(), nearest_at_surrogate);
+  EXPECT_GT(std::abs(delaunay_at_best - nearest_at_surrogate), 1e-6);
+  EXPECT_LE(surrogate["polish_calls"].get<int>(), 60);
+  EXPECT_EQ(result["calls"].get<std::int64_t>(),
+            surrogate["calls"].get<std::int64_t>() + 1 + surrogate["polish_calls"].get<std::int64_t>());
+  // The truth near the optimum on this coarse 40 x 40 mock.
+  EXPECT_NEAR(result["max_likelihood"]["lens.einstein_radius"].get<double>(), kEinsteinRadius, 0.02);
+
+  // A rerun with the same settings reuses it; another last-polish budget reruns it.
+  EXPECT_EQ(run_search("cell", model, sampling, likelihood, dataset, options, dir, io::Provenance{})["wall_s"], result["wall_s"]);
+  SearchSampling other = sampling;
+  other.surrogate_polish_calls = 30;
+  const io::Json rerun = run_search("cell", model, other, likelihood, dataset, options, dir, io::Provenance{});
+  EXPECT_LE(rerun["surrogate"]["polish_calls"].get<int>(), 30);
+
+  // A parametric source has no mesh to interpolate: refused before any output.
+  io::Json parametric = model;
+  parametric["source"] = io::parse_json(R"({"type": "sersic", "name": "source", "centre": [0.0, 0.0], "e1": 0.0, "e2": 0.0,
+      "intensity": 1.0, "effective_radius": 0.2, "sersic_index": 1.0})", "s.json").root;
+  EXPECT_THROW(run_search("parametric", parametric, sampling, likelihood, dataset, options, dir, io::Provenance{}),
+               core::InputError);
+  EXPECT_FALSE(std::filesystem::exists(scratch.file("parametric.json")));
+}
+
 TEST(PixelisedChain, BrightnessSearchWithoutAdaptImageNamesTheSearch) {
   const testing::ScratchDir scratch;
   const imaging::Simulation mock = small_mock();

@@ -112,6 +112,17 @@ TEST_F(GridBaseTest, SourceOverridesSetThePixelisedSourcesInterpolation) {
     EXPECT_NE(std::string(e.what()).find("pixelised"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("sersic"), std::string::npos) << e.what();
   }
+  // So is a surrogate likelihood (--surrogate-interpolation); a pixelised one keeps the model.
+  SubhaloSearchSettings surrogate = settings;
+  surrogate.surrogate_source = {{"interpolation", "delaunay"}};
+  EXPECT_EQ(grid_base(io::JsonNode(smooth, "smooth.json"), nullptr, surrogate, ref).model["source"]["interpolation"],
+            "nearest_cell");
+  try {
+    grid_base(io::JsonNode(smooth_result(ref.sha256), "smooth.json"), nullptr, surrogate, ref);
+    FAIL() << "a parametric source was given a surrogate";
+  } catch (const core::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("surrogate"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(GridBaseTest, SecondSubhaloBaseKeepsTheFirstWithPassedPriors) {
