@@ -64,6 +64,11 @@ COMMON = --seed $(SEED) --threads $(THREADS) -q
 
 GRID_CELLS := $(shell seq 0 $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) - 1 )))
 GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(GRID_OPTIONS)
+# Options added for the grids of pixelised fits alone (e.g. the full profile's surrogate
+# likelihood); $(call grid_options,SOURCE) and $(call grid_stamps,SOURCE) are a grid's.
+GRID_PIXELISED_OPTIONS ?=
+grid_options = $(GRID_ALL_OPTIONS)$(if $(filter pixelised,$(1)), $(GRID_PIXELISED_OPTIONS))
+grid_stamps = $(STAMP_GRID)$(if $(filter pixelised,$(1)), $(STAMP_GRID_PIXELISED))
 # Options of the collect step alone (the baseline's repolish): a change re-collects the grids,
 # it does not rerun their cells.
 GRID_COLLECT_OPTIONS ?=
@@ -85,6 +90,7 @@ STAMP_LIGHT := $(call stamp,light,LIGHT_OPTIONS SEED)
 STAMP_SIMULATE := $(call stamp,simulate,SEED)
 STAMP_FIT := $(call stamp,fit,FIT_OPTIONS SEED THREADS)
 STAMP_GRID := $(call stamp,grid,GRID_ALL_OPTIONS SEED THREADS)
+STAMP_GRID_PIXELISED := $(call stamp,grid-pixelised,GRID_PIXELISED_OPTIONS)
 STAMP_COLLECT := $(call stamp,collect,GRID_COLLECT_OPTIONS)
 STAMP_REFINE := $(call stamp,refine,REFINE_OPTIONS REFINE_THRESHOLD SEED THREADS)
 # The shared first search depends on that search alone (and the pipeline's likelihood), not on
@@ -191,17 +197,17 @@ $(5)/smooth.json: $(R)/$(1)/$(2)/dataset.fits $(PIPELINES)/$(4)-$(3).json $(R)/$
 	  $(if $(filter pixelised,$(4)),--reuse-from $(R)/$(1)/$(2)/pixelised-source) $(FIT_OPTIONS) $(COMMON) -o $$(@D)
 
 # The no-subhalo refit the cells are measured against (Delta lnL = cell - baseline).
-$(5)/baseline.json: $(5)/smooth.json $(STAMP_GRID) $(call T,grid-search)
-	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $$< --baseline $$(GRID_ALL_OPTIONS) $(COMMON) -o $$(@D)
+$(5)/baseline.json: $(5)/smooth.json $(call grid_stamps,$(4)) $(call T,grid-search)
+	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $$< --baseline $$(call grid_options,$(4)) $(COMMON) -o $$(@D)
 
 # One target per cell, so that make -jN (or LAUNCH) runs the cells in parallel.
-$(5)/cells/%.json: $(5)/baseline.json $(STAMP_GRID) $(call T,grid-search)
+$(5)/cells/%.json: $(5)/baseline.json $(call grid_stamps,$(4)) $(call T,grid-search)
 	@mkdir -p $$(@D)
-	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --cell $$* $$(GRID_ALL_OPTIONS) \
+	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --cell $$* $$(call grid_options,$(4)) \
 	  $(COMMON) -o $(5)
 
 $(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(STAMP_COLLECT) $(call T,grid-search)
-	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --collect $$(GRID_ALL_OPTIONS) \
+	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --collect $$(call grid_options,$(4)) \
 	  $$(GRID_COLLECT_OPTIONS) $(COMMON) -o $(5)
 
 # refine runs only when the grid's maximum Delta lnL is above 5 (paper §3.2.4); otherwise

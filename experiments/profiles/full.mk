@@ -33,6 +33,17 @@ GRID_CELLS_PER_SIDE := 5
 GRID_OPTIONS := --half-extent 1.0 --cell-search optimise --polish-method bobyqa --polish-calls 3000 \
                 --live-points 50 --baseline-live-points 100
 GRID_OPTIONS_NESTED := --half-extent 1.0 --live-points 50 --baseline-live-points 100 --polish-calls 5000
+# Pixelised grids search each cell and the baseline on a surrogate, the Delaunay interpolation
+# of the smooth fit's mesh (continuous in the mass parameters), with first macro-model steps of
+# 0.02 of the unit cube, from the best of the screened starts; the surrogate's best point is
+# then polished on the nearest-cell likelihood (1500 calls), whose ln L the cell reports. On the
+# nearest-cell likelihood alone, a local search from steps of twice the smooth posterior's sd
+# (the nearest-cell posteriors are patchy and narrow: 8e-5" in the Einstein radius) does not
+# move the macro model the tens of sd a heavy subhalo needs: p1/m5e9 eBPL, cell 19 read 29.7
+# (the grid's maximum) against the refine's 255.5. With the surrogate: 163.4
+# (results/comparison/surrogate-cells/README.md).
+GRID_PIXELISED_OPTIONS := --surrogate-interpolation delaunay --surrogate-polish-calls 1500 \
+                          --optimise-macro-step 0.02 --optimise-polish-starts 1
 # The collect polishes the baseline (no subhalo) again from every cell's macro model, so the
 # baseline has as many starts as the grid has cells: on the nearest-cell likelihood the
 # 25 repolishes of p1/smooth eBPL-pixelised ended 34 nats apart (-7 to +27 over the baseline

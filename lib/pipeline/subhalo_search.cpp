@@ -158,6 +158,7 @@ SearchSampling optimise_sampling(const SubhaloSearchSettings& settings, const Gr
   sampling.start_steps[name + ".centre_y"] = 0.25;
   sampling.start_steps[name + ".m200"] = 0.1;
   sampling.screen_draws = settings.optimise_screen_draws;
+  sampling.polish_starts = settings.optimise_polish_starts;
   sampling.screen_parameters = {name + ".centre_x", name + ".centre_y", name + ".m200"};
   return sampling;
 }

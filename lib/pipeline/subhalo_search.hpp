@@ -52,6 +52,9 @@ struct SubhaloSearchSettings {
   // the cell, log-uniform m200) on the smooth macro model, and polish from the best
   // optimise_log10_masses.size() of those and the centre starts together.
   int optimise_screen_draws = 200;
+  // > 0: the optimised cells polish only the best this many of the screened draws and the
+  // centre starts (0: as many as optimise_log10_masses).
+  int optimise_polish_starts = 0;
   // > 0: the optimised searches' first step in the unit cube for every macro-model parameter
   // (0: twice the smooth fit's posterior sd). A heavy subhalo moves the macro model by tens of
   // those sd (p1/m5e9 eBPL + pixelised: the Einstein radius by 124 sd in the refine), which a

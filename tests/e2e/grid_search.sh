@@ -139,6 +139,18 @@ delta = cell["max_log_likelihood"] - base["max_log_likelihood"]
 print("macro step 0.05: cell 5 Delta L", round(delta, 1))
 assert delta > 10, delta
 PY
+# --optimise-polish-starts 1: one polish, from the best of the screened draws and the three
+# centre starts; it finds the detection cell's maximum as the three polishes did (to 1 nat).
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --cell-search optimise --polish-method bobyqa \
+  --polish-calls 1500 --optimise-polish-starts 1 --cell 5 -o grid_one_start || fail "grid-search --optimise-polish-starts"
+"$py" - <<'PY' || fail "the optimised cell with --optimise-polish-starts 1"
+import json
+one, three = (json.load(open(p + "/cells/5.json")) for p in ("grid_one_start", "grid_optimise"))
+assert one["sampler"]["requested_polish_starts"] == 1 and len(one["optimisation"]["runs"]) == 1, one["optimisation"]
+assert len(three["optimisation"]["runs"]) == 3
+assert 0 < one["calls"] <= 1500 + 1 + 203, one["calls"]
+assert one["max_log_likelihood"] >= three["max_log_likelihood"] - 1.0, (one["max_log_likelihood"], three["max_log_likelihood"])
+PY
 "$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
   --threads 1 -q -o refine || fail "refine"
 "$py" - <<'PY' || fail "refine.json: the truth inside the 99% intervals"
