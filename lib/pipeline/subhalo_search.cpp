@@ -99,23 +99,19 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
   }
   if (!settings.source_overrides.is_object())
     throw DataError(core::Location{smooth.file(), "source overrides"}, "the source overrides must be an object of source keys");
-  if (!settings.source_overrides.empty()) {
+  // Source overrides and a surrogate likelihood change a pixelised source's mesh interpolation.
+  const auto require_pixelised_source = [&](const std::string& what) {
     const io::Json* source = base.model.contains("source") && base.model["source"].is_object() ? &base.model["source"] : nullptr;
     const std::string type = source ? source->value("type", std::string()) : std::string();
     if (type != "pixelised")
-      throw DataError(core::Location{smooth.file(), "model.source.type"},
-                      "source overrides (--source-interpolation) need a pixelised source",
+      throw DataError(core::Location{smooth.file(), "model.source.type"}, what + " need a pixelised source",
                       source ? "\"" + type + "\"" : std::string("no source"), "\"pixelised\"");
+  };
+  if (!settings.source_overrides.empty()) {
+    require_pixelised_source("source overrides (--source-interpolation)");
     for (const auto& [key, value] : settings.source_overrides.items()) base.model["source"][key] = value;
   }
-  if (!settings.surrogate_source.empty()) {
-    const io::Json* source = base.model.contains("source") && base.model["source"].is_object() ? &base.model["source"] : nullptr;
-    const std::string type = source ? source->value("type", std::string()) : std::string();
-    if (type != "pixelised")
-      throw DataError(core::Location{smooth.file(), "model.source.type"},
-                      "a surrogate likelihood (--surrogate-interpolation) needs a pixelised source",
-                      source ? "\"" + type + "\"" : std::string("no source"), "\"pixelised\"");
-  }
+  if (!settings.surrogate_source.empty()) require_pixelised_source("a surrogate likelihood (--surrogate-interpolation) would");
   base.subhalo_name = next_subhalo_name(base.model);
   base.adapt = adapt_image_of_result(smooth);
   return base;
