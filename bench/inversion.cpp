@@ -350,7 +350,7 @@ int main(int argc, char** argv) {
   }
   settings.interpolation = inv::Interpolation::kNearestCell;
   settings.solver = inv::Solver::kTiled;
-  for (int tile : {32, 48, 96, 128}) {
+  for (int tile : {16, 24, 48, 64, 128}) {
     settings.cholesky_tile = tile;
     run("nearest_cell/tiled_" + std::to_string(tile), settings);
   }

@@ -37,7 +37,10 @@ struct InversionSettings {
 
   Interpolation interpolation = Interpolation::kNearestCell;
   Solver solver = Solver::kTiled;
-  int cholesky_tile = 64;  // tile side of Solver::kTiled (bench/inversion.cpp measures it)
+  // Tile side of Solver::kTiled (bench/inversion.cpp measures 24-128): 32 factorises the bench
+  // problems 0.3-0.5 ms faster than 64 (eBPL call: 3.40-3.43 against 3.70-3.89 ms, interleaved;
+  // same ln Z to the printed 1e-9), 16 is 1.5 ms slower.
+  int cholesky_tile = 32;
 
   // Reuse steps 1-5 of solve.hpp (relocation, mesh, M, B, F and D) when a call's traced
   // sub-pixels and centres equal the previous call's on the same workspace, exactly (a
