@@ -347,6 +347,16 @@ void write_best_fit(const SearchEvaluator& evaluator, const std::vector<double>&
   }
 }
 
+std::string source_type_of(const io::Json& model) {
+  const auto source = model.find("source");
+  return source != model.end() && source->is_object() ? source->value("type", std::string()) : std::string();
+}
+
+io::Json with_source_keys(io::Json model, const io::Json& keys) {
+  for (const auto& [key, value] : keys.items()) model["source"][key] = value;
+  return model;
+}
+
 // SearchSampling::search == "optimise": the polish from every start, the best kept; a result
 // with the maximum ln L and no evidence (log_evidence null) or posterior beyond that point.
 // With `surrogate` (SearchSampling::surrogate_source), the screening and the polish runs use
@@ -363,6 +373,14 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
                            "the surrogate likelihood's model has other free parameters than the search's");
   }
   const SearchEvaluator& search_on = surrogate ? *surrogate : evaluator;
+  auto log_likelihood_on = [](const SearchEvaluator& likelihood, const std::vector<double>& theta) {
+    try {
+      const double value = likelihood(theta);
+      return std::isfinite(value) ? value : -std::numeric_limits<double>::infinity();
+    } catch (const core::NumericalError&) {
+      return -std::numeric_limits<double>::infinity();
+    }
+  };
   if (!sampling.starts.is_array() || sampling.starts.empty()) {
     throw core::InputError(core::Location{directory + "/" + name, "starts"}, "an optimised search needs starting points");
   }
@@ -380,14 +398,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     step[p] = posterior_unit_step(evaluator.priors[p], names[p], starts[0][p], sampling.start_posterior, step[p]);
     if (sampling.start_steps.contains(names[p])) step[p] = sampling.start_steps[names[p]].get<double>();
   }
-  auto log_likelihood_or_rejected = [&](const std::vector<double>& theta) {
-    try {
-      const double value = search_on(theta);
-      return std::isfinite(value) ? value : -std::numeric_limits<double>::infinity();
-    } catch (const core::NumericalError&) {
-      return -std::numeric_limits<double>::infinity();
-    }
-  };
+  auto log_likelihood_or_rejected = [&](const std::vector<double>& theta) { return log_likelihood_on(search_on, theta); };
   std::int64_t calls = 0;
   io::Json screening = io::Json();
   if (sampling.screen_draws > 0) {
@@ -457,11 +468,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   io::Json surrogate_json = io::Json();
   if (surrogate) {
     std::int64_t real_calls = 1;
-    double at_surrogate_best = -std::numeric_limits<double>::infinity();
-    try {
-      at_surrogate_best = evaluator(best);
-    } catch (const core::NumericalError&) {
-    }
+    const double at_surrogate_best = log_likelihood_on(evaluator, best);
     Polished polished;
     polished.log_likelihood = -std::numeric_limits<double>::infinity();
     if (sampling.surrogate_polish_calls > 0) {
@@ -620,14 +627,12 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   if (sampling.search == "optimise") {
     std::unique_ptr<SearchEvaluator> surrogate;
     if (!sampling.surrogate_source.empty()) {
-      io::Json surrogate_model = model_json;
-      if (!surrogate_model.contains("source") || !surrogate_model["source"].is_object() ||
-          surrogate_model["source"].value("type", std::string()) != "pixelised") {
+      if (source_type_of(model_json) != "pixelised") {
         throw core::InputError(core::Location{directory + "/" + name, "model.source.type"},
                                "a surrogate likelihood (--surrogate-interpolation) needs a pixelised source");
       }
-      for (const auto& [key, value] : sampling.surrogate_source.items()) surrogate_model["source"][key] = value;
-      surrogate = make_evaluator(name, surrogate_model, likelihood_settings, dataset, directory, adapt);
+      surrogate = make_evaluator(name, with_source_keys(model_json, sampling.surrogate_source), likelihood_settings,
+                                 dataset, directory, adapt);
     }
     return optimise_search(name, *evaluator, sampling, likelihood_settings, dataset, options, directory, provenance,
                            adapt_json, result_path, surrogate.get());

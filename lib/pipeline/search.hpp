@@ -87,6 +87,12 @@ void configure_likelihood(model::PixelisedLikelihood& likelihood, const AdaptIma
 // InputError when the likelihood needs an adapt image and the result has none).
 void configure_likelihood_from_result(model::PixelisedLikelihood& likelihood, const io::JsonNode& result);
 
+// The type of a model's "source" entry ("" when it has none), and the model with `keys` set on
+// that entry: the grid's source overrides and a surrogate likelihood both change a pixelised
+// source's keys (its mesh interpolation), and each caller refuses other sources its own way.
+std::string source_type_of(const io::Json& model);
+io::Json with_source_keys(io::Json model, const io::Json& keys);
+
 // Runs (or reuses) one search; returns its result document. `model` is the fully resolved
 // model (priors passed, stellar entries expanded). Files: DIR/<name>.json,
 // DIR/<name>.samples.fits, DIR/<name>.fit.fits. `adapt` (may be null) is the adapt image of

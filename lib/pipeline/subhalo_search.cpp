@@ -101,15 +101,14 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
     throw DataError(core::Location{smooth.file(), "source overrides"}, "the source overrides must be an object of source keys");
   // Source overrides and a surrogate likelihood change a pixelised source's mesh interpolation.
   const auto require_pixelised_source = [&](const std::string& what) {
-    const io::Json* source = base.model.contains("source") && base.model["source"].is_object() ? &base.model["source"] : nullptr;
-    const std::string type = source ? source->value("type", std::string()) : std::string();
+    const std::string type = source_type_of(base.model);
     if (type != "pixelised")
       throw DataError(core::Location{smooth.file(), "model.source.type"}, what + " need a pixelised source",
-                      source ? "\"" + type + "\"" : std::string("no source"), "\"pixelised\"");
+                      type.empty() ? std::string("no source") : "\"" + type + "\"", "\"pixelised\"");
   };
   if (!settings.source_overrides.empty()) {
     require_pixelised_source("source overrides (--source-interpolation)");
-    for (const auto& [key, value] : settings.source_overrides.items()) base.model["source"][key] = value;
+    base.model = with_source_keys(base.model, settings.source_overrides);
   }
   if (!settings.surrogate_source.empty()) require_pixelised_source("a surrogate likelihood (--surrogate-interpolation) would");
   base.subhalo_name = next_subhalo_name(base.model);
