@@ -34,6 +34,9 @@
 # INJECTION_SEED (1: the fit's), INJECTION_NOISE_SEED (the simulation's noise, 3 for the ebpl
 # cases and 4 for decomposed), INJECTION_PEAK_SNR (80: Table 1's peak S/N; a lower one scales the
 # source's intensity down at the same exposure and sky, i.e. a fainter source).
+# INJECTION_SOURCE_EFFECTIVE_RADIUS (0.11"), INJECTION_SOURCE_SERSIC_INDEX (2) and
+# INJECTION_SOURCE_CORE (0.01"): the simulated cored Sersic source's shape (Table 1's by default);
+# INJECTION_PSF_SIGMA (0.1"; Table 1's is 0.05" at 0.05" pixels).
 #
 # What the settings do (measured 2026-12-13, 50 live points): with one slice per free
 # parameter every eBPL truth is inside its 99% interval (chi^2/N 0.928 on the 4 x 4 sub-grid,
@@ -137,6 +140,17 @@
 # the size of the paper's Delta L detection threshold (10) and of its false positives (~25), so
 # part of a subhalo's Delta L there could be this bias. This mock is smaller than Table 1's
 # (0.1" pixels, 2.2" mask), so the numbers are indicative only.
+# It is the source's compactness on this mock's 0.1" pixels (measured 2026-12-14, delaunay,
+# 300 pixels, 25 live points): an extended source (INJECTION_SOURCE_EFFECTIVE_RADIUS=0.3,
+# INJECTION_SOURCE_SERSIC_INDEX=1) at the same peak S/N 80 is recovered, 10 of 10 for noise
+# seeds 3 and 4, excess +6.5 and +8.9, chi^2/N 0.79 and 0.80, 27k calls, 134-146 s CPU.
+# On Table 1's geometry (INJECTION_SIZE=120 INJECTION_PIXEL_SCALE=0.05 INJECTION_MASK_RADIUS=3
+# INJECTION_PSF_SIGMA=0.05, 30 x 30 + 1000 pixels, Table 1's source, S/N 80, noise seed 3)
+# the Delaunay likelihood is unbiased: ln L at the truth only 2.9 below the best point, chi^2/N
+# 0.944 (N 11304), but at 25 live points the search kept one mode (outer slope 1.27 [1.24,
+# 1.30], break radius 0.23; its samples with outer slope in [1.10, 1.15) reach ln L 223 below
+# the truth's), so 5 of 10 truths fall outside 99% (38.8k calls, 1105 s CPU); nearest_cell
+# there: excess +99.8, 4 of 10 (50.8k calls, 936 s CPU), the rough likelihood's maximum.
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
@@ -163,11 +177,13 @@ fit_sub_grid = int(env("INJECTION_SUB_GRID", "2"))
 simulation_sub_grid = env("INJECTION_SIMULATION_SUB_GRID", "4" if case == "ebpl-pixelised" else str(fit_sub_grid))
 settings = {"schema": "sublens/simulate-settings", "version": 1,
             "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30.0,
-                       "intensity": 2.0, "effective_radius": 0.11, "sersic_index": 2.0,
-                       "radius_break": 0.01, "gamma": 0.0, "alpha": 2.0},
+                       "intensity": 2.0,
+                       "effective_radius": float(env("INJECTION_SOURCE_EFFECTIVE_RADIUS", "0.11")),
+                       "sersic_index": float(env("INJECTION_SOURCE_SERSIC_INDEX", "2.0")),
+                       "radius_break": float(env("INJECTION_SOURCE_CORE", "0.01")), "gamma": 0.0, "alpha": 2.0},
             "image": {"pixel_scale": float(env("INJECTION_PIXEL_SCALE", "0.1")), "size": int(env("INJECTION_SIZE", "50")),
                       "sub_grid": int(simulation_sub_grid)},
-            "psf": {"sigma": 0.1, "half_width_sigmas": 3.0},
+            "psf": {"sigma": float(env("INJECTION_PSF_SIGMA", "0.1")), "half_width_sigmas": 3.0},
             "noise": {"exposure_time": 8000.0, "sky": 0.1,
                       "peak_snr": float(env("INJECTION_PEAK_SNR", "80")),
                       "noise_map_from": env("INJECTION_NOISE_MAP", "expected_counts")},
