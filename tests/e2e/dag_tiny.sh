@@ -96,6 +96,16 @@ search = json.load(open(sys.argv[2]))["wall_s"]
 assert timings.refine_cost(sys.argv[2], search / 1000, search / 2000) == (search, None)
 assert timings.refine_cost(sys.argv[2], search, 0.9 * search) == (search, 0.9 * search)
 PY
+# The report's settings table shows a profile variable continued over lines (full.mk's
+# GRID_OPTIONS) whole, as make joins it, not cut at the backslash.
+"$PYTHON" - "$root/tools/report" "$work/continued.mk" <<'PY' || fail "make_report.py cuts a continued profile variable"
+import sys
+sys.path.insert(0, sys.argv[1])
+import make_report
+open(sys.argv[2], "w").write("A := --x 1 \\\n     --y 2 \\\n  --z 3\nB ?= b\n")
+assert make_report.profile_settings(sys.argv[2]) == [("A", "--x 1 --y 2 --z 3"), ("B", "b")], \
+    make_report.profile_settings(sys.argv[2])
+PY
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
   fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"
 fi

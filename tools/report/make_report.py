@@ -61,12 +61,17 @@ def get(document, path, keys):
 
 
 def profile_settings(path):
-    """The profile's variables (NAME := value), shown as the run's settings."""
+    """The profile's variables (NAME := value), shown as the run's settings; a value continued
+    on the next lines with a trailing backslash is joined as make joins it (one space)."""
     settings = []
-    for line in read_text(path).splitlines():
+    lines = iter(read_text(path).splitlines())
+    for line in lines:
         match = re.match(r"^([A-Z_]+)\s*[:?]?=\s*(.*)$", line)
         if match:
-            settings.append((match.group(1), match.group(2).strip()))
+            value = match.group(2).strip()
+            while value.endswith("\\"):
+                value = value[:-1].strip() + " " + next(lines, "").strip()
+            settings.append((match.group(1), value.strip()))
     return settings
 
 
