@@ -151,6 +151,12 @@
 # 1.30], break radius 0.23; its samples with outer slope in [1.10, 1.15) reach ln L 223 below
 # the truth's), so 5 of 10 truths fall outside 99% (38.8k calls, 1105 s CPU); nearest_cell
 # there: excess +99.8, 4 of 10 (50.8k calls, 936 s CPU), the rough likelihood's maximum.
+# With 100 live points (Delaunay, the same data) the search finds a higher maximum (ln L
+# 45105.0, 13.8 above the 25-live one) and 9 of 10 truths inside 99%: only the inner slope,
+# 0.206 [0.079, 0.272] for 0.3, just outside (outer slope 1.05 [0.96, 1.20], break radius 0.16
+# [0.11, 0.21]); excess +16.7, chi^2/N 0.941, 182k calls, 4708 s CPU. So at Table 1's size and
+# S/N the Delaunay pixelised fit recovers the macro model to within its 99% intervals but for
+# the least constrained slope, given live points enough to hold its curved posterior.
 # A noise map from the noisy counts (the paper software's) correlates sigma with the noise and biases the fluxes low (source intensity 2.65 for a true 2.92), a property of that
 # data: the default here is sigma from the expected counts.
 # The priors are wide boxes about the truth (in the paper's chain the SIE search narrows
