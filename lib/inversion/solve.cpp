@@ -327,6 +327,12 @@ SourceMesh prepare(const InversionProblem& problem, const double* traced_x, cons
   // Cholesky factor of F + H keeps many off-diagonal tiles zero (measured on the bench
   // problem: 57% of 64-wide tiles non-zero against 66% for a sweep in y, 65% for reverse
   // Cuthill-McKee and 100% for AMD; factorisation 3.2 ms against 4.8, 4.5 and 9.4).
+  // Fill-reducing orderings of F + H's own graph do not help the tiles either (bench SIS
+  // problem, 32-wide tiles, 2026-12-14): AMD 442 of 528 tiles non-zero (6.4 ms), METIS 447
+  // (6.4 ms), CHOLMOD's NESDIS 340 (3.9 ms), against 279 (2.5 ms) for this ordering. F's
+  // couplings reach far along the mesh (18% of its non-zeros join centres 12 or more
+  // Delaunay hops apart: image pixels whose PSF footprint straddles distant source regions),
+  // so nested dissection's separators are wide.
   double mean_x = 0, mean_y = 0;
   for (int j = 0; j < count; ++j) mean_x += relocated.x[j], mean_y += relocated.y[j];
   mean_x /= count;
