@@ -146,10 +146,11 @@
 # seeds 3 and 4, excess +6.5 and +8.9, chi^2/N 0.79 and 0.80, 27k calls, 134-146 s CPU.
 # On Table 1's geometry (INJECTION_SIZE=120 INJECTION_PIXEL_SCALE=0.05 INJECTION_MASK_RADIUS=3
 # INJECTION_PSF_SIGMA=0.05, 30 x 30 + 1000 pixels, Table 1's source, S/N 80, noise seed 3)
-# the Delaunay likelihood is unbiased: ln L at the truth only 2.9 below the best point, chi^2/N
-# 0.944 (N 11304), but at 25 live points the search kept one mode (outer slope 1.27 [1.24,
-# 1.30], break radius 0.23; its samples with outer slope in [1.10, 1.15) reach ln L 223 below
-# the truth's), so 5 of 10 truths fall outside 99% (38.8k calls, 1105 s CPU); nearest_cell
+# at 25 live points the Delaunay search ended with ln L at the truth only 2.9 below its best
+# point (chi^2/N 0.944, N 11304), but it had missed the maximum (below) and kept one mode
+# (outer slope 1.27 [1.24, 1.30], break radius 0.23; its samples with outer slope in [1.10,
+# 1.15) reach ln L 223 below the truth's), so 5 of 10 truths fall outside 99% (38.8k calls,
+# 1105 s CPU); nearest_cell
 # there: excess +99.8, 4 of 10 (50.8k calls, 936 s CPU), the rough likelihood's maximum.
 # With 100 live points (Delaunay, the same data) the search finds a higher maximum (ln L
 # 45105.0, 13.8 above the 25-live one) and 9 of 10 truths inside 99%: only the inner slope,
