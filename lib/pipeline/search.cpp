@@ -109,6 +109,17 @@ std::unique_ptr<SearchEvaluator> make_evaluator(const std::string& name, const i
   return evaluator;
 }
 
+// ln L at theta, with a point the likelihood rejects (core::NumericalError) or a non-finite
+// value counted as -inf: how every polish, screening and re-evaluation here treats them.
+double log_likelihood_or_rejected(const SearchEvaluator& likelihood, const std::vector<double>& theta) {
+  try {
+    const double value = likelihood(theta);
+    return std::isfinite(value) ? value : -std::numeric_limits<double>::infinity();
+  } catch (const core::NumericalError&) {
+    return -std::numeric_limits<double>::infinity();
+  }
+}
+
 struct Polished {
   std::vector<double> theta;
   double log_likelihood = 0;
@@ -139,12 +150,7 @@ Polished polish_maximum(const SearchEvaluator& evaluate, const std::vector<doubl
     return theta;
   };
   auto negative_log_likelihood = [&](const std::vector<double>& unit) {
-    try {
-      const double value = evaluate(theta_of(unit));
-      return std::isfinite(value) ? -value : std::numeric_limits<double>::infinity();
-    } catch (const core::NumericalError&) {
-      return std::numeric_limits<double>::infinity();
-    }
+    return -log_likelihood_or_rejected(evaluate, theta_of(unit));
   };
   auto polished = [&](const auto& run) {
     return Polished{theta_of(run.x), -run.f, run.calls, run.converged, run.restarts};
@@ -373,14 +379,6 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
                            "the surrogate likelihood's model has other free parameters than the search's");
   }
   const SearchEvaluator& search_on = surrogate ? *surrogate : evaluator;
-  auto log_likelihood_on = [](const SearchEvaluator& likelihood, const std::vector<double>& theta) {
-    try {
-      const double value = likelihood(theta);
-      return std::isfinite(value) ? value : -std::numeric_limits<double>::infinity();
-    } catch (const core::NumericalError&) {
-      return -std::numeric_limits<double>::infinity();
-    }
-  };
   if (!sampling.starts.is_array() || sampling.starts.empty()) {
     throw core::InputError(core::Location{directory + "/" + name, "starts"}, "an optimised search needs starting points");
   }
@@ -398,7 +396,9 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     step[p] = posterior_unit_step(evaluator.priors[p], names[p], starts[0][p], sampling.start_posterior, step[p]);
     if (sampling.start_steps.contains(names[p])) step[p] = sampling.start_steps[names[p]].get<double>();
   }
-  auto log_likelihood_or_rejected = [&](const std::vector<double>& theta) { return log_likelihood_on(search_on, theta); };
+  auto log_likelihood_on_search = [&](const std::vector<double>& theta) {
+    return log_likelihood_or_rejected(search_on, theta);
+  };
   std::int64_t calls = 0;
   io::Json screening = io::Json();
   if (sampling.screen_draws > 0) {
@@ -419,11 +419,11 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     }
     sampler::Random random(search_seed(options.seed, name), sampler::StreamPurpose::kScreen, 0);
     std::vector<std::pair<double, std::vector<double>>> candidates;
-    for (const auto& theta : starts) candidates.emplace_back(log_likelihood_or_rejected(theta), theta);
+    for (const auto& theta : starts) candidates.emplace_back(log_likelihood_on_search(theta), theta);
     for (int d = 0; d < sampling.screen_draws; ++d) {
       std::vector<double> theta = starts[0];
       for (std::size_t p : screened) theta[p] = search_on.priors[p].from_unit(random.uniform());
-      candidates.emplace_back(log_likelihood_or_rejected(theta), std::move(theta));
+      candidates.emplace_back(log_likelihood_on_search(theta), std::move(theta));
     }
     calls += static_cast<std::int64_t>(candidates.size());
     std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
@@ -444,7 +444,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   double best_log_likelihood = -std::numeric_limits<double>::infinity();
   io::Json runs = io::Json::array();
   for (std::size_t s = 0; s < starts.size(); ++s) {
-    const double start_log_likelihood = log_likelihood_or_rejected(starts[s]);
+    const double start_log_likelihood = log_likelihood_on_search(starts[s]);
     const Polished polished = polish_maximum(search_on, starts[s], step, sampling.polish_calls, sampling.polish_method);
     calls += polished.calls + 1;
     runs.push_back({{"start_log_likelihood", std::isfinite(start_log_likelihood) ? io::Json(start_log_likelihood) : io::Json()},
@@ -468,7 +468,7 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   io::Json surrogate_json = io::Json();
   if (surrogate) {
     std::int64_t real_calls = 1;
-    const double at_surrogate_best = log_likelihood_on(evaluator, best);
+    const double at_surrogate_best = log_likelihood_or_rejected(evaluator, best);
     Polished polished;
     polished.log_likelihood = -std::numeric_limits<double>::infinity();
     if (sampling.surrogate_polish_calls > 0) {
@@ -728,11 +728,7 @@ std::vector<double> log_likelihoods_at(const std::string& label, const io::Json&
   out.reserve(points.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
     const std::vector<double> theta = theta_by_names(names, points[k], {label, "points[" + std::to_string(k) + "]."});
-    try {
-      out.push_back((*evaluator)(theta));
-    } catch (const core::NumericalError&) {
-      out.push_back(-std::numeric_limits<double>::infinity());
-    }
+    out.push_back(log_likelihood_or_rejected(*evaluator, theta));
   }
   return out;
 }
@@ -749,11 +745,7 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
     step[p] = posterior_unit_step(evaluator->priors[p], names[p], theta[p], posterior, step[p]);
     if (unit_steps.is_object() && unit_steps.contains(names[p])) step[p] = unit_steps[names[p]].get<double>();
   }
-  double start_log_likelihood = -std::numeric_limits<double>::infinity();
-  try {
-    start_log_likelihood = (*evaluator)(theta);
-  } catch (const core::NumericalError&) {
-  }
+  const double start_log_likelihood = log_likelihood_or_rejected(*evaluator, theta);
   const Polished polished = polish_maximum(*evaluator, theta, step, calls, method);
   const bool improved = std::isfinite(polished.log_likelihood) && !(polished.log_likelihood < start_log_likelihood);
   return {{"start_log_likelihood", start_log_likelihood},
