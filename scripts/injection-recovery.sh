@@ -85,7 +85,8 @@
 # ln L at the truth within half the chi^2_k 99% quantile of the maximum, the marginal misses
 # reported); `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
 # parameter when INJECTION_SLICES is 0; INJECTION_PSI_PRIOR "low,high" the stars'
-# mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes.
+# mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes;
+# INJECTION_ENSEMBLE_STEPS (0) the ensemble refinement of the posterior (sampler/ensemble.hpp).
 # The pixelised case at Table 1's S/N 80 is not recovered (measured 2026-12-13, 25 live points
 # in the mass search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay
 # 6 of 10 lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
@@ -175,7 +176,7 @@ mkdir -p "$work" && cd "$work" || fail "cannot enter $work"
 
 export INJECTION_CASE="$case_name"
 "$python" - <<'PY' || fail "writing the settings"
-import json, os
+import json, math, os
 env = lambda key, default: os.environ.get(key, default)
 case = os.environ["INJECTION_CASE"]
 fit_sub_grid = int(env("INJECTION_SUB_GRID", "2"))
@@ -207,6 +208,8 @@ def sampler_settings(live_points):
     sampler = {"live_points": live_points, "dlogz": 0.5}
     if env("INJECTION_CLUSTERING", "0") == "1":
         sampler["clustering"] = True
+    if int(env("INJECTION_ENSEMBLE_STEPS", "0")) > 0:
+        sampler["ensemble_steps"] = int(env("INJECTION_ENSEMBLE_STEPS", "0"))
     if int(env("INJECTION_SLICES", "0")) > 0:
         sampler["slices"] = int(env("INJECTION_SLICES", "0"))
     else:
@@ -257,7 +260,39 @@ def pixelised_pipeline():
                                priors_from="injection", fix=["lens.*", "shear.*"], adapt_image_from="injection"))
     return {"schema": "sublens/pipeline", "version": 1,
             "likelihood": {"mask_radius": float(env("INJECTION_MASK_RADIUS", "2.2")), "sub_grid": fit_sub_grid}, "searches": searches}
+# INJECTION_TRUTH_DRAW (ebpl and decomposed): a truth drawn from the fit's own priors, seeded
+# by it, for the coverage study (scripts/injection-coverage.sh): over draws from the prior, a
+# calibrated posterior holds each truth inside its 68% (99%) interval 68% (99%) of the time,
+# ridges or not; a single fixed truth need not be (the decomposed ridge's Occam volume, above).
+# The source intensity is not drawn: simulate sets it from the peak S/N (its log-uniform prior
+# over four decades is flat about it).
+draw = env("INJECTION_TRUTH_DRAW", "")
+if draw:
+    import random
+    if case == "ebpl-pixelised":
+        raise SystemExit("INJECTION_TRUTH_DRAW: only the ebpl and decomposed cases draw truths")
+    rng = random.Random(int(draw))
+    ud = lambda box: rng.uniform(*box["uniform"])
+    def shape(e1, e2):
+        f = math.hypot(e1, e2)
+        return (1 - f) / (1 + f), math.degrees(0.5 * math.atan2(e1, e2))
+    def draw_shear():
+        return {"type": "shear", "gamma1": ud(shear_prior["gamma1"]), "gamma2": ud(shear_prior["gamma2"])}
+    def draw_source():
+        q, phi = shape(ud(source["e1"]), ud(source["e2"]))
+        settings["source"].update({"centre": [ud(source["centre"][0]), ud(source["centre"][1])], "q": q, "phi": phi,
+                                   "effective_radius": ud(source["effective_radius"]),
+                                   "sersic_index": ud(source["sersic_index"]), "radius_break": ud(source["radius_break"])})
+        json.dump(settings, open("settings.json", "w"))
 if case in ("ebpl", "ebpl-pixelised"):
+    if draw:
+        q, phi = shape(ud(ebpl_prior["e1"]), ud(ebpl_prior["e2"]))
+        true_lens = {"type": "broken_power_law", "centre": [ud(ebpl_prior["centre"][0]), ud(ebpl_prior["centre"][1])],
+                     "q": q, "phi": phi, "einstein_radius": ud(ebpl_prior["einstein_radius"]),
+                     "inner_slope": ud(ebpl_prior["inner_slope"]), "outer_slope": ud(ebpl_prior["outer_slope"]),
+                     "break_radius": ud(ebpl_prior["break_radius"])}
+        shear = draw_shear()
+        draw_source()
     json.dump(model([true_lens, shear]), open("lens.json", "w"))
     json.dump(pipeline([ebpl_prior]) if case == "ebpl" else pixelised_pipeline(), open("pipeline.json", "w"))
 else:
@@ -271,9 +306,25 @@ else:
     # INJECTION_PSI_PRIOR "low,high" (default 0.8,1.2): the stars' mass_to_light box, to fit one
     # region of the posterior at a time (their evidences weigh the regions of the full prior).
     psi_low, psi_high = (float(v) for v in env("INJECTION_PSI_PRIOR", "0.8,1.2").split(","))
+    kappa_s_prior = {"log_uniform": [0.01, 1.0]}
+    if draw:
+        # kappa_s's box is narrowed to [0.02, 0.15] (drawn and fitted alike): above it the halo's
+        # Einstein radius leaves the 2.2" mask.
+        kappa_s_prior = {"log_uniform": [0.02, 0.15]}
+        psi = rng.uniform(psi_low, psi_high)
+        for star in stars:
+            star["mass_to_light"] = psi
+        q_dark, phi_dark = shape(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3))
+        dark_truth = {"type": "nfw", "centre": [rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)], "q": q_dark,
+                      "phi": phi_dark, "kappa_s": math.exp(rng.uniform(math.log(0.02), math.log(0.15))),
+                      "scale_radius": rng.uniform(10.0, 50.0)}
+        shear_truth = draw_shear()
+        draw_source()
+        json.dump(model(stars), open("stars.json", "w"))
+        json.dump(model([dark_truth, shear_truth]), open("dark.json", "w"))
     json.dump(pipeline([{"type": "stellar", "name": "stars", "mass_to_light": u(psi_low, psi_high)},
                         {"type": "nfw", "name": "dark", "centre": [u(-0.1, 0.1), u(-0.1, 0.1)],
-                         "e1": u(-0.3, 0.3), "e2": u(-0.3, 0.3), "kappa_s": {"log_uniform": [0.01, 1.0]},
+                         "e1": u(-0.3, 0.3), "e2": u(-0.3, 0.3), "kappa_s": kappa_s_prior,
                          "scale_radius": u(10.0, 50.0)}]),
               open("pipeline.json", "w"))
 PY
@@ -353,8 +404,12 @@ for name, entry in result["posterior"].items():
         continue
     lo, hi = entry["interval_99"]
     inside = lo <= truth[name] <= hi
-    rows.append({"parameter": name, "true": truth[name], "median": entry["median"], "interval_99": [lo, hi],
-                 "inside_99": inside})
+    row = {"parameter": name, "true": truth[name], "median": entry["median"], "interval_99": [lo, hi],
+           "inside_99": inside}
+    if "interval_68" in entry:
+        row["interval_68"] = entry["interval_68"]
+        row["inside_68"] = entry["interval_68"][0] <= truth[name] <= entry["interval_68"][1]
+    rows.append(row)
     print(f"  {name:28s} true {truth[name]:+.5f}  median {entry['median']:+.5f}  "
           f"99% [{lo:+.5f}, {hi:+.5f}] {'ok' if inside else 'OUTSIDE'}", file=sys.stderr)
     if not inside:
@@ -414,6 +469,12 @@ line = {"name": f"injection/{case.replace('-', '_')}" + ("" if pixelised else "_
         "log_evidence": result.get("log_evidence"), "log_evidence_error": result.get("log_evidence_error"),
         "clustering": os.environ.get("INJECTION_CLUSTERING", "0") == "1",
         "recovered": not failures, "table": rows}
+ensemble = json.load(open("fit/injection.json")).get("ensemble")
+if ensemble:
+    line["ensemble"] = ensemble
+if os.environ.get("INJECTION_TRUTH_DRAW"):
+    line["truth_draw"] = int(os.environ["INJECTION_TRUTH_DRAW"])
+    line["noise_seed"] = int(os.environ.get("INJECTION_NOISE_SEED", "4"))
 if truth_excess is not None:
     line["max_log_likelihood"] = result["max_log_likelihood"]
     line["log_likelihood_at_truth"] = result["max_log_likelihood"] - truth_excess

@@ -70,7 +70,7 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
     if (node.has("external_priors")) search.external_priors = strings(node.at("external_priors"));
     if (node.has("sampler")) {
       const io::JsonNode sampler = node.at("sampler");
-      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls",
+      sampler.reject_unknown_keys({"live_points", "dlogz", "max_calls", "slices", "slices_per_dimension", "method", "polish_calls", "ensemble_steps",
                                   "clustering", "search", "polish_method", "start_step", "screen_draws",
                                   "screen_parameters", "polish_starts"});
       if (sampler.has("live_points")) search.sampling.live_points = static_cast<int>(sampler.at("live_points").integer());
@@ -91,6 +91,13 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
         }
       }
       if (sampler.has("clustering")) search.sampling.clustering = sampler.at("clustering").boolean();
+      if (sampler.has("ensemble_steps")) {
+        search.sampling.ensemble_steps = static_cast<int>(sampler.at("ensemble_steps").integer());
+        if (search.sampling.ensemble_steps < 0) {
+          throw DataError(sampler.at("ensemble_steps").where(), "negative ensemble step count",
+                          std::to_string(search.sampling.ensemble_steps), "0 (no refinement) or more");
+        }
+      }
       if (sampler.has("polish_calls")) {
         search.sampling.polish_calls = static_cast<int>(sampler.at("polish_calls").integer());
         if (search.sampling.polish_calls < 0) {

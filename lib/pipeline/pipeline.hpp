@@ -32,6 +32,9 @@ struct SearchSampling {
   // When this is > 0 (it overrides slices): slices = round(this * free parameters) (sampler
   // Settings::slices_per_dimension).
   double slices_per_dimension = 0.0;
+  // > 0: the posterior is refined by an ensemble of this many steps after the nested run
+  // (sampler Settings::ensemble; sampler/ensemble.hpp says why); ln Z is unchanged.
+  int ensemble_steps = 0;
   // How the polish maximises: "nelder_mead" (with restarts) or "bobyqa" (optimize/bobyqa.hpp).
   std::string polish_method = "nelder_mead";
   // "nested" (the paper's: sample, then polish the best point) or "optimise": no sampler; the

@@ -563,6 +563,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         root["sampler"].value("requested_slices_per_dimension", 0.0) == sampling.slices_per_dimension &&
         root["sampler"].value("requested_polish_calls", 0) == sampling.polish_calls &&
         root["sampler"].value("requested_clustering", false) == sampling.clustering &&
+        root["sampler"].value("requested_ensemble_steps", 0) == sampling.ensemble_steps &&
         root["sampler"].value("requested_polish_method", std::string("nelder_mead")) == sampling.polish_method &&
         root["sampler"].value("requested_search", std::string("nested")) == sampling.search &&
         (sampling.search == "nested" || (root["sampler"].value("requested_starts", io::Json()) == sampling.starts &&
@@ -615,6 +616,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.slices = sampling.slices;
   settings.slices_per_dimension = sampling.slices_per_dimension;
   settings.clustering = sampling.clustering;
+  settings.ensemble.steps = sampling.ensemble_steps;
   settings.method = sampler::parse_method(sampling.method);
   settings.threads = options.threads;
   settings.seed = search_seed(options.seed, name);
@@ -688,6 +690,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   }
   result["sampler"]["requested_polish_calls"] = sampling.polish_calls;
   if (sampling.clustering) result["sampler"]["requested_clustering"] = true;
+  if (sampling.ensemble_steps > 0) result["sampler"]["requested_ensemble_steps"] = sampling.ensemble_steps;
   // Written only when not the default, so results made before the choice existed are reused.
   if (sampling.polish_method != "nelder_mead") result["sampler"]["requested_polish_method"] = sampling.polish_method;
   if (!polish.is_null()) {

@@ -121,6 +121,7 @@ namespace {
 SearchSampling search_sampling(const SubhaloSearchSettings& settings, int live_points) {
   SearchSampling sampling{live_points, settings.dlogz, 0, settings.slices, settings.method, settings.polish_calls, settings.slices_per_dimension};
   sampling.polish_method = settings.polish_method;
+  sampling.ensemble_steps = settings.ensemble_steps;
   return sampling;
 }
 

@@ -33,6 +33,7 @@ struct SubhaloSearchSettings {
   std::string method = "slice";  // sampler proposal method ("auto" stalled at few live points)
   int polish_calls = 0;          // Nelder-Mead calls polishing each search's best point (0: none)
   double slices_per_dimension = 0.0;  // > 0: round(this * free parameters) slices (overrides slices)
+  int ensemble_steps = 0;  // > 0: refine's posterior refined by an ensemble (SearchSampling::ensemble_steps)
   // With polish_calls > 0, collecting the grid also polishes the baseline (no subhalo) from the
   // macro models of up to repolish_cells cells whose Delta L exceeds repolish_above, best
   // first: a cell whose subhalo adds nothing but whose polish went further than the

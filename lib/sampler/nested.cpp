@@ -910,6 +910,39 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       result.equal_weight.push_back(i);
     }
   }
+  if (settings.ensemble.steps > 0 && d > 0) {
+    // Walkers start at equal-weight samples spread evenly over the resampled list (which
+    // runs in ln L order), so they span the posterior's likelihood levels.
+    const int walkers = ensemble_walkers(d, settings.ensemble);
+    std::vector<Vector> starts;
+    std::vector<double> start_values;
+    const std::size_t n = result.equal_weight.size();
+    for (int w = 0; w < walkers; ++w) {
+      const std::size_t i = result.equal_weight[std::min(
+          n - 1, static_cast<std::size_t>((w + 0.5) * static_cast<double>(n) / walkers))];
+      starts.push_back(samples[i].unit);
+      start_values.push_back(samples[i].log_likelihood);
+    }
+    const EnsembleRun run = run_stretch_ensemble(unit_log_likelihood, starts, start_values, settings.ensemble,
+                                                 settings.seed, settings.threads);
+    for (std::size_t i = 0; i < run.unit.size(); ++i) {
+      result.ensemble_samples.push_back(to_theta(run.unit[i]));
+      result.ensemble_log_likelihood.push_back(run.log_likelihood[i]);
+      if (run.log_likelihood[i] > result.max_log_likelihood) {
+        result.max_log_likelihood = run.log_likelihood[i];
+        result.max_likelihood = result.ensemble_samples.back();
+      }
+    }
+    result.ensemble_calls = run.calls;
+    result.ensemble_acceptance = run.acceptance;
+    result.ensemble_walkers = run.walkers;
+    result.ensemble_steps = settings.ensemble.steps;
+    result.calls += run.calls;
+    if (!settings.quiet) {
+      std::cerr << settings.label << ": ensemble " << run.walkers << " walkers x " << settings.ensemble.steps
+                << " steps, acceptance " << run.acceptance << ", calls " << run.calls << std::endl;
+    }
+  }
   result.wall_seconds = wall_now();
   if (!settings.checkpoint_path.empty() && !settings.keep_checkpoint) {
     std::error_code ignored;

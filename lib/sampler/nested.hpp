@@ -25,6 +25,7 @@
 #include "io/provenance.hpp"
 #include "sampler/cluster.hpp"
 #include "sampler/ellipsoid.hpp"
+#include "sampler/ensemble.hpp"
 #include "sampler/prior.hpp"
 #include "sampler/proposal.hpp"
 
@@ -89,6 +90,10 @@ struct Settings {
   bool clustering = false;
   ClusterSettings cluster;
   SliceSettings slice;  // slices is filled from `slices`
+  // Posterior refinement after the run (sampler/ensemble.hpp; off when ensemble.steps is 0):
+  // an affine-invariant ensemble started from the equal-weight samples, whose kept positions
+  // then give the posterior summary and the EQUAL_WEIGHT table; ln Z stays the nested run's.
+  EnsembleSettings ensemble;
   // Give up a single proposal after this many draws (uniform/cube rejection).
   std::int64_t max_draws_per_proposal = 1000000;
   // Optional limits (0 = none); the result's termination says which one stopped the run.
@@ -157,6 +162,14 @@ struct Result {
   int slices = 0;
   std::uint64_t seed = 0;
   double dlogz = 0.0;
+  // The ensemble refinement (Settings::ensemble), when it ran: its kept positions (physical
+  // values of every parameter, equal weights) and their ln L replace the weighted nested
+  // samples in summarise(), posterior_mean_log_likelihood() and the EQUAL_WEIGHT table.
+  std::vector<std::vector<double>> ensemble_samples;
+  std::vector<double> ensemble_log_likelihood;
+  std::int64_t ensemble_calls = 0;  // also counted in calls
+  double ensemble_acceptance = 0.0;
+  int ensemble_walkers = 0, ensemble_steps = 0;
 
   // Median, 68% and 99% central intervals, mean, sd of every parameter (weighted).
   std::vector<ParameterSummary> summarise(const std::vector<std::string>& names) const;

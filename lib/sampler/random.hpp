@@ -27,6 +27,7 @@ enum class StreamPurpose : std::uint64_t {
   kEqualWeight = 5,
   kCluster = 6,
   kScreen = 7,  // pipeline: an optimised search's screening draws
+  kEnsemble = 8,  // sampler/ensemble.hpp: the posterior refinement
 };
 
 class Random {

@@ -41,6 +41,11 @@ void check_names(const std::vector<std::string>& names, std::size_t count) {
 }  // namespace
 
 double Result::posterior_mean_log_likelihood() const {
+  if (!ensemble_log_likelihood.empty()) {
+    double sum = 0.0;
+    for (double v : ensemble_log_likelihood) sum += v;
+    return sum / static_cast<double>(ensemble_log_likelihood.size());
+  }
   double mean = 0.0;
   for (std::size_t i = 0; i < log_likelihood.size() && i < log_weight.size(); ++i) {
     mean += std::exp(log_weight[i]) * log_likelihood[i];
@@ -56,13 +61,15 @@ std::vector<ParameterSummary> Result::summarise(const std::vector<std::string>& 
     s.name = names[p];
     s.fixed = priors[p].is_fixed();
     std::vector<std::pair<double, double>> values;
-    values.reserve(samples.size());
     double total = 0.0, mean = 0.0;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const double w = std::exp(log_weight[i]);
-      values.emplace_back(samples[i][p], w);
+    const bool refined = !ensemble_samples.empty();
+    const auto& source = refined ? ensemble_samples : samples;
+    values.reserve(source.size());
+    for (std::size_t i = 0; i < source.size(); ++i) {
+      const double w = refined ? 1.0 : std::exp(log_weight[i]);
+      values.emplace_back(source[i][p], w);
       total += w;
-      mean += w * samples[i][p];
+      mean += w * source[i][p];
     }
     mean /= total;
     double variance = 0.0;
@@ -113,6 +120,12 @@ io::Json Result::summary_json(const std::vector<std::string>& names) const {
   out["failed_chains"] = failed_chains;
   out["uniform_points"] = uniform_points;
   out["stale_proposals"] = stale_proposals;
+  if (ensemble_steps > 0) {
+    // Only a refined run reports its ensemble, so other results keep their keys.
+    out["ensemble"] = {{"walkers", ensemble_walkers}, {"steps", ensemble_steps},
+                       {"kept", ensemble_samples.size()}, {"calls", ensemble_calls},
+                       {"acceptance", ensemble_acceptance}};
+  }
   // Only a clustered run reports its clusters, so unclustered results keep their keys.
   if (max_clusters > 1 || clusters > 1) {
     out["clusters"] = clusters;
@@ -138,14 +151,21 @@ void Result::write_samples_fits(const std::string& path, const io::Provenance& p
   for (double lw : log_weight) weight.values.push_back(std::exp(lw));
   weighted.columns = {weight, log_w, log_l, log_x};
   io::Table equal;
+  const bool refined = !ensemble_samples.empty();
   io::TableColumn equal_log_l{"LOG_L", "", {}};
-  for (std::size_t i : equal_weight) equal_log_l.values.push_back(log_likelihood[i]);
+  if (refined)
+    equal_log_l.values = ensemble_log_likelihood;
+  else
+    for (std::size_t i : equal_weight) equal_log_l.values.push_back(log_likelihood[i]);
   equal.columns = {equal_log_l};
   for (std::size_t p = 0; p < names.size(); ++p) {
     io::TableColumn column{names[p], "", {}};
     io::TableColumn equal_column{names[p], "", {}};
     for (const auto& sample : samples) column.values.push_back(sample[p]);
-    for (std::size_t i : equal_weight) equal_column.values.push_back(samples[i][p]);
+    if (refined)
+      for (const auto& sample : ensemble_samples) equal_column.values.push_back(sample[p]);
+    else
+      for (std::size_t i : equal_weight) equal_column.values.push_back(samples[i][p]);
     weighted.columns.push_back(std::move(column));
     equal.columns.push_back(std::move(equal_column));
   }

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--dlogz", settings.dlogz, "sampler stopping tolerance")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--slices", settings.slices, "slice moves (or walk steps) per new point (0: the sampler's default)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--slices-per-dimension", settings.slices_per_dimension, "round(this x free parameters) slice moves per new point; overrides --slices when > 0")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--ensemble-steps", settings.ensemble_steps, "refine the posterior by an affine-invariant ensemble of this many steps after sampling (0: none; sampler/ensemble.hpp)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--polish-calls", settings.polish_calls, "Nelder-Mead calls polishing each search's maximum ln L (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--polish-method", settings.polish_method, "how the polish maximises: nelder_mead (with restarts) or bobyqa (Powell's quadratic models)")->check(CLI::IsMember({"nelder_mead", "bobyqa"}))->capture_default_str();
   app.add_option("--sampler-method", settings.method, "proposal method")->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))->capture_default_str();

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   std::string method = "auto";
   int slices = 0;
   double slices_per_dimension = 0.0;
+  int ensemble_steps = 0;
   std::string checkpoint;
   bool clustering = false;
   auto& app = tool.app();
@@ -50,6 +51,10 @@ int main(int argc, char** argv) {
                  "slice moves per new point per free parameter (overrides --slices when > 0)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--ensemble-steps", ensemble_steps,
+                 "refine the posterior by an affine-invariant ensemble of this many steps (0 = none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--clustering", clustering, "per-cluster volumes for separated modes (Settings::clustering)");
   app.add_option("--checkpoint", checkpoint, "checkpoint file (resumed when it exists)");
   return tool.run([&] {
@@ -64,6 +69,7 @@ int main(int argc, char** argv) {
     settings.slices_per_dimension = slices_per_dimension;
     settings.checkpoint_path = checkpoint;
     settings.clustering = clustering;
+    settings.ensemble.steps = ensemble_steps;
     settings.quiet = tool.common().quiet;
     settings.label = "sampler-bench " + problem_name + " " + std::to_string(dim) + "-D";
     const sampler::Result result = sampler::run_nested(problem.priors, problem.log_likelihood, settings);
@@ -101,6 +107,10 @@ int main(int argc, char** argv) {
       out["mode_weight_truth"] = problem.mode_weight;
     }
     out["truth_method"] = problem.truth_method;
+    if (result.ensemble_steps > 0) {
+      out["ensemble"] = {{"walkers", result.ensemble_walkers}, {"steps", result.ensemble_steps},
+                         {"calls", result.ensemble_calls}, {"acceptance", result.ensemble_acceptance}};
+    }
     // The posterior's width: E_post[ln L] (sampled) against the problem's value when known,
     // and the weighted mean and sd of the first two parameters.
     out["posterior_mean_log_l"] = result.posterior_mean_log_likelihood();

@@ -42,9 +42,13 @@ TEST(Pipeline, RejectsForwardPriorReferencesAndDuplicates) {
   EXPECT_THROW(parse(R"({"schema": "sublens/pipeline", "version": 1, "searches": [
       {"name": "a", "model": {}, "sampler": {"slices_per_dimension": -1}}]})"),
                core::DataError);
+  EXPECT_THROW(parse(R"({"schema": "sublens/pipeline", "version": 1, "searches": [
+      {"name": "a", "model": {}, "sampler": {"ensemble_steps": -1}}]})"),
+               core::DataError);
   const Pipeline ok = parse(R"({"schema": "sublens/pipeline", "version": 1, "searches": [
-      {"name": "a", "model": {}, "sampler": {"slices_per_dimension": 1.5}}]})");
+      {"name": "a", "model": {}, "sampler": {"slices_per_dimension": 1.5, "ensemble_steps": 300}}]})");
   EXPECT_EQ(ok.searches[0].sampling.slices_per_dimension, 1.5);
+  EXPECT_EQ(ok.searches[0].sampling.ensemble_steps, 300);
 }
 
 TEST(Pipeline, StellarPlaceholderBecomesSharedMassToLight) {
