@@ -87,6 +87,13 @@
 # parameter when INJECTION_SLICES is 0; INJECTION_PSI_PRIOR "low,high" the stars'
 # mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes;
 # INJECTION_ENSEMBLE_STEPS (0) the ensemble refinement of the posterior (sampler/ensemble.hpp).
+# Over truths drawn from the priors (INJECTION_TRUTH_DRAW; scripts/injection-coverage.sh,
+# results/bench/injection-coverage.md, measured 2026-12-14) the 50-live-point posteriors are too
+# narrow for both models: 51% (eBPL) and 43% (decomposed) of the truths inside their 68%
+# intervals, 90% and 78% inside 99%, with the likelihood exact (the model at the truth equals the
+# noiseless simulation inside the mask) and max ln L - E_post[ln L] 4.4 where the converged
+# ensemble gives 7.1. INJECTION_ENSEMBLE_STEPS=3000 raises eBPL to 58% and 94%; 200 live points
+# to the same at 5x the calls.
 # The pixelised case at Table 1's S/N 80 is not recovered (measured 2026-12-13, 25 live points
 # in the mass search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay
 # 6 of 10 lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
@@ -414,13 +421,13 @@ for name, entry in result["posterior"].items():
           f"99% [{lo:+.5f}, {hi:+.5f}] {'ok' if inside else 'OUTSIDE'}", file=sys.stderr)
     if not inside:
         failures.append(name)
-# The likelihood at the truth (the decomposed case): the same search with every parameter
-# fixed at its true value but Psi, which keeps a box of +-1e-5 about it (the stellar entry
-# needs one free parameter). max ln L - that is ~ k/2 for an unbiased likelihood and a sampler
+# The likelihood at the truth (the parametric cases): the same search with every parameter
+# fixed at its true value but Psi (decomposed) or the Einstein radius (eBPL), which keeps a box
+# of +-1e-7 of it (a search needs one free parameter). max ln L - that is ~ k/2 for an unbiased likelihood and a sampler
 # that found the maximum; above half the chi^2_k 99% quantile the fit is wrong (a likelihood
 # that differs from the simulation's, or a missed mode), whatever the marginal intervals say.
 truth_excess = None
-if case == "decomposed":
+if case in ("decomposed", "ebpl"):
     import subprocess
     pipeline = json.load(open("pipeline.json"))
     search = pipeline["searches"][0]
@@ -432,15 +439,17 @@ if case == "decomposed":
                 continue
             if key == "centre":
                 profile[key] = [truth[name + ".centre_x"], truth[name + ".centre_y"]]
-            elif key == "mass_to_light":
-                t = truth["stars.mass_to_light"]
-                profile[key] = {"uniform": [t - 1e-5, t + 1e-5]}
+            elif key == "mass_to_light" or (case == "ebpl" and name == "lens" and key == "einstein_radius"):
+                # The one parameter left free (a search needs one), in a box too small to matter.
+                t = truth[name + "." + key]
+                profile[key] = {"uniform": [t * (1 - 1e-7), t * (1 + 1e-7)]}
             else:
                 profile[key] = truth[name + "." + key]
     search["sampler"] = {"live_points": 10, "dlogz": 0.5}
     json.dump(pipeline, open("truth-pipeline.json", "w"))
-    subprocess.run([os.path.join(os.environ["SUBLENS_BIN"], "fit-smooth"), "data.fits", "--model", "decomposed",
-                    "--source", "parametric", "--stellar", "stars.json", "--pipeline", "truth-pipeline.json", "-q",
+    stellar = ["--stellar", "stars.json"] if case == "decomposed" else []
+    subprocess.run([os.path.join(os.environ["SUBLENS_BIN"], "fit-smooth"), "data.fits", "--model", case,
+                    "--source", "parametric", *stellar, "--pipeline", "truth-pipeline.json", "-q",
                     "-o", "truth-fit"], check=True)
     truth_log_likelihood = json.load(open("truth-fit/smooth.json"))["max_log_likelihood"]
     truth_excess = result["max_log_likelihood"] - truth_log_likelihood
