@@ -30,14 +30,21 @@ struct CubeGaussian {
   }
 };
 
-// Walkers started in a ball 5 times too narrow (the nested run's failure mode, exaggerated).
-std::vector<Vector> narrow_starts(int dim, int walkers, double sd, std::uint64_t seed) {
+// Walkers started in a ball 5 times too narrow (the nested run's failure mode, exaggerated),
+// with their ln L.
+struct Starts {
+  std::vector<Vector> unit;
+  std::vector<double> log_likelihood;
+};
+Starts narrow_starts(const CubeGaussian& target, int walkers, std::uint64_t seed) {
   Random random(seed, StreamPurpose::kInitialLivePoints, 0);
-  std::vector<Vector> starts;
+  Starts starts;
   for (int k = 0; k < walkers; ++k) {
-    Vector x(dim);
-    for (int i = 0; i < dim; ++i) x[i] = 0.5 + 0.2 * sd * random.normal();
-    starts.push_back(x);
+    Vector x(target.dim);
+    for (int i = 0; i < target.dim; ++i) x[i] = 0.5 + 0.2 * target.sd * random.normal();
+    std::int64_t calls = 0;
+    starts.log_likelihood.push_back(target(x, calls));
+    starts.unit.push_back(x);
   }
   return starts;
 }
@@ -45,17 +52,11 @@ std::vector<Vector> narrow_starts(int dim, int walkers, double sd, std::uint64_t
 TEST(SamplerEnsemble, RelaxesANarrowStartToTheGaussiansMomentsAndCorrelation) {
   const int dim = 8;
   const CubeGaussian target{dim};
-  EnsembleSettings settings;
-  settings.steps = 2000;
+  const EnsembleSettings settings{.steps = 2000};
   const int walkers = ensemble_walkers(dim, settings);
   EXPECT_EQ(walkers, 16);
-  const auto starts = narrow_starts(dim, walkers, target.sd, 3);
-  std::vector<double> values;
-  for (const auto& x : starts) {
-    std::int64_t calls = 0;
-    values.push_back(target(x, calls));
-  }
-  const EnsembleRun run = run_stretch_ensemble(target, starts, values, settings, 7, 1);
+  const Starts starts = narrow_starts(target, walkers, 3);
+  const EnsembleRun run = run_stretch_ensemble(target, starts.unit, starts.log_likelihood, settings, 7, 1);
   ASSERT_EQ(run.unit.size(), static_cast<std::size_t>(walkers * settings.steps / 2));
   EXPECT_EQ(run.calls, static_cast<std::int64_t>(walkers) * settings.steps);  // the cube holds every proposal
   EXPECT_GT(run.acceptance, 0.2);
@@ -81,19 +82,11 @@ TEST(SamplerEnsemble, RelaxesANarrowStartToTheGaussiansMomentsAndCorrelation) {
 }
 
 TEST(SamplerEnsemble, TheThreadCountDoesNotChangeTheChain) {
-  const int dim = 4;
-  const CubeGaussian target{dim};
-  EnsembleSettings settings;
-  settings.steps = 50;
-  const int walkers = ensemble_walkers(dim, settings);
-  const auto starts = narrow_starts(dim, walkers, target.sd, 5);
-  std::vector<double> values(starts.size(), 0.0);
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    std::int64_t calls = 0;
-    values[k] = target(starts[k], calls);
-  }
-  const EnsembleRun one = run_stretch_ensemble(target, starts, values, settings, 11, 1);
-  const EnsembleRun three = run_stretch_ensemble(target, starts, values, settings, 11, 3);
+  const CubeGaussian target{4};
+  const EnsembleSettings settings{.steps = 50};
+  const Starts starts = narrow_starts(target, ensemble_walkers(target.dim, settings), 5);
+  const EnsembleRun one = run_stretch_ensemble(target, starts.unit, starts.log_likelihood, settings, 11, 1);
+  const EnsembleRun three = run_stretch_ensemble(target, starts.unit, starts.log_likelihood, settings, 11, 3);
   ASSERT_EQ(one.unit.size(), three.unit.size());
   for (std::size_t i = 0; i < one.unit.size(); ++i) {
     ASSERT_EQ(one.unit[i], three.unit[i]) << i;
