@@ -93,7 +93,8 @@
 # intervals, 90% and 78% inside 99%, with the likelihood exact (the model at the truth equals the
 # noiseless simulation inside the mask) and max ln L - E_post[ln L] 4.4 where the converged
 # ensemble gives 7.1. INJECTION_ENSEMBLE_STEPS=3000 raises eBPL to 58% and 94%; 200 live points
-# to the same at 5x the calls.
+# to the same at 5x the calls; 400 live points give nominal coverage on 4 draws (69%, 97%) at
+# 10x, and ln Z 5-12 nats below the 50-live-point runs'.
 # The pixelised case at Table 1's S/N 80 is not recovered (measured 2026-12-13, 25 live points
 # in the mass search, ~30-37k calls, 3.5 ms CPU a call, the whole fit 130 s CPU): with delaunay
 # 6 of 10 lens/shear truths inside their 99% intervals (lens centre ~2 mas off, e2, gamma1 out;
