@@ -91,13 +91,6 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
         }
       }
       if (sampler.has("clustering")) search.sampling.clustering = sampler.at("clustering").boolean();
-      if (sampler.has("ensemble_steps")) {
-        search.sampling.ensemble_steps = static_cast<int>(sampler.at("ensemble_steps").integer());
-        if (search.sampling.ensemble_steps < 0) {
-          throw DataError(sampler.at("ensemble_steps").where(), "negative ensemble step count",
-                          std::to_string(search.sampling.ensemble_steps), "0 (no refinement) or more");
-        }
-      }
       if (sampler.has("polish_calls")) {
         search.sampling.polish_calls = static_cast<int>(sampler.at("polish_calls").integer());
         if (search.sampling.polish_calls < 0) {
@@ -128,7 +121,8 @@ Pipeline Pipeline::from_json(const io::JsonDocument& document) {
         }
       }
       for (const auto& [key, target] : {std::pair<const char*, int*>{"screen_draws", &search.sampling.screen_draws},
-                                        std::pair<const char*, int*>{"polish_starts", &search.sampling.polish_starts}}) {
+                                        std::pair<const char*, int*>{"polish_starts", &search.sampling.polish_starts},
+                                        std::pair<const char*, int*>{"ensemble_steps", &search.sampling.ensemble_steps}}) {
         if (!sampler.has(key)) continue;
         *target = static_cast<int>(sampler.at(key).integer());
         if (*target < 0) throw DataError(sampler.at(key).where(), "a negative count", std::to_string(*target), "0 or more");

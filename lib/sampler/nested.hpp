@@ -176,6 +176,8 @@ struct Result {
   // E_post[ln L], the posterior-weighted mean of ln L: a posterior's width in likelihood
   // (max ln L - d/2 for a d-dimensional Gaussian), too high when the live points are correlated.
   double posterior_mean_log_likelihood() const;
+  // The ensemble refinement's walkers, steps, kept positions, calls and acceptance.
+  io::Json ensemble_json() const;
   // A JSON object (no schema; embed it in the caller's document): ln Z, errors, maximum
   // likelihood point, posterior summary and priors by name, calls, wall time, termination.
   io::Json summary_json(const std::vector<std::string>& names) const;

@@ -38,19 +38,40 @@ void check_names(const std::vector<std::string>& names, std::size_t count) {
   }
 }
 
+// The posterior the summaries describe, point by point (theta, ln L, weight): the ensemble's
+// kept positions with equal weights when the run was refined (Settings::ensemble), else the
+// nested samples with their posterior weights.
+template <class Visit>
+void for_each_posterior_point(const Result& r, Visit visit) {
+  if (!r.ensemble_samples.empty()) {
+    for (std::size_t i = 0; i < r.ensemble_samples.size(); ++i)
+      visit(r.ensemble_samples[i], r.ensemble_log_likelihood[i], 1.0);
+    return;
+  }
+  for (std::size_t i = 0; i < r.samples.size() && i < r.log_weight.size(); ++i)
+    visit(r.samples[i], r.log_likelihood[i], std::exp(r.log_weight[i]));
+}
+
+// Equal-weight posterior draws (theta, ln L): the ensemble's kept positions when the run was
+// refined, else the nested samples' systematic resampling.
+template <class Visit>
+void for_each_equal_weight_point(const Result& r, Visit visit) {
+  if (!r.ensemble_samples.empty()) {
+    for (std::size_t i = 0; i < r.ensemble_samples.size(); ++i) visit(r.ensemble_samples[i], r.ensemble_log_likelihood[i]);
+    return;
+  }
+  for (std::size_t i : r.equal_weight) visit(r.samples[i], r.log_likelihood[i]);
+}
+
 }  // namespace
 
 double Result::posterior_mean_log_likelihood() const {
-  if (!ensemble_log_likelihood.empty()) {
-    double sum = 0.0;
-    for (double v : ensemble_log_likelihood) sum += v;
-    return sum / static_cast<double>(ensemble_log_likelihood.size());
-  }
-  double mean = 0.0;
-  for (std::size_t i = 0; i < log_likelihood.size() && i < log_weight.size(); ++i) {
-    mean += std::exp(log_weight[i]) * log_likelihood[i];
-  }
-  return mean;
+  double mean = 0.0, total = 0.0;
+  for_each_posterior_point(*this, [&](const std::vector<double>&, double log_l, double w) {
+    mean += w * log_l;
+    total += w;
+  });
+  return total > 0 ? mean / total : 0.0;
 }
 
 std::vector<ParameterSummary> Result::summarise(const std::vector<std::string>& names) const {
@@ -62,15 +83,11 @@ std::vector<ParameterSummary> Result::summarise(const std::vector<std::string>& 
     s.fixed = priors[p].is_fixed();
     std::vector<std::pair<double, double>> values;
     double total = 0.0, mean = 0.0;
-    const bool refined = !ensemble_samples.empty();
-    const auto& source = refined ? ensemble_samples : samples;
-    values.reserve(source.size());
-    for (std::size_t i = 0; i < source.size(); ++i) {
-      const double w = refined ? 1.0 : std::exp(log_weight[i]);
-      values.emplace_back(source[i][p], w);
+    for_each_posterior_point(*this, [&](const std::vector<double>& theta, double, double w) {
+      values.emplace_back(theta[p], w);
       total += w;
-      mean += w * source[i][p];
-    }
+      mean += w * theta[p];
+    });
     mean /= total;
     double variance = 0.0;
     for (const auto& [v, w] : values) variance += w * (v - mean) * (v - mean);
@@ -85,6 +102,11 @@ std::vector<ParameterSummary> Result::summarise(const std::vector<std::string>& 
     out.push_back(s);
   }
   return out;
+}
+
+io::Json Result::ensemble_json() const {
+  return {{"walkers", ensemble_walkers}, {"steps", ensemble_steps}, {"kept", ensemble_samples.size()},
+          {"calls", ensemble_calls}, {"acceptance", ensemble_acceptance}};
 }
 
 io::Json Result::summary_json(const std::vector<std::string>& names) const {
@@ -120,12 +142,8 @@ io::Json Result::summary_json(const std::vector<std::string>& names) const {
   out["failed_chains"] = failed_chains;
   out["uniform_points"] = uniform_points;
   out["stale_proposals"] = stale_proposals;
-  if (ensemble_steps > 0) {
-    // Only a refined run reports its ensemble, so other results keep their keys.
-    out["ensemble"] = {{"walkers", ensemble_walkers}, {"steps", ensemble_steps},
-                       {"kept", ensemble_samples.size()}, {"calls", ensemble_calls},
-                       {"acceptance", ensemble_acceptance}};
-  }
+  // Only a refined run reports its ensemble, so other results keep their keys.
+  if (ensemble_steps > 0) out["ensemble"] = ensemble_json();
   // Only a clustered run reports its clusters, so unclustered results keep their keys.
   if (max_clusters > 1 || clusters > 1) {
     out["clusters"] = clusters;
@@ -151,23 +169,19 @@ void Result::write_samples_fits(const std::string& path, const io::Provenance& p
   for (double lw : log_weight) weight.values.push_back(std::exp(lw));
   weighted.columns = {weight, log_w, log_l, log_x};
   io::Table equal;
-  const bool refined = !ensemble_samples.empty();
   io::TableColumn equal_log_l{"LOG_L", "", {}};
-  if (refined)
-    equal_log_l.values = ensemble_log_likelihood;
-  else
-    for (std::size_t i : equal_weight) equal_log_l.values.push_back(log_likelihood[i]);
+  std::vector<io::TableColumn> equal_columns;
+  for (const auto& name : names) equal_columns.push_back({name, "", {}});
+  for_each_equal_weight_point(*this, [&](const std::vector<double>& theta, double log_l) {
+    equal_log_l.values.push_back(log_l);
+    for (std::size_t p = 0; p < names.size(); ++p) equal_columns[p].values.push_back(theta[p]);
+  });
   equal.columns = {equal_log_l};
   for (std::size_t p = 0; p < names.size(); ++p) {
     io::TableColumn column{names[p], "", {}};
-    io::TableColumn equal_column{names[p], "", {}};
     for (const auto& sample : samples) column.values.push_back(sample[p]);
-    if (refined)
-      for (const auto& sample : ensemble_samples) equal_column.values.push_back(sample[p]);
-    else
-      for (std::size_t i : equal_weight) equal_column.values.push_back(samples[i][p]);
     weighted.columns.push_back(std::move(column));
-    equal.columns.push_back(std::move(equal_column));
+    equal.columns.push_back(std::move(equal_columns[p]));
   }
   const std::vector<io::FitsKeyword> keywords = {
       {"LOGZ", log_z, "ln evidence"},

@@ -107,10 +107,7 @@ int main(int argc, char** argv) {
       out["mode_weight_truth"] = problem.mode_weight;
     }
     out["truth_method"] = problem.truth_method;
-    if (result.ensemble_steps > 0) {
-      out["ensemble"] = {{"walkers", result.ensemble_walkers}, {"steps", result.ensemble_steps},
-                         {"calls", result.ensemble_calls}, {"acceptance", result.ensemble_acceptance}};
-    }
+    if (result.ensemble_steps > 0) out["ensemble"] = result.ensemble_json();
     // The posterior's width: E_post[ln L] (sampled) against the problem's value when known,
     // and the weighted mean and sd of the first two parameters.
     out["posterior_mean_log_l"] = result.posterior_mean_log_likelihood();
