@@ -74,9 +74,30 @@ grep -q "not measured" "$results/budget.md" && fail "budget.md has unmeasured st
 "$PYTHON" - "$results/budget.md" <<'PY' || fail "budget.md's projected total is not the sum of its rows"
 import re, sys
 text = open(sys.argv[1]).read()
+text = text[text.index("## Projected CPU"):]
+text = text[:text.index("## Where")] if "## Where" in text else text
 total = float(re.search(r"Projected total: ([0-9.]+) CPU s", text).group(1))
 rows = [float(m.group(1)) for m in re.finditer(r"^\| [^|]+ \| \d+ \| \d+ \| [0-9.]+ \| ([0-9.]+) \|", text, re.M)]
 sys.exit(not rows or abs(sum(rows) - total) > 0.5 * len(rows) + 1)
+PY
+# ... and where its nested searches' time goes: the eBPL refines' row restates their live
+# points, information, iterations and calls (medians over the two datasets' refine searches).
+"$PYTHON" - "$results/budget.md" "$results"/p1/*/ebpl-parametric/refine_search.json <<'PY' \
+  || fail "budget.md's nested-search table does not restate the refine searches' results"
+import json, re, statistics, sys
+text, results = open(sys.argv[1]).read(), [json.load(open(f)) for f in sys.argv[2:]]
+row = re.search(r"^\| refine_search \(ebpl-parametric\) \| (\d+) \| (.*) \|$", text, re.M)
+assert row and int(row.group(1)) == len(results) == 2, "no refine_search (ebpl-parametric) row of 2 results"
+cells = [c.strip() for c in row.group(2).split("|")]
+live, dim, information, iterations, per_kh, slices, per_iteration, per_slice, calls = cells[:9]
+median = lambda f: statistics.median(f(r) for r in results)
+assert float(live) == median(lambda r: r["sampler"]["live_points"]) and float(dim) == median(lambda r: len(r["parameters"]))
+assert abs(float(information) - median(lambda r: r["information"])) < 0.051
+assert abs(float(iterations) - median(lambda r: r["iterations"])) <= 0.5
+assert abs(float(per_kh) - median(lambda r: r["iterations"] / (r["sampler"]["live_points"] * r["information"]))) < 0.006
+assert abs(float(per_iteration) - median(lambda r: r["calls"] / r["iterations"])) < 0.051
+assert abs(float(calls) - median(lambda r: r["calls"])) <= 0.5
+assert re.search(r"^\| grid cell \(ebpl-parametric\) \| 18 \|", text, re.M), "no row of the 18 sampled eBPL cells"
 PY
 # make report-partial (a reproduction made in parts) writes the claims, timings and report of
 # what is finished; here everything is, so no run is 'not run' and the claims are those of make.

@@ -239,6 +239,84 @@ def projection_markdown(steps, results, projections, datasets, fits, cells):
     return "\n".join(out)
 
 
+def search_cost_markdown(results, projections):
+    """Where the nested searches' CPU goes (issue 9 item 7): every sampled search result of the DAG
+    (schema sublens/result with iterations and information; optimised cells and baselines have
+    none) grouped by search name. A nested search of K live points and information H nats runs
+    about K (H + a few) iterations, each costing (slices) x (calls per slice) likelihood calls;
+    its seconds are then K x H x slices x calls per slice x seconds per call, so the table shows
+    which factor makes each search cost what it does."""
+    runs = {}  # one entry per search run; a run reused by several chains is the same run
+    for projection in projections:
+        top = os.path.join(results, projection)
+        for folder, subfolders, files in os.walk(top):
+            subfolders.sort()
+            for name in sorted(files):
+                # smooth.json repeats a chain's last search.
+                if not name.endswith(".json") or name.startswith(".") or name == "smooth.json":
+                    continue
+                result = read_result(os.path.join(folder, name))
+                if result.get("schema") != "sublens/result" or not isinstance(result.get("sampler"), dict):
+                    continue
+                iterations, information = result.get("iterations"), result.get("information")
+                calls, wall = result.get("calls"), result.get("wall_s")
+                live = result["sampler"].get("live_points")
+                slices = result["sampler"].get("slices")
+                if not all(isinstance(v, (int, float)) and v > 0 for v in (iterations, information, calls, wall, live)):
+                    continue
+                # A search reused by another chain of the same dataset (fit-smooth --reuse-from,
+                # the shared first-search/ and pixelised-source/) is one run.
+                identity = (json.dumps(result.get("dataset"), sort_keys=True), result.get("search"),
+                            calls, iterations, wall)
+                run = runs.setdefault(identity, {
+                    "search": str(result.get("search", name[:-5])), "chains": set(),
+                    "row": {"live": live, "dim": len(result.get("parameters") or []), "information": information,
+                            "iterations": iterations, "calls": calls, "wall": wall,
+                            "slices": slices if isinstance(slices, (int, float)) and slices > 0 else None}})
+                # The chain folder (<model>-<source>) names the model; a grid's cells sit in its cells/.
+                chain_folder = os.path.dirname(folder) if os.path.basename(folder) == "cells" else folder
+                if chain_folder != folder:
+                    run["search"] = "grid cell"
+                run["chains"].add(os.path.basename(chain_folder))
+    groups = {}
+    for run in runs.values():
+        chains = run["chains"] - {"first-search", "pixelised-source"}
+        label = next(iter(chains)) if len(chains) == 1 and len(run["chains"]) == 1 else "shared"
+        groups.setdefault(f"{run['search']} ({label})", []).append(run["row"])
+    if not groups:
+        return ""
+    def median(values):
+        values = sorted(v for v in values if v is not None)
+        if not values:
+            return None
+        n = len(values)
+        return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
+    def text(value, digits):
+        return "-" if value is None else f"{value:.{digits}f}"
+    rows = []
+    for name, group in sorted(groups.items(), key=lambda item: -sum(r["wall"] for r in item[1])):
+        per_iteration = [r["calls"] / r["iterations"] for r in group]
+        per_slice = [r["calls"] / r["iterations"] / r["slices"] for r in group if r["slices"]]
+        rows.append(f"| {name} | {len(group)} | {text(median(r['live'] for r in group), 0)} | "
+                    f"{text(median(r['dim'] for r in group), 0)} | {text(median(r['information'] for r in group), 1)} | "
+                    f"{text(median(r['iterations'] for r in group), 0)} | "
+                    f"{text(median(r['iterations'] / (r['live'] * r['information']) for r in group), 2)} | "
+                    f"{text(median(r['slices'] for r in group), 0)} | {text(median(per_iteration), 1)} | "
+                    f"{text(median(per_slice), 2)} | {text(median(r['calls'] for r in group), 0)} | "
+                    f"{text(median(1e3 * r['wall'] / r['calls'] for r in group), 2)} | "
+                    f"{sum(r['wall'] for r in group):.0f} |")
+    out = ["## Where the nested searches' time goes", "",
+           "Every sampled search result under " + ", ".join(f"`{p}/`" for p in projections) +
+           " by search (grid cells and baselines only where they were sampled: the full profile maximises them); "
+           "medians over the results. A search's seconds are K x H x (iterations / K H) x slices x "
+           "(calls per slice) x (ms per call): K live points, H its information (prior to posterior, nats). "
+           "ms per call is the search's wall time over its calls, so it includes the machine's load.", "",
+           "| search | results | K | free parameters | H [nats] | iterations | iterations / K H | slices | "
+           "calls / iteration | calls / slice | calls | ms / call (wall) | total wall [s] |",
+           "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"] + rows + [""]
+    return "\n".join(out)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("results", help="the DAG's results folder")
@@ -265,6 +343,9 @@ def main():
         except ValueError:
             fail(f"--project CELLS: expected an integer, got {cells!r}")
         text += "\n" + projection_markdown(steps, args.results, projections.split(), datasets.split(), fits.split(), cells)
+        costs = search_cost_markdown(args.results, projections.split())
+        if costs:
+            text += "\n" + costs
     with open(args.output, "w") as handle:
         handle.write(text)
     if args.json:
