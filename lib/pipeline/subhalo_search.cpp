@@ -243,6 +243,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   // (measured on the Delaunay-interpolated p1/smooth grid: cells whose subhalo had 10^6.5 Msun
   // 10 nats above a baseline BOBYQA had called converged).
   double base_logl = search_base_logl;
+  io::Json base_point = max_likelihood_by_name(baseline);
   io::Json repolished = io::Json::array();
   std::vector<double> macro_logl(grid.cell_count(), std::nan(""));
   if (settings.polish_calls > 0 && settings.repolish_cells > 0) {
@@ -274,7 +275,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                             {"converged", polished["converged"]},
                             {"restarts", polished["restarts"]},
                             {"max_likelihood", polished["max_likelihood"]}});
-      if (value > base_logl) base_logl = value;
+      if (value > base_logl) base_logl = value, base_point = polished["max_likelihood"];
     };
     for (int i = 0; i < std::min(settings.repolish_cells, grid.cell_count()); ++i) {
       const int k = by_cell[i];
@@ -285,6 +286,38 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
       const int k = by_macro[i];
       if (!(macro_logl[k] > base_logl)) break;
       if (!done[k]) repolish(k, "macro model above the baseline");
+    }
+  }
+
+  // Each cell polished again from the best baseline point with its own best subhalo added
+  // (SubhaloSearchSettings::repolish_cells_from_baseline_calls); the better maximum is the cell's.
+  std::vector<io::Json> from_baseline(grid.cell_count());
+  if (settings.repolish_cells_from_baseline_calls > 0) {
+    const std::optional<AdaptImage> adapt = adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
+    for (int k = 0; k < grid.cell_count(); ++k) {
+      io::Json start = base_point;
+      const io::Json cell_point = max_likelihood_by_name(cell_results[k]);
+      for (const auto& [key, value] : cell_point.items())
+        if (key.rfind(name + ".", 0) == 0) start[key] = value;
+      const io::Json polished =
+          polish_from("cell " + std::to_string(k) + " (from the baseline)", cell_results[k]["model"], start,
+                      cell_results[k]["posterior"], settings.repolish_cells_from_baseline_calls, base.likelihood,
+                      dataset, adapt ? &*adapt : nullptr, settings.polish_method);
+      from_baseline[k] = {{"start_log_likelihood", polished["start_log_likelihood"]},
+                          {"max_log_likelihood", polished["max_log_likelihood"]},
+                          {"calls", polished["calls"]},
+                          {"converged", polished["converged"]},
+                          {"max_likelihood", polished["max_likelihood"]}};
+      const double own = cell_results[k]["max_log_likelihood"].get<double>();
+      const double value = polished["max_log_likelihood"].get<double>();
+      if (value > own) {
+        cell_results[k]["max_log_likelihood"] = value;
+        cell_results[k]["max_likelihood"] = polished["max_likelihood"];
+        from_baseline[k]["kept"] = true;
+      } else {
+        from_baseline[k]["kept"] = false;
+      }
+      from_baseline[k]["own_max_log_likelihood"] = own;
     }
   }
 
@@ -335,6 +368,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
       entry["macro_log_likelihood"] = macro_logl[k];
       entry["delta_log_likelihood_macro"] = macro_logl[k] - base_logl;
     }
+    if (!from_baseline[k].is_null()) entry["from_baseline"] = from_baseline[k];
     wall += cell.value("wall_s", 0.0);
     cells.push_back(entry);
     delta_logl(b.row, b.column) = dl;

@@ -41,6 +41,12 @@ struct SubhaloSearchSettings {
   // cell whose subhalo had 1.8e7 Msun).
   int repolish_cells = 3;
   double repolish_above = 5.0;
+  // > 0: the collect then also polishes every cell (this many calls) from the best baseline
+  // point found, with the cell's own best subhalo added, and keeps the better of that and the
+  // cell's own maximum: the baseline has had up to 1 + repolish_cells starts, a cell one, and
+  // on the rough nearest-cell likelihood one start can end tens of nats short (p2/m5e9
+  // decomposed + pixelised: the true subhalo's cell 15.6 below the repolished baseline).
+  int repolish_cells_from_baseline_calls = 0;
   double refine_position_sigma = 0.5;  // arcsec (paper)
   // "nested" (the paper's: each cell and the baseline sampled with nested sampling, then
   // polished) or "optimise": no sampler, the polish (polish_method, polish_calls per start)

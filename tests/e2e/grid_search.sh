@@ -99,6 +99,36 @@ left = [c["delta_log_likelihood"] for c in g["cells"] if c["column"] == 0]
 left0 = [c["delta_log_likelihood"] for c in g0["cells"] if c["column"] == 0]
 assert max(left) < max(left0) + 5.0 and g["max"]["cell"] == 5, (left, left0, g["max"])
 PY
+# The other side: a cell whose own search stopped short (the truth's cell 5 and a far cell 0
+# lowered by 40 nats by hand) is polished again from the best baseline point with its own
+# subhalo (--repolish-cells-from-baseline, 1500 calls: 300 left the truth's cell 23 nats short): both come back within 5 nats of the unshortened
+# grid, the truth's cell is again the detection, and no cell ends below its own maximum.
+cp -r grid grid_cell_short
+"$py" - <<'PY' || fail "lowering two cells' maxima"
+import json
+for k in (0, 5):
+    path = f"grid_cell_short/cells/{k}.json"
+    c = json.load(open(path))
+    c["max_log_likelihood"] -= 40.0
+    json.dump(c, open(path, "w"))
+PY
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
+  --repolish-above 0 --repolish-cells-from-baseline 1500 -o grid_cell_short || fail "grid-search --collect --repolish-cells-from-baseline"
+"$py" - <<'PY' || fail "grid.json: the short cells repolished from the baseline"
+import json
+g0, g = (json.load(open(p + "/grid.json")) for p in ("grid_repolish", "grid_cell_short"))
+for c0, c in zip(g0["cells"], g["cells"]):
+    f = c["from_baseline"]
+    print("cell", c["index"], round(c0["max_log_likelihood"], 2), "own", round(f["own_max_log_likelihood"], 2),
+          "from baseline", round(f["start_log_likelihood"], 2), "->", round(f["max_log_likelihood"], 2), f["kept"])
+    assert f["max_log_likelihood"] >= f["start_log_likelihood"] and f["calls"] <= 1501, f
+    assert c["max_log_likelihood"] == max(f["own_max_log_likelihood"], f["max_log_likelihood"]), c
+    assert f["kept"] == (f["max_log_likelihood"] > f["own_max_log_likelihood"]), f
+    assert "subhalo.m200" in f["max_likelihood"] and "lens.einstein_radius" in f["max_likelihood"], f
+    if c["index"] in (0, 5):
+        assert f["kept"] and c["max_log_likelihood"] > c0["max_log_likelihood"] - 5.0, (c0["max_log_likelihood"], c)
+assert g["max"]["cell"] == 5 and g["max"]["verdict"] == "detection", g["max"]
+PY
 # --cell-search optimise (no sampler; BOBYQA from the smooth maximum, the subhalo at each
 # cell's centre): the same verdict and cell; its maxima are at least the sampled cells' (20 live
 # points, no polish) less a nat; no evidence. 400 calls a start left the centre cell 117 nats

@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
   app.add_option("--polish-calls", settings.polish_calls, "Nelder-Mead calls polishing each search's maximum ln L (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--repolish-cells", settings.repolish_cells, "with --polish-calls: collecting polishes the baseline again from the macro models of up to this many best cells (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--repolish-above", settings.repolish_above, "... of cells whose Delta L exceeds this")->capture_default_str();
+  app.add_option("--repolish-cells-from-baseline", settings.repolish_cells_from_baseline_calls,
+                 "with --collect: also polish every cell, this many calls, from the best baseline point with the cell's best subhalo added, keeping the better maximum (0: none)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--polish-method", settings.polish_method, "how the polish maximises: nelder_mead (with restarts) or bobyqa (Powell's quadratic models)")->check(CLI::IsMember({"nelder_mead", "bobyqa"}))->capture_default_str();
   app.add_option("--cell-search", settings.cell_search, "nested (the paper's: sample each cell and the baseline, then polish) or optimise (no sampler: polish from the smooth fit's maximum with the subhalo at the cell's centre, one start per --optimise-log10-masses; no evidence)")->check(CLI::IsMember({"nested", "optimise"}))->capture_default_str();
   app.add_option("--optimise-log10-masses", settings.optimise_log10_masses, "with --cell-search optimise: the subhalo's starting log10 m200 values")->expected(1, 20)->capture_default_str();
