@@ -214,7 +214,10 @@ def results_section(args, paper, lines):
                 best = get(grid, grid_path, ["max"])
                 refine_path = os.path.join(folder, "refine.json")
                 refine = load_json(refine_path) if not PARTIAL or os.path.exists(refine_path) else None
-                if refine is None:
+                dl = best.get("delta_log_likelihood")
+                if refine is None and isinstance(dl, (int, float)) and dl <= 5:
+                    mass, inside = "skipped (≤ 5)", "–"  # the DAG's refine would be (--only-if-above 5)
+                elif refine is None:
                     mass, inside = "not refined yet", "–"
                 elif refine.get("skipped"):
                     mass, inside = "skipped", "–"
