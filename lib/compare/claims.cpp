@@ -56,6 +56,7 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
   ours.row = static_cast<int>(best.at("row").integer());
   ours.verdict = best.at("verdict").string();
   ours.cells_per_side = static_cast<int>(grid.at("grid").at("cells_per_side").integer());
+  ours.cell_size = 2.0 * grid.at("grid").at("half_extent").number() / ours.cells_per_side;
   const io::JsonNode cells = grid.at("cells");
   for (std::size_t i = 0; i < cells.size(); ++i) {
     ours.cell_delta_logl.push_back(cells.at(i).at("delta_log_likelihood").number());
@@ -79,6 +80,7 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
       const io::JsonNode truth = refine.at("truth");
       if (truth.has("log10_m200_inside_99")) ours.truth_in_99 = truth.at("log10_m200_inside_99").boolean();
       if (truth.has("mass_bias_factor")) ours.mass_bias_factor = truth.at("mass_bias_factor").number();
+      if (truth.has("distance")) ours.truth_distance = truth.at("distance").number();
     }
   }
   return ours;
@@ -116,6 +118,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
         our["refine_log10_m200_99"] = {ours.log10_m200_lo99, ours.log10_m200_hi99};
         if (ours.truth_in_99) our["truth_in_99"] = *ours.truth_in_99;
         if (ours.mass_bias_factor) our["mass_bias_factor"] = *ours.mass_bias_factor;
+        if (ours.truth_distance) our["truth_distance"] = *ours.truth_distance;
       }
     }
     row["ours"] = our;
@@ -125,6 +128,12 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
   const io::JsonNode claim_texts = paper.at("claims");
   auto text_of = [&](int k) { return k < static_cast<int>(claim_texts.size()) ? claim_texts.at(k).string() : ""; };
   auto dl = [](const OurResult& r) { return r.present ? fmt(r.max_delta_logl) : std::string("n/a"); };
+  // ", refined 2.43\" from the truth": said where the refined subhalo is not the injected one.
+  auto elsewhere = [](const OurResult& r) {
+    return r.truth_distance && !r.found_injected()
+               ? ", refined " + fmt(*r.truth_distance, 2) + "\" from the truth (cell " + fmt(r.cell_size, 1) + "\")"
+               : std::string();
+  };
   auto add = [&](int k, bool run, bool holds, const std::string& evidence) {
     report.claims.push_back({"C" + std::to_string(k + 1), text_of(k),
                              !run ? "not run" : holds ? "reproduced" : "not reproduced", evidence});
@@ -142,20 +151,22 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     const auto a = ours_for("ebpl", "pixelised", 1, "m5e8"), b = ours_for("ebpl", "pixelised", 1, "m5e9");
     const bool run = a.present && b.present && a.refined && b.refined;
     auto holds_for = [](const OurResult& r) {
-      return r.max_delta_logl > 10 && r.truth_in_99.has_value() && !*r.truth_in_99 &&
+      return r.max_delta_logl > 10 && r.found_injected() && r.truth_in_99.has_value() && !*r.truth_in_99 &&
              r.mass_bias_factor.value_or(0) > 1.0;
     };
     std::string evidence = "5e8: dL " + dl(a) + ", bias " + (a.mass_bias_factor ? fmt(*a.mass_bias_factor) : "n/a") +
-                           "; 5e9: dL " + dl(b) + ", bias " + (b.mass_bias_factor ? fmt(*b.mass_bias_factor) : "n/a") +
-                           " (needs dL > 10, bias > 1 and the truth outside 99%)";
+                           elsewhere(a) + "; 5e9: dL " + dl(b) + ", bias " +
+                           (b.mass_bias_factor ? fmt(*b.mass_bias_factor) : "n/a") + elsewhere(b) +
+                           " (needs dL > 10, the refined subhalo within a cell of the truth, bias > 1 and the truth outside 99%)";
     add(2, run, run && holds_for(a) && holds_for(b), evidence);
   }
   {  // C4: projection 2: 5e9 plausible or detected with the truth inside 99%; 5e8 not detected.
     const auto a = ours_for("ebpl", "pixelised", 2, "m5e8"), b = ours_for("ebpl", "pixelised", 2, "m5e9");
     const bool run = a.present && b.present;
-    const bool holds = run && a.max_delta_logl <= 5 && b.max_delta_logl > 5 && b.truth_in_99.value_or(false);
-    add(3, run, holds, "5e8: dL " + dl(a) + " (needs <= 5); 5e9: dL " + dl(b) +
-                           " (needs > 5, truth inside 99%: " +
+    const bool holds = run && a.max_delta_logl <= 5 && b.max_delta_logl > 5 && b.found_injected() &&
+                       b.truth_in_99.value_or(false);
+    add(3, run, holds, "5e8: dL " + dl(a) + " (needs <= 5); 5e9: dL " + dl(b) + elsewhere(b) +
+                           " (needs > 5, the refined subhalo within a cell of the truth, truth inside 99%: " +
                            (b.truth_in_99 ? (*b.truth_in_99 ? "yes" : "no") : "not refined") + ")");
   }
   {  // C5: the decomposed model gives no false positive anywhere.
@@ -180,11 +191,11 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     for (int projection : {1, 2}) {
       const auto r = ours_for("decomposed", "pixelised", projection, "m5e9");
       run = run && r.present;
-      holds = holds && r.present && r.max_delta_logl > 10 && r.truth_in_99.value_or(false);
+      holds = holds && r.present && r.max_delta_logl > 10 && r.found_injected() && r.truth_in_99.value_or(false);
       evidence += std::string(evidence.empty() ? "" : "; ") + "5e9 p" + std::to_string(projection) + ": dL " +
-                  dl(r) + ", truth in 99%: " + (r.truth_in_99 ? (*r.truth_in_99 ? "yes" : "no") : "n/a");
+                  dl(r) + ", truth in 99%: " + (r.truth_in_99 ? (*r.truth_in_99 ? "yes" : "no") : "n/a") + elsewhere(r);
     }
-    add(5, run, holds, evidence + " (needs dL > 10 and the truth inside 99%)");
+    add(5, run, holds, evidence + " (needs dL > 10, the refined subhalo within a cell of the truth and its mass inside 99%)");
   }
   {  // C7: parametric dL an order of magnitude above pixelised; eBPL false positive on p2.
     std::vector<double> ratios;

@@ -28,6 +28,12 @@ struct OurResult {
   double log10_m200_lo99 = 0, log10_m200_hi99 = 0;
   std::optional<bool> truth_in_99;
   std::optional<double> mass_bias_factor;
+  // The refined subhalo's distance from the injected one [arcsec], and the grid's cell size:
+  // a refined subhalo farther than one cell from the truth is another subhalo, not the
+  // injected one recovered (found_injected).
+  std::optional<double> truth_distance;
+  double cell_size = 0;
+  bool found_injected() const { return truth_distance && *truth_distance <= cell_size; }
 };
 
 struct ClaimVerdict {

@@ -201,7 +201,7 @@ def results_section(args, paper, lines):
     lines += ["## 4. Subhalo search: results", "",
               "Per fit: the smooth fit (`fit-smooth`), the Δ lnL grid (`grid-search`, paper §3.2.4) and, where the "
               "grid's maximum Δ lnL is above 5, the refined subhalo (`refine`).", "",
-              "| projection | dataset | fit | smooth max ln L | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200 | truth in 99% |",
+              "| projection | dataset | fit | smooth max ln L | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200 | true mass in 99% (refined position from the truth) |",
               "| --- | --- | --- | ---: | ---: | --- | --- | --- | --- |"]
     for projection, dataset, fit in args.runs:
                 folder = os.path.join(args.results, projection, dataset, fit)
@@ -226,7 +226,10 @@ def results_section(args, paper, lines):
                     lo, hi = posterior.get("interval_68", [None, None])
                     median = posterior.get("median")
                     mass = f"{fmt(median)} (+{fmt(hi - median)} −{fmt(median - lo)})"
-                    inside = fmt(refine.get("truth", {}).get("log10_m200_inside_99"))
+                    truth = refine.get("truth", {})
+                    inside = fmt(truth.get("log10_m200_inside_99"))
+                    if isinstance(truth.get("distance"), (int, float)):
+                        inside += f" ({truth['distance']:.2f}\" away)"  # a far refine is another subhalo
                 lines.append(f"| {projection} | {dataset} | {fit} | {fmt(smooth.get('max_log_likelihood'), 1)} | "
                              f"{fmt(best.get('delta_log_likelihood'), 1)} | ({best.get('column')}, {best.get('row')}) | "
                              f"{best.get('verdict')} | {mass} | {inside} |")

@@ -26,6 +26,45 @@ void write_grid(const std::string& folder, const std::vector<double>& values) {
   io::write_json(folder + "/grid.json", grid);
 }
 
+// Writes a refine.json against a truth: its mass inside the 99% interval or not, the refined
+// subhalo `distance` arcsec from the injected one.
+void write_refine(const std::string& folder, bool mass_inside_99, double distance) {
+  io::Json refine = io::make_document("sublens/refine", 1);
+  refine["posterior"] = {{"subhalo.log10_m200", {{"median", 9.8}, {"interval_68", {9.7, 9.9}}, {"interval_99", {9.5, 9.95}}}}};
+  refine["truth"] = {{"subhalo", true}, {"distance", distance}, {"log10_m200_inside_99", mass_inside_99},
+                     {"mass_bias_factor", 1.27}};
+  io::write_json(folder + "/refine.json", refine);
+}
+
+TEST(Claims, RecoveryNeedsTheRefinedSubhaloAtTheInjectedOne) {
+  testing::ScratchDir dir;
+  const std::string root = dir.path().string();
+  const auto paper = io::read_json(testing::shared_reference("../paper/paper-values.json"));
+  std::vector<double> detection(25, 1.0);
+  detection[2] = 37.3;
+  for (const char* p : {"/p1", "/p2"}) write_grid(root + p + "/m5e9/decomposed-pixelised", detection);
+  // C6: both detected with the mass inside 99%, but p1's refined subhalo sits 2.43" away (our
+  // p1/m5e9 decomposed + pixelised): another subhalo, not the injected one recovered.
+  write_refine(root + "/p1/m5e9/decomposed-pixelised", true, 2.43);
+  write_refine(root + "/p2/m5e9/decomposed-pixelised", true, 0.1);
+  ClaimVerdict c6 = evaluate_claims(root, io::JsonNode(paper)).claims[5];
+  EXPECT_EQ(c6.status, "not reproduced") << c6.evidence;
+  EXPECT_NE(c6.evidence.find("refined 2.43\" from the truth (cell 0.4\")"), std::string::npos) << c6.evidence;
+  // Within a cell (0.4") of the truth it is the injected subhalo.
+  write_refine(root + "/p1/m5e9/decomposed-pixelised", true, 0.35);
+  c6 = evaluate_claims(root, io::JsonNode(paper)).claims[5];
+  EXPECT_EQ(c6.status, "reproduced") << c6.evidence;
+  EXPECT_EQ(c6.evidence.find("from the truth"), std::string::npos) << c6.evidence;
+  // C3 (mass overestimated, truth outside 99%) likewise needs the injected subhalo refined.
+  for (const char* d : {"/m5e8", "/m5e9"}) {
+    write_grid(root + "/p1" + d + "/ebpl-pixelised", detection);
+    write_refine(root + "/p1" + d + "/ebpl-pixelised", false, 0.3);
+  }
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "reproduced");
+  write_refine(root + "/p1/m5e8/ebpl-pixelised", false, 1.5);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "not reproduced");
+}
+
 TEST(Claims, DecisionsFollowTheStatedRules) {
   testing::ScratchDir dir;
   const std::string root = dir.path().string();
