@@ -244,11 +244,13 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   // 10 nats above a baseline BOBYQA had called converged).
   double base_logl = search_base_logl;
   io::Json base_point = max_likelihood_by_name(baseline);
+  // The adapt image the baseline was fitted with, for the repolishes of the baseline and cells.
+  const std::optional<AdaptImage> adapt =
+      adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
   io::Json repolished = io::Json::array();
   std::vector<double> macro_logl(grid.cell_count(), std::nan(""));
   if (settings.polish_calls > 0 && settings.repolish_cells > 0) {
     auto cell_logl = [&](int k) { return cell_results[k]["max_log_likelihood"].get<double>(); };
-    const std::optional<AdaptImage> adapt = adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
     std::vector<io::Json> macro_points;
     for (const io::Json& cell : cell_results) macro_points.push_back(max_likelihood_by_name(cell));
     macro_logl = log_likelihoods_at("baseline at the cells' macro models", baseline["model"], macro_points,
@@ -293,7 +295,6 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   // (SubhaloSearchSettings::repolish_cells_from_baseline_calls); the better maximum is the cell's.
   std::vector<io::Json> from_baseline(grid.cell_count());
   if (settings.repolish_cells_from_baseline_calls > 0) {
-    const std::optional<AdaptImage> adapt = adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
     for (int k = 0; k < grid.cell_count(); ++k) {
       io::Json start = base_point;
       const io::Json cell_point = max_likelihood_by_name(cell_results[k]);
@@ -303,21 +304,19 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
           polish_from("cell " + std::to_string(k) + " (from the baseline)", cell_results[k]["model"], start,
                       cell_results[k]["posterior"], settings.repolish_cells_from_baseline_calls, base.likelihood,
                       dataset, adapt ? &*adapt : nullptr, settings.polish_method);
+      const double own = cell_results[k]["max_log_likelihood"].get<double>();
+      const bool kept = polished["max_log_likelihood"].get<double>() > own;
       from_baseline[k] = {{"start_log_likelihood", polished["start_log_likelihood"]},
                           {"max_log_likelihood", polished["max_log_likelihood"]},
                           {"calls", polished["calls"]},
                           {"converged", polished["converged"]},
-                          {"max_likelihood", polished["max_likelihood"]}};
-      const double own = cell_results[k]["max_log_likelihood"].get<double>();
-      const double value = polished["max_log_likelihood"].get<double>();
-      if (value > own) {
-        cell_results[k]["max_log_likelihood"] = value;
+                          {"max_likelihood", polished["max_likelihood"]},
+                          {"own_max_log_likelihood", own},
+                          {"kept", kept}};
+      if (kept) {
+        cell_results[k]["max_log_likelihood"] = polished["max_log_likelihood"];
         cell_results[k]["max_likelihood"] = polished["max_likelihood"];
-        from_baseline[k]["kept"] = true;
-      } else {
-        from_baseline[k]["kept"] = false;
       }
-      from_baseline[k]["own_max_log_likelihood"] = own;
     }
   }
 

@@ -139,6 +139,15 @@ def markdown(steps, profile):
     return "\n".join(out)
 
 
+def median(values):
+    """The median of the values that are not None (None when there are none)."""
+    values = sorted(v for v in values if v is not None)
+    if not values:
+        return None
+    n = len(values)
+    return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
+
+
 def budget_kind(command):
     """A finer kind for the projection: which fit chain a step belongs to."""
     words = command.split()
@@ -201,10 +210,6 @@ def projection_markdown(steps, results, projections, datasets, fits, cells):
                     needed += 1
         counts[f"refine {fit}"] = needed
         refines[fit] = needed
-    def median(values):
-        values = sorted(values)
-        n = len(values)
-        return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
     # A kind with no measured step borrows the median of the same step for the other model
     # with the same source (marked), else stays unknown.
     rows, total, unknown = [], 0.0, []
@@ -285,12 +290,6 @@ def search_cost_markdown(results, projections):
         groups.setdefault(f"{run['search']} ({label})", []).append(run["row"])
     if not groups:
         return ""
-    def median(values):
-        values = sorted(v for v in values if v is not None)
-        if not values:
-            return None
-        n = len(values)
-        return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
     def text(value, digits):
         return "-" if value is None else f"{value:.{digits}f}"
     rows = []
