@@ -11,6 +11,7 @@ what happened.
 import argparse
 import json
 import os
+import re
 import sys
 
 
@@ -37,6 +38,9 @@ def main():
     for key in ("reason", "max_delta_log_likelihood", "threshold"):
         if key in refine:
             value = refine[key]
+            if isinstance(value, str):
+                # refine.json keeps exact numbers ("-0.13092908834369155"); the note shows 2 decimals.
+                value = re.sub(r"-?\d+\.\d{3,}(?:e[-+]?\d+)?", lambda m: f"{float(m.group()):.2f}", value)
             lines.append(f"{key}: {value:.2f}" if isinstance(value, float) else f"{key}: {value}")
     import matplotlib
     matplotlib.use("Agg")
