@@ -10,6 +10,8 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 work="$(mktemp -d "${TMPDIR:-/tmp}/sublens-coverage.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 draws="${INJECTION_COVERAGE_DRAWS:-10}"
+# The misses split by the true source core (results/bench/injection-coverage.md).
+export COVERAGE_SPLIT="${COVERAGE_SPLIT-source.radius_break<0.005}"
 status=0
 for case_name in ebpl decomposed; do
   bash "$root/scripts/injection-coverage.sh" "$case_name" "$work/$case_name" "$draws" || status=1

@@ -9,6 +9,9 @@
 # to WORKDIR/draws.jsonl (a draw already there is not rerun: resumable); the summary, one JSON
 # line, to stdout: per parameter and over all, the fraction inside 68% and 99% with the binomial
 # sd expected for calibration, and (decomposed) max ln L - ln L at the truth (~k/2).
+# COVERAGE_SPLIT="PARAMETER<VALUE" (e.g. "source.radius_break<0.005") adds the same fractions for
+# the draws whose true PARAMETER is below VALUE and for the rest ("split" in the summary): which
+# truths the misses come from.
 set -uo pipefail
 case_name="${1:?usage: injection-coverage.sh ebpl|decomposed WORKDIR [N] [FIRST]}"
 work="${2:?usage: injection-coverage.sh ebpl|decomposed WORKDIR [N] [FIRST]}"
@@ -30,7 +33,7 @@ for ((d = first; d < first + count; ++d)); do
   echo "$line" >> "$draws"
 done
 "$python" - "$draws" "$first" "$count" "$case_name" <<'PY'
-import json, math, sys
+import json, math, os, sys
 path, first, count, case = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 lines = [json.loads(l) for l in open(path) if l.strip()]
 lines = [l for l in lines if first <= l.get("truth_draw", -1) < first + count]
@@ -43,6 +46,36 @@ for line in lines:
         entry["inside_99"] += row["inside_99"]
 total = {k: sum(e[k] for e in per.values()) for k in ("n", "inside_68", "inside_99")}
 n = total["n"]
+
+
+def fractions(subset):
+    rows = [row for line in subset for row in line["table"]]
+    checks = len(rows)
+    return {"draws": len(subset), "checks": checks,
+            "inside_68": sum(r["inside_68"] for r in rows), "inside_99": sum(r["inside_99"] for r in rows),
+            "fraction_68": sum(r["inside_68"] for r in rows) / checks if checks else None,
+            "fraction_99": sum(r["inside_99"] for r in rows) / checks if checks else None}
+
+
+split = None
+rule = os.environ.get("COVERAGE_SPLIT", "")
+if rule:
+    if "<" not in rule:
+        sys.exit(f"injection-coverage: COVERAGE_SPLIT must read PARAMETER<VALUE, got '{rule}'")
+    parameter, bound = rule.split("<", 1)
+    try:
+        bound = float(bound)
+    except ValueError:
+        sys.exit(f"injection-coverage: COVERAGE_SPLIT's bound must be a number, got '{bound}'")
+    def truth_of(line):
+        for row in line["table"]:
+            if row["parameter"] == parameter:
+                return row["true"]
+        sys.exit(f"injection-coverage: COVERAGE_SPLIT names {parameter}, which draw "
+                 f"{line.get('truth_draw')} does not fit")
+    below = [l for l in lines if truth_of(l) < bound]
+    above = [l for l in lines if truth_of(l) >= bound]
+    split = {"rule": rule, "below": fractions(below), "at_or_above": fractions(above)}
 excess = [l["max_log_likelihood"] - l["log_likelihood_at_truth"] for l in lines if "log_likelihood_at_truth" in l]
 summary = {"name": f"injection/{case}_parametric/coverage", "draws": len(lines),
            "live_points": lines[0]["live_points"] if lines else None,
@@ -55,6 +88,13 @@ summary = {"name": f"injection/{case}_parametric/coverage", "draws": len(lines),
            "truth_excess": excess,
            "draws_all_inside_99": sum(all(r["inside_99"] for r in l["table"]) for l in lines),
            "per_parameter": per}
+if split:
+    summary["split"] = split
+    for side in ("below", "at_or_above"):
+        f = split[side]
+        if f["checks"]:
+            print(f"  {rule} {side}: {f['draws']} draws, 68% {f['inside_68']}/{f['checks']} = {f['fraction_68']:.2f}, "
+                  f"99% {f['inside_99']}/{f['checks']} = {f['fraction_99']:.2f}", file=sys.stderr)
 for name, e in per.items():
     print(f"  {name:28s} inside 68%: {e['inside_68']:3d}/{e['n']}   99%: {e['inside_99']:3d}/{e['n']}", file=sys.stderr)
 print(f"  all: 68% {total['inside_68']}/{n} (expected {0.68 * n:.1f} +- {summary['sd_68']:.1f}), "
