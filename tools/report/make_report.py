@@ -195,6 +195,26 @@ def paper_dl(row):
     return "–"
 
 
+def refine_columns(refine, refine_path, dl):
+    """The refined mass (median and 68% errors) and whether the truth is inside 99% (with the refined
+    position's distance from the truth), or why there is no refine."""
+    if refine is None and isinstance(dl, (int, float)) and dl <= 5:
+        return "skipped (≤ 5)", "–"  # the DAG's refine would be (--only-if-above 5)
+    if refine is None:
+        return "not refined yet", "–"
+    if refine.get("skipped"):
+        return "skipped", "–"
+    posterior = get(refine, refine_path, ["posterior", "subhalo.log10_m200"])
+    lo, hi = posterior.get("interval_68", [None, None])
+    median = posterior.get("median")
+    mass = f"{fmt(median)} (+{fmt(hi - median)} −{fmt(median - lo)})"
+    truth = refine.get("truth", {})
+    inside = fmt(truth.get("log10_m200_inside_99"))
+    if isinstance(truth.get("distance"), (int, float)):
+        inside += f" ({truth['distance']:.2f}\" away)"  # a far refine is another subhalo
+    return mass, inside
+
+
 def results_section(args, paper, lines):
     claims_path = args.claims or os.path.join(args.results, "claims.json")
     claims = load_json(claims_path)
@@ -214,22 +234,7 @@ def results_section(args, paper, lines):
                 best = get(grid, grid_path, ["max"])
                 refine_path = os.path.join(folder, "refine.json")
                 refine = load_json(refine_path) if not PARTIAL or os.path.exists(refine_path) else None
-                dl = best.get("delta_log_likelihood")
-                if refine is None and isinstance(dl, (int, float)) and dl <= 5:
-                    mass, inside = "skipped (≤ 5)", "–"  # the DAG's refine would be (--only-if-above 5)
-                elif refine is None:
-                    mass, inside = "not refined yet", "–"
-                elif refine.get("skipped"):
-                    mass, inside = "skipped", "–"
-                else:
-                    posterior = get(refine, refine_path, ["posterior", "subhalo.log10_m200"])
-                    lo, hi = posterior.get("interval_68", [None, None])
-                    median = posterior.get("median")
-                    mass = f"{fmt(median)} (+{fmt(hi - median)} −{fmt(median - lo)})"
-                    truth = refine.get("truth", {})
-                    inside = fmt(truth.get("log10_m200_inside_99"))
-                    if isinstance(truth.get("distance"), (int, float)):
-                        inside += f" ({truth['distance']:.2f}\" away)"  # a far refine is another subhalo
+                mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"))
                 lines.append(f"| {projection} | {dataset} | {fit} | {fmt(smooth.get('max_log_likelihood'), 1)} | "
                              f"{fmt(best.get('delta_log_likelihood'), 1)} | ({best.get('column')}, {best.get('row')}) | "
                              f"{best.get('verdict')} | {mass} | {inside} |")
@@ -273,6 +278,45 @@ def results_section(args, paper, lines):
                 lines.append(image(args.report_dir, os.path.join(folder, "fig6_delta_l.png"),
                                    f"Delta lnL map, {projection} {dataset} {fit}"))
                 lines.append("")
+
+
+def stellar_mge_section(args, lines):
+    """The decomposed model refitted with the galaxy's own stellar MGE as its stars (the runs of
+    results/comparison/stellar-mge/run.sh, when present) beside the DAG's fit-light stars: whether
+    the decomposed model's false positives and misplaced subhaloes come from the stellar model."""
+    folder = os.path.join(args.results, "comparison", "stellar-mge")
+    runs = []
+    for projection, dataset, fit in args.runs:
+        if fit.startswith("decomposed-") and os.path.exists(os.path.join(folder, projection, dataset, fit, "grid.json")):
+            runs.append((projection, dataset, fit))
+    if not runs:
+        return
+    lines += ["### 4.4 The decomposed model with the galaxy's own stars", "",
+              "The paper's decomposed model takes its stellar mass from 3 cored Sérsics fitted to the lens light "
+              "(`fit-light`), times one free Ψ. " + link(args.report_dir, os.path.join(folder, "run.sh"), "run.sh") +
+              " refits the same chain and grid with the galaxy's own stellar MGE (`mge-fit` of the stellar κ map, "
+              "from which the mock was made) as the stars: the stars are then exact up to Ψ (true Ψ = 1), and the "
+              "elliptical NFW + shear is the only approximation left.", "",
+              "| run | stars | Ψ (median) | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200 | true mass in 99% (refined position from the truth) |",
+              "| --- | --- | ---: | ---: | --- | --- | --- | --- |"]
+    for projection, dataset, fit in runs:
+        for stars, base in (("3 cored Sérsics (the DAG's)", os.path.join(args.results, projection, dataset, fit)),
+                            ("stellar MGE", os.path.join(folder, projection, dataset, fit))):
+            grid_path = os.path.join(base, "grid.json")
+            if not os.path.exists(grid_path):
+                lines.append(f"| {projection}/{dataset}/{fit} | {stars} | not run | | | | | |")
+                continue
+            smooth_path = os.path.join(base, "smooth.json")
+            smooth = load_json(smooth_path)
+            psi = smooth.get("posterior", {}).get("stars.mass_to_light", {}).get("median")
+            best = get(load_json(grid_path), grid_path, ["max"])
+            refine_path = os.path.join(base, "refine.json")
+            refine = load_json(refine_path) if os.path.exists(refine_path) else None
+            mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"))
+            lines.append(f"| {projection}/{dataset}/{fit} | {stars} | {fmt(psi)} | "
+                         f"{fmt(best.get('delta_log_likelihood'), 1)} | ({best.get('column')}, {best.get('row')}) | "
+                         f"{best.get('verdict')} | {mass} | {inside} |")
+    lines.append("")
 
 
 def differences_section(args, paper, lines):
@@ -378,6 +422,7 @@ def main():
     galaxy_section(args, paper, lines)
     data_section(args, paper, lines)
     results_section(args, paper, lines)
+    stellar_mge_section(args, lines)
     differences_section(args, paper, lines)
     lines += ["## 6. Timings", ""]
     timings = read_text(args.timings or os.path.join(args.results, "timings.md")).splitlines()
