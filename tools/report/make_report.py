@@ -319,6 +319,58 @@ def stellar_mge_section(args, lines):
     lines.append("")
 
 
+def cell_repolish_section(args, lines):
+    """The DAG's grids beside their re-collects with a second start per cell (the runs of
+    results/comparison/cell-repolish/run.sh, when present): a cell with a subhalo can always come
+    within a hair of the baseline by shrinking the subhalo, so a cell far below it, and any cell a
+    second start raises, measures the optimiser's shortfall, not the lens model."""
+    here = os.path.join(args.results, "comparison", "cell-repolish")
+    rows = []
+    for projection, dataset, fit in args.runs:
+        new_path = os.path.join(here, projection, dataset, fit, "grid.json")
+        old_path = os.path.join(args.results, projection, dataset, fit, "grid.json")
+        if not (os.path.exists(new_path) and os.path.exists(old_path)):
+            continue
+        old, new = load_json(old_path), load_json(new_path)
+        truth = load_json(os.path.join(args.results, projection, dataset, "truth.json"))
+        subhalo = next((m for m in get(truth, projection, ["model", "mass"]) if m.get("name") == "subhalo"), None)
+        truth_index = None
+        if subhalo is not None and "centre" in subhalo:
+            x, y = subhalo["centre"]
+            truth_index = next((c["index"] for c in get(old, old_path, ["cells"])
+                                if c["bounds"][0] <= x < c["bounds"][1] and c["bounds"][2] <= y < c["bounds"][3]), None)
+        new_cells = {c["index"]: c for c in get(new, new_path, ["cells"])}
+        old_cells = get(old, old_path, ["cells"])
+        risen = sum(new_cells[c["index"]]["delta_log_likelihood"] > c["delta_log_likelihood"] + 1e-9 for c in old_cells)
+        below = lambda cells: sum(c["delta_log_likelihood"] < -1 for c in cells)
+
+        def best(grid, path):
+            m = get(grid, path, ["max"])
+            return f"{fmt(m.get('delta_log_likelihood'), 1)} ({m.get('cell')}, {m.get('verdict')})"
+
+        at_truth = "–"
+        if truth_index is not None:
+            before = next(c for c in old_cells if c["index"] == truth_index)["delta_log_likelihood"]
+            at_truth = f"{truth_index}: {fmt(before, 1)} → {fmt(new_cells[truth_index]['delta_log_likelihood'], 1)}"
+        rows.append(f"| {projection}/{dataset}/{fit} | {fmt(get(old, old_path, ['baseline', 'max_log_likelihood']), 1)} → "
+                    f"{fmt(get(new, new_path, ['baseline', 'max_log_likelihood']), 1)} | {best(old, old_path)} | "
+                    f"{best(new, new_path)} | {at_truth} | {risen}/{len(old_cells)} | "
+                    f"{below(old_cells)} → {below(new_cells.values())} |")
+    if not rows:
+        return
+    lines += ["### 4.5 The grids with a second start per cell", "",
+              "A grid cell's Δ lnL is a difference of maxima found by a local optimiser (§5), so it is a lower "
+              "bound. A cell with a subhalo can always come within a hair of the baseline by shrinking its "
+              "subhalo, so every cell far below the baseline measures the optimiser's shortfall. "
+              + link(args.report_dir, os.path.join(here, "run.sh"), "run.sh") +
+              " collects the DAG's finished cells again with `grid-search --collect "
+              "--repolish-cells-from-baseline 3000`. That polishes every cell a second time, from the best "
+              "baseline point with the cell's own best subhalo added, and keeps the better maximum. The claims "
+              "above use the DAG's grids.", "",
+              "| run | baseline max ln L | grid max Δ lnL (cell, verdict): DAG | with a second start | true subhalo's cell: DAG → second start | cells risen | cells more than 1 nat below the baseline |",
+              "| --- | --- | --- | --- | --- | ---: | --- |"] + rows + [""]
+
+
 def differences_section(args, paper, lines):
     simulation = get(paper, args.paper_values, ["simulation"])
     settings = dict(profile_settings(args.profile_file))
@@ -423,6 +475,7 @@ def main():
     data_section(args, paper, lines)
     results_section(args, paper, lines)
     stellar_mge_section(args, lines)
+    cell_repolish_section(args, lines)
     differences_section(args, paper, lines)
     lines += ["## 6. Timings", ""]
     timings = read_text(args.timings or os.path.join(args.results, "timings.md")).splitlines()
