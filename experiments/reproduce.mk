@@ -351,3 +351,8 @@ quick:
 
 reproduce:
 	$(MAKE) PROFILE=full experiments
+
+# A profile setting as the DAG uses it, for scripts that rerun one step outside the DAG
+# (results/comparison/*/run.sh): make -s PROFILE=full print-GRID_ALL_OPTIONS
+print-%:
+	@echo '$($*)'

@@ -332,8 +332,9 @@ def cell_repolish_section(args, lines):
         if not (os.path.exists(new_path) and os.path.exists(old_path)):
             continue
         old, new = load_json(old_path), load_json(new_path)
-        truth = load_json(os.path.join(args.results, projection, dataset, "truth.json"))
-        subhalo = next((m for m in get(truth, projection, ["model", "mass"]) if m.get("name") == "subhalo"), None)
+        truth_path = os.path.join(args.results, projection, dataset, "truth.json")
+        truth = load_json(truth_path)
+        subhalo = next((m for m in get(truth, truth_path, ["model", "mass"]) if m.get("name") == "subhalo"), None)
         truth_index = None
         if subhalo is not None and "centre" in subhalo:
             x, y = subhalo["centre"]

@@ -3,7 +3,8 @@
 # (grid-search --collect --repolish-cells-from-baseline CALLS), leaving the DAG's files alone:
 # the fit folder is copied to WORK (its FITS too: the collect reads the smooth fit's), collected
 # there with the full profile's options, and the new grid.json (+ its .time) goes to
-# results/comparison/cell-repolish/<p>/<dataset>/<fit>/. Run from the DAG's worktree:
+# results/comparison/cell-repolish/<p>/<dataset>/<fit>/. Run from the DAG's worktree (at a commit with
+# experiments/reproduce.mk's print-%, which gives the profile's options):
 #   results/comparison/cell-repolish/run.sh p2 m5e9 ebpl-pixelised [BIN] [WORK] [CALLS]
 set -euo pipefail
 P=${1:?projection}; D=${2:?dataset}; F=${3:?fit, e.g. ebpl-pixelised}
@@ -13,11 +14,13 @@ out=results/comparison/cell-repolish/$P/$D/$F
 work=$W/$P/$D/$F
 [[ -f $src/grid.json ]] || { echo "cell-repolish: $src/grid.json missing" >&2; exit 1; }
 [[ -f $out/grid.json ]] && exit 0
-G="--cells-per-side 5 --half-extent 1.0 --cell-search optimise --polish-method bobyqa --polish-calls 3000 --live-points 50 --baseline-live-points 100"
-[[ $F == *-pixelised ]] && G="$G --surrogate-interpolation delaunay --surrogate-polish-calls 1500 --optimise-macro-step 0.02 --optimise-polish-starts 1"
+# The full profile's settings, as the DAG passes them (experiments/reproduce.mk print-%).
+setting() { make -s --no-print-directory PROFILE=full "print-$1"; }
+G="$(setting GRID_ALL_OPTIONS)"
+[[ $F == *-pixelised ]] && G="$G $(setting GRID_PIXELISED_OPTIONS)"
 mkdir -p "$work" "$out"
 cp -a "$src/." "$work/"
 rm -f "$work/grid.json" "$work/grid.fits" "$work/grid.json.time" "$work/refine.json"
 scripts/timed.sh "$work/grid.json" "$B/grid-search" results/$P/$D/dataset.fits "$work/smooth.json" --collect $G \
-  --repolish-cells 25 --repolish-above -1e300 --repolish-cells-from-baseline "$CALLS" --seed 1 --threads 1 -q -o "$work"
+  $(setting GRID_COLLECT_OPTIONS) --repolish-cells-from-baseline "$CALLS" --seed 1 --threads 1 -q -o "$work"
 cp -p "$work/grid.json" "$work/grid.json.time" "$out/"

@@ -3,7 +3,8 @@
 # (results/<p>/mge-stars.json, mge-fit's output) as the stars, times one free Psi, in place of
 # fit-light's 3 cored Sersics; then its 5 x 5 grid with the full profile's options, and the
 # refine when the grid's maximum Delta lnL is above 5 (as the DAG).
-# Run from a worktree whose results/ holds the DAG's <p>/<dataset> (dataset, truth, first
+# Run (at a commit with experiments/reproduce.mk's print-%, which gives the full profile's options)
+# from a worktree whose results/ holds the DAG's <p>/<dataset> (dataset, truth, first
 # search and, for the pixelised source, the pixelised source stage):
 #   results/comparison/stellar-mge/run.sh p2 [BIN] [DATASET] [SOURCE]
 # DATASET: smooth (default), m5e8, m5e9; SOURCE: parametric (default) or pixelised.
@@ -14,12 +15,13 @@ D=${3:-smooth}
 S=${4:-parametric}
 out=results/comparison/stellar-mge/$P/$D/decomposed-$S
 ds=results/$P/$D/dataset.fits
-G="--cells-per-side 5 --half-extent 1.0 --cell-search optimise --polish-method bobyqa --polish-calls 3000 --live-points 50 --baseline-live-points 100"
+# The full profile's settings, as the DAG passes them (experiments/reproduce.mk print-%).
+setting() { make -s --no-print-directory PROFILE=full "print-$1"; }
+G="$(setting GRID_ALL_OPTIONS)"
 reuse="--reuse-from results/$P/$D/first-search"
 C="--seed 1 --threads 1 -q"
 if [[ $S == pixelised ]]; then
-  # The full profile's GRID_PIXELISED_OPTIONS (experiments/profiles/full.mk).
-  G="$G --surrogate-interpolation delaunay --surrogate-polish-calls 1500 --optimise-macro-step 0.02 --optimise-polish-starts 1"
+  G="$G $(setting GRID_PIXELISED_OPTIONS)"
   # As the DAG (experiments/reproduce.mk external_priors): the pixelised mass search takes Psi's,
   # the NFW's and the shear's priors from the parametric-source decomposed fit of the same
   # dataset, here the one with the same stellar MGE (from Table 2's broad priors it ends in a
@@ -40,7 +42,6 @@ for c in $(seq 0 24); do
   [[ -f $out/cells/$c.json ]] || scripts/timed.sh $out/cells/$c.json $B/grid-search $ds $out/smooth.json --cell $c $G $C -o $out
 done
 [[ -f $out/grid.json ]] || scripts/timed.sh $out/grid.json $B/grid-search $ds $out/smooth.json --collect $G \
-  --repolish-cells 25 --repolish-above -1e300 $C -o $out
+  $(setting GRID_COLLECT_OPTIONS) $C -o $out
 [[ -f $out/refine.json ]] || scripts/timed.sh $out/refine.json $B/refine $ds $out/grid.json \
-  --truth results/$P/$D/truth.json --only-if-above 5 --live-points 50 --slices-per-dimension 1 \
-  --polish-calls 5000 --polish-method bobyqa $C -o $out
+  --truth results/$P/$D/truth.json --only-if-above "$(setting REFINE_THRESHOLD)" $(setting REFINE_OPTIONS) $C -o $out
