@@ -99,9 +99,62 @@ assert abs(float(per_iteration) - median(lambda r: r["calls"] / r["iterations"])
 assert abs(float(calls) - median(lambda r: r["calls"])) <= 0.5
 assert re.search(r"^\| grid cell \(ebpl-parametric\) \| 18 \|", text, re.M), "no row of the 18 sampled eBPL cells"
 PY
+# The report's comparison sections read results/comparison/ when it is there (§4.4: a decomposed
+# fit redone with the stellar MGE, results/comparison/stellar-mge/run.sh; §4.5: a grid collected
+# again with a second start per cell, results/comparison/cell-repolish/run.sh). Stand-ins made
+# from this DAG's results with known edits: Psi 1.07 and max Delta lnL 123.4 in cell (1, 2) for
+# the first; the true subhalo's cell raised by 3 nats and cell 0 lowered to more than 1 nat below
+# the baseline for the second.
+"$PYTHON" - "$results" <<'PY' || fail "could not make the comparison stand-ins"
+import json, os, shutil, sys
+results = sys.argv[1]
+def load(path): return json.load(open(path))
+def save(document, path):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    json.dump(document, open(path, "w"))
+source = os.path.join(results, "p1/m5e9/decomposed-parametric")
+target = os.path.join(results, "comparison/stellar-mge/p1/m5e9/decomposed-parametric")
+smooth = load(os.path.join(source, "smooth.json"))
+smooth["posterior"]["stars.mass_to_light"]["median"] = 1.07
+save(smooth, os.path.join(target, "smooth.json"))
+grid = load(os.path.join(source, "grid.json"))
+grid["max"].update({"delta_log_likelihood": 123.4, "column": 1, "row": 2})
+save(grid, os.path.join(target, "grid.json"))
+shutil.copy(os.path.join(source, "refine.json"), target)
+grid = load(os.path.join(results, "p1/m5e9/ebpl-parametric/grid.json"))
+x, y = next(m for m in load(os.path.join(results, "p1/m5e9/truth.json"))["model"]["mass"] if m.get("name") == "subhalo")["centre"]
+cell = next(c for c in grid["cells"] if c["bounds"][0] <= x < c["bounds"][1] and c["bounds"][2] <= y < c["bounds"][3])
+assert cell["index"] != 0, "the stand-in needs the truth away from cell 0"
+expected = {"truth": f'{cell["index"]}: {cell["delta_log_likelihood"]:.1f} → {cell["delta_log_likelihood"] + 3:.1f}',
+            "below": sum(c["delta_log_likelihood"] < -1 for c in grid["cells"])}
+expected["below_after"] = expected["below"] + (grid["cells"][0]["delta_log_likelihood"] >= -1)
+cell["delta_log_likelihood"] += 3
+grid["cells"][0]["delta_log_likelihood"] = min(grid["cells"][0]["delta_log_likelihood"], -1.0) - 1.0  # never risen
+save(grid, os.path.join(results, "comparison/cell-repolish/p1/m5e9/ebpl-parametric/grid.json"))
+json.dump(expected, open(os.path.join(results, "comparison/expected.json"), "w"))
+PY
 # make report-partial (a reproduction made in parts) writes the claims, timings and report of
 # what is finished; here everything is, so no run is 'not run' and the claims are those of make.
 dag report-partial >"$work/partial.log" 2>&1 || { tail -5 "$work/partial.log"; fail "make report-partial failed"; }
+"$PYTHON" - "$results/report-partial.md" "$results/comparison/expected.json" <<'PY' || fail "the report's comparison sections do not show the stand-ins"
+import json, re, sys
+text, expected = open(sys.argv[1]).read(), json.load(open(sys.argv[2]))
+section = lambda title: text[text.index(title):].split("\n### ")[0]
+mge = section("### 4.4 ")
+row = re.search(r"^\| p1/m5e9/decomposed-parametric \| stellar MGE \| (.*) \|$", mge, re.M)
+assert row, "no stellar-MGE row in 4.4"
+cells = [c.strip() for c in row.group(1).split("|")]
+assert cells[0] == "1.07" and cells[1] == "123.4" and cells[2] == "(1, 2)", cells
+assert re.search(r"^\| p1/m5e9/decomposed-parametric \| 3 cored Sérsics \(the DAG's\) \|", mge, re.M), "no DAG row in 4.4"
+repolish = section("### 4.5 ")
+row = re.search(r"^\| p1/m5e9/ebpl-parametric \| (.*) \|$", repolish, re.M)
+assert row, "no re-collected row in 4.5"
+cells = [c.strip() for c in row.group(1).split("|")]
+assert cells[3] == expected["truth"], (cells[3], expected["truth"])
+assert cells[4] == "1/9", cells[4]  # cell 0 went down, only the truth's cell rose
+assert cells[5] == f'{expected["below"]} → {expected["below_after"]}', cells[5]
+PY
+rm -rf "$results/comparison"
 grep -q "^\*\*Partial report\*\*" "$results/report-partial.md" || fail "report-partial.md does not say it is partial"
 grep -q "| not run | | |" "$results/report-partial.md" && fail "report-partial.md has a run not run after a complete DAG"
 cmp -s "$results/claims.json" "$results/claims-partial.json" || "$bin/compare" "$results/claims-partial.json" \
