@@ -70,8 +70,12 @@ GRID_PIXELISED_OPTIONS ?=
 grid_options = $(GRID_ALL_OPTIONS)$(if $(filter pixelised,$(1)), $(GRID_PIXELISED_OPTIONS))
 grid_stamps = $(STAMP_GRID)$(if $(filter pixelised,$(1)), $(STAMP_GRID_PIXELISED))
 # Options of the collect step alone (the baseline's repolish): a change re-collects the grids,
-# it does not rerun their cells.
+# it does not rerun their cells. GRID_PIXELISED_COLLECT_OPTIONS are added for the collects of
+# pixelised fits alone (the full profile's second start per cell).
 GRID_COLLECT_OPTIONS ?=
+GRID_PIXELISED_COLLECT_OPTIONS ?=
+collect_options = $(GRID_COLLECT_OPTIONS)$(if $(filter pixelised,$(1)), $(GRID_PIXELISED_COLLECT_OPTIONS))
+collect_stamps = $(STAMP_COLLECT)$(if $(filter pixelised,$(1)), $(STAMP_COLLECT_PIXELISED))
 
 # A step depends on its own settings, not on the whole profile file: $(call stamp,NAME,VARS)
 # is $(R)/.settings/NAME holding VARS' values, rewritten only when they change (so an edit of
@@ -92,6 +96,7 @@ STAMP_FIT := $(call stamp,fit,FIT_OPTIONS SEED THREADS)
 STAMP_GRID := $(call stamp,grid,GRID_ALL_OPTIONS SEED THREADS)
 STAMP_GRID_PIXELISED := $(call stamp,grid-pixelised,GRID_PIXELISED_OPTIONS)
 STAMP_COLLECT := $(call stamp,collect,GRID_COLLECT_OPTIONS)
+STAMP_COLLECT_PIXELISED := $(call stamp,collect-pixelised,GRID_PIXELISED_COLLECT_OPTIONS)
 STAMP_REFINE := $(call stamp,refine,REFINE_OPTIONS REFINE_THRESHOLD SEED THREADS)
 # The shared first search depends on that search alone (and the pipeline's likelihood), not on
 # the rest of the eBPL pipeline file, so an edit of the eBPL mass search reruns only its chain.
@@ -206,9 +211,9 @@ $(5)/cells/%.json: $(5)/baseline.json $(call grid_stamps,$(4)) $(call T,grid-sea
 	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --cell $$* $$(call grid_options,$(4)) \
 	  $(COMMON) -o $(5)
 
-$(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(STAMP_COLLECT) $(call T,grid-search)
+$(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(call collect_stamps,$(4)) $(call T,grid-search)
 	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(5)/smooth.json --collect $$(call grid_options,$(4)) \
-	  $$(GRID_COLLECT_OPTIONS) $(COMMON) -o $(5)
+	  $$(call collect_options,$(4)) $(COMMON) -o $(5)
 
 # refine runs only when the grid's maximum Delta lnL is above 5 (paper §3.2.4); otherwise
 # refine.json records that it was skipped and why.

@@ -50,6 +50,14 @@ GRID_PIXELISED_OPTIONS := --surrogate-interpolation delaunay --surrogate-polish-
 # search), and max Delta L was 9.7 with all 25 against 12.8 with the best three cells' and the
 # macro-model ones (results/comparison/baseline-starts/). ~170 CPU s a pixelised grid.
 GRID_COLLECT_OPTIONS := --repolish-cells 25 --repolish-above -1e300
+# ... and, for pixelised fits, polishes every cell a second time from the best baseline point
+# with the cell's own best subhalo added, keeping the better maximum: the baseline has had 26
+# starts and a cell one, and on the rough pixelised likelihood 10-24 of a grid's 25 cells ended
+# more than 1 nat below the baseline (down to -63), which a cell that can shrink its subhalo
+# to nothing never is at its maximum. The second start raised single cells by up to 69 nats
+# and changed 4 of 11 verdicts (results/comparison/cell-repolish/). ~350 CPU s a pixelised
+# collect (145-160 without). The parametric cells end within 1 nat of the baseline already.
+GRID_PIXELISED_COLLECT_OPTIONS := --repolish-cells-from-baseline 3000
 # Refine reports the subhalo's posterior, so it samples, with one slice per free parameter (5
 # slices left the smooth fits' intervals too narrow: scripts/injection-recovery.sh), and
 # polishes its maximum with BOBYQA.

@@ -214,15 +214,19 @@ grep -q "timed.sh [^ ]* bin/fit-smooth .*--model decomposed --source pixelised .
 grep -q "timed.sh [^ ]* bin/fit-smooth .*--model decomposed --source parametric" <<<"$plan" ||
   fail "the decomposed pixelised fit does not bring the decomposed parametric fit"
 
-# GRID_PIXELISED_OPTIONS (the full profile's surrogate) reach the grids of pixelised fits only.
+# GRID_PIXELISED_OPTIONS (the full profile's surrogate) reach the grids of pixelised fits only,
+# GRID_PIXELISED_COLLECT_OPTIONS (its second start per cell) their collects only.
 plan="$(dag -n RESULTS="$planned" PIPELINES=experiments/pipelines RUN_FITS='ebpl-pixelised ebpl-parametric' \
-  GRID_PIXELISED_OPTIONS='--surrogate-polish-calls 7' \
+  GRID_PIXELISED_OPTIONS='--surrogate-polish-calls 7' GRID_PIXELISED_COLLECT_OPTIONS='--repolish-cells-from-baseline 11' \
   "$planned/p1/smooth/ebpl-pixelised/grid.json" "$planned/p1/smooth/ebpl-parametric/grid.json" 2>&1)" ||
   fail "no plan for the pixelised and parametric grids: $(tail -3 <<<"$plan")"
 [[ $(grep -c "timed.sh [^ ]*ebpl-pixelised[^ ]* bin/grid-search .*--surrogate-polish-calls 7" <<<"$plan") == 11 ]] ||
   fail "GRID_PIXELISED_OPTIONS missing from a pixelised grid's baseline, cells or collect"
 grep -q "timed.sh [^ ]*ebpl-parametric[^ ]* bin/grid-search .*--surrogate" <<<"$plan" &&
   fail "GRID_PIXELISED_OPTIONS given to a parametric grid"
+[[ $(grep -c "timed.sh [^ ]* bin/grid-search .*--repolish-cells-from-baseline 11" <<<"$plan") == 1 ]] &&
+  grep -q "timed.sh [^ ]*ebpl-pixelised/grid.json bin/grid-search .*--collect .*--repolish-cells-from-baseline 11" <<<"$plan" ||
+  fail "GRID_PIXELISED_COLLECT_OPTIONS not given to the pixelised collect alone"
 grep -q "timed.sh [^ ]*ebpl-parametric/cells/4.json bin/grid-search" <<<"$plan" ||
   fail "the parametric grid is not planned: $(grep -m2 'grid-search' <<<"$plan")"
 

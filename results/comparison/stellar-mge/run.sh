@@ -22,6 +22,9 @@ reuse="--reuse-from results/$P/$D/first-search"
 C="--seed 1 --threads 1 -q"
 if [[ $S == pixelised ]]; then
   G="$G $(setting GRID_PIXELISED_OPTIONS)"
+  # The DAG's pixelised collects add a second start per cell (since 2026-12-15); the p1/m5e9 run
+  # here was collected before that, its second start is in p1/m5e9/decomposed-pixelised/second-start/.
+  collect_pixelised="$(setting GRID_PIXELISED_COLLECT_OPTIONS)"
   # As the DAG (experiments/reproduce.mk external_priors): the pixelised mass search takes Psi's,
   # the NFW's and the shear's priors from the parametric-source decomposed fit of the same
   # dataset, here the one with the same stellar MGE (from Table 2's broad priors it ends in a
@@ -42,6 +45,6 @@ for c in $(seq 0 24); do
   [[ -f $out/cells/$c.json ]] || scripts/timed.sh $out/cells/$c.json $B/grid-search $ds $out/smooth.json --cell $c $G $C -o $out
 done
 [[ -f $out/grid.json ]] || scripts/timed.sh $out/grid.json $B/grid-search $ds $out/smooth.json --collect $G \
-  $(setting GRID_COLLECT_OPTIONS) $C -o $out
+  $(setting GRID_COLLECT_OPTIONS) ${collect_pixelised:-} $C -o $out
 [[ -f $out/refine.json ]] || scripts/timed.sh $out/refine.json $B/refine $ds $out/grid.json \
   --truth results/$P/$D/truth.json --only-if-above "$(setting REFINE_THRESHOLD)" $(setting REFINE_OPTIONS) $C -o $out
