@@ -100,11 +100,11 @@ assert abs(float(calls) - median(lambda r: r["calls"])) <= 0.5
 assert re.search(r"^\| grid cell \(ebpl-parametric\) \| 18 \|", text, re.M), "no row of the 18 sampled eBPL cells"
 PY
 # The report's comparison sections read results/comparison/ when it is there (§4.4: a decomposed
-# fit redone with the stellar MGE, results/comparison/stellar-mge/run.sh; §4.5: a grid collected
-# again with a second start per cell, results/comparison/cell-repolish/run.sh). Stand-ins made
-# from this DAG's results with known edits: Psi 1.07 and max Delta lnL 123.4 in cell (1, 2) for
-# the first; the true subhalo's cell raised by 3 nats and cell 0 lowered to more than 1 nat below
-# the baseline for the second.
+# fit redone with the stellar MGE, results/comparison/stellar-mge/run.sh; §4.5: the DAG's grid beside its cells
+# collected with one start, results/comparison/cell-repolish/P/D/F/one-start/, and a re-collect
+# of run.sh). Stand-ins made from this DAG's results with known edits: Psi 1.07 and max Delta lnL
+# 123.4 in cell (1, 2) for the first; the true subhalo's cell 3 nats lower with one start, and
+# one cell 0.25 off in the re-collect, for the second.
 "$PYTHON" - "$results" <<'PY' || fail "could not make the comparison stand-ins"
 import json, os, shutil, sys
 results = sys.argv[1]
@@ -124,13 +124,16 @@ shutil.copy(os.path.join(source, "refine.json"), target)
 grid = load(os.path.join(results, "p1/m5e9/ebpl-parametric/grid.json"))
 x, y = next(m for m in load(os.path.join(results, "p1/m5e9/truth.json"))["model"]["mass"] if m.get("name") == "subhalo")["centre"]
 cell = next(c for c in grid["cells"] if c["bounds"][0] <= x < c["bounds"][1] and c["bounds"][2] <= y < c["bounds"][3])
-assert cell["index"] != 0, "the stand-in needs the truth away from cell 0"
-expected = {"truth": f'{cell["index"]}: {cell["delta_log_likelihood"]:.1f} → {cell["delta_log_likelihood"] + 3:.1f}',
+here = os.path.join(results, "comparison/cell-repolish/p1/m5e9/ebpl-parametric")
+other = next(c for c in grid["cells"] if c["index"] != cell["index"])
+expected = {"truth": f'{cell["index"]}: {cell["delta_log_likelihood"] - 3:.1f} → {cell["delta_log_likelihood"]:.1f}',
             "below": sum(c["delta_log_likelihood"] < -1 for c in grid["cells"])}
-expected["below_after"] = expected["below"] + (grid["cells"][0]["delta_log_likelihood"] >= -1)
-cell["delta_log_likelihood"] += 3
-grid["cells"][0]["delta_log_likelihood"] = min(grid["cells"][0]["delta_log_likelihood"], -1.0) - 1.0  # never risen
-save(grid, os.path.join(results, "comparison/cell-repolish/p1/m5e9/ebpl-parametric/grid.json"))
+other["delta_log_likelihood"] += 0.25  # the re-collect made before the switch: one cell 0.25 off
+save(grid, os.path.join(here, "grid.json"))
+other["delta_log_likelihood"] -= 0.25
+cell["delta_log_likelihood"] -= 3  # one start: the truth's cell 3 nats lower
+expected["below_before"] = sum(c["delta_log_likelihood"] < -1 for c in grid["cells"])
+save(grid, os.path.join(here, "one-start/grid.json"))
 json.dump(expected, open(os.path.join(results, "comparison/expected.json"), "w"))
 PY
 # make report-partial (a reproduction made in parts) writes the claims, timings and report of
@@ -151,8 +154,9 @@ row = re.search(r"^\| p1/m5e9/ebpl-parametric \| (.*) \|$", repolish, re.M)
 assert row, "no re-collected row in 4.5"
 cells = [c.strip() for c in row.group(1).split("|")]
 assert cells[3] == expected["truth"], (cells[3], expected["truth"])
-assert cells[4] == "1/9", cells[4]  # cell 0 went down, only the truth's cell rose
-assert cells[5] == f'{expected["below"]} → {expected["below_after"]}', cells[5]
+assert cells[4] == "1/9", cells[4]  # only the truth's cell rose
+assert cells[5] == f'{expected["below_before"]} → {expected["below"]}', cells[5]
+assert cells[6] == "0.250", cells[6]
 PY
 rm -rf "$results/comparison"
 grep -q "^\*\*Partial report\*\*" "$results/report-partial.md" || fail "report-partial.md does not say it is partial"

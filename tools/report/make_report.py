@@ -320,15 +320,19 @@ def stellar_mge_section(args, lines):
 
 
 def cell_repolish_section(args, lines):
-    """The DAG's grids beside their re-collects with a second start per cell (the runs of
-    results/comparison/cell-repolish/run.sh, when present): a cell with a subhalo can always come
-    within a hair of the baseline by shrinking the subhalo, so a cell far below it, and any cell a
-    second start raises, measures the optimiser's shortfall, not the lens model."""
+    """The DAG's pixelised grids (a second start per cell since 2026-12-15: the full profile's
+    GRID_PIXELISED_COLLECT_OPTIONS) beside the same cells collected with one start
+    (results/comparison/cell-repolish/P/D/F/one-start/, when present): a cell with a subhalo can
+    always come within a hair of the baseline by shrinking the subhalo, so a cell far below it,
+    and any cell a second start raises, measures the optimiser's shortfall, not the lens model.
+    The re-collects made before the switch (P/D/F/grid.json there, results/comparison/
+    cell-repolish/run.sh) are checked against the DAG's: the same cells and options give the same
+    numbers."""
     here = os.path.join(args.results, "comparison", "cell-repolish")
     rows = []
     for projection, dataset, fit in args.runs:
-        new_path = os.path.join(here, projection, dataset, fit, "grid.json")
-        old_path = os.path.join(args.results, projection, dataset, fit, "grid.json")
+        old_path = os.path.join(here, projection, dataset, fit, "one-start", "grid.json")
+        new_path = os.path.join(args.results, projection, dataset, fit, "grid.json")
         if not (os.path.exists(new_path) and os.path.exists(old_path)):
             continue
         old, new = load_json(old_path), load_json(new_path)
@@ -342,6 +346,8 @@ def cell_repolish_section(args, lines):
                                 if c["bounds"][0] <= x < c["bounds"][1] and c["bounds"][2] <= y < c["bounds"][3]), None)
         new_cells = {c["index"]: c for c in get(new, new_path, ["cells"])}
         old_cells = get(old, old_path, ["cells"])
+        if set(new_cells) != {c["index"] for c in old_cells}:
+            fail(f"{old_path}: its cells are not those of {new_path}")
         risen = sum(new_cells[c["index"]]["delta_log_likelihood"] > c["delta_log_likelihood"] + 1e-9 for c in old_cells)
         below = lambda cells: sum(c["delta_log_likelihood"] < -1 for c in cells)
 
@@ -353,23 +359,33 @@ def cell_repolish_section(args, lines):
         if truth_index is not None:
             before = next(c for c in old_cells if c["index"] == truth_index)["delta_log_likelihood"]
             at_truth = f"{truth_index}: {fmt(before, 1)} → {fmt(new_cells[truth_index]['delta_log_likelihood'], 1)}"
+        # The re-collect of the same cells made before the switch, if any: the largest cell difference.
+        check_path = os.path.join(here, projection, dataset, fit, "grid.json")
+        check = "–"
+        if os.path.exists(check_path):
+            check_cells = {c["index"]: c["delta_log_likelihood"] for c in get(load_json(check_path), check_path, ["cells"])}
+            if set(check_cells) == set(new_cells):
+                check = fmt(max(abs(check_cells[k] - new_cells[k]["delta_log_likelihood"]) for k in new_cells), 3)
         rows.append(f"| {projection}/{dataset}/{fit} | {fmt(get(old, old_path, ['baseline', 'max_log_likelihood']), 1)} → "
                     f"{fmt(get(new, new_path, ['baseline', 'max_log_likelihood']), 1)} | {best(old, old_path)} | "
                     f"{best(new, new_path)} | {at_truth} | {risen}/{len(old_cells)} | "
-                    f"{below(old_cells)} → {below(new_cells.values())} |")
+                    f"{below(old_cells)} → {below(new_cells.values())} | {check} |")
     if not rows:
         return
-    lines += ["### 4.5 The grids with a second start per cell", "",
+    lines += ["### 4.5 The grids with one start and with a second start per cell", "",
               "A grid cell's Δ lnL is a difference of maxima found by a local optimiser (§5), so it is a lower "
               "bound. A cell with a subhalo can always come within a hair of the baseline by shrinking its "
-              "subhalo, so every cell far below the baseline measures the optimiser's shortfall. "
-              + link(args.report_dir, os.path.join(here, "run.sh"), "run.sh") +
-              " collects the DAG's finished cells again with `grid-search --collect "
-              "--repolish-cells-from-baseline 3000`. That polishes every cell a second time, from the best "
-              "baseline point with the cell's own best subhalo added, and keeps the better maximum. The claims "
-              "above use the DAG's grids.", "",
-              "| run | baseline max ln L | grid max Δ lnL (cell, verdict): DAG | with a second start | true subhalo's cell: DAG → second start | cells risen | cells more than 1 nat below the baseline |",
-              "| --- | --- | --- | --- | --- | ---: | --- |"] + rows + [""]
+              "subhalo, so every cell far below the baseline measures the optimiser's shortfall. The full "
+              "profile's pixelised collects therefore polish every cell a second time "
+              "(`grid-search --collect --repolish-cells-from-baseline 3000`), from the best baseline point "
+              "with the cell's own best subhalo added, and keep the better maximum. The table sets each "
+              "pixelised grid of the DAG beside the same cells collected with one start (the DAG's grids "
+              "before 2026-12-15, kept in " + link(args.report_dir, here, "comparison/cell-repolish") + "). "
+              "The last column is the largest difference over the cells between the DAG's collect and the "
+              "re-collect " + link(args.report_dir, os.path.join(here, "run.sh"), "run.sh") +
+              " made of the same cells before the switch (0 when the two agree).", "",
+              "| run | baseline max ln L: one start → DAG | grid max Δ lnL (cell, verdict): one start | DAG (second start) | true subhalo's cell: one start → DAG | cells risen | cells more than 1 nat below the baseline | DAG − re-collect, max over cells |",
+              "| --- | --- | --- | --- | --- | ---: | --- | ---: |"] + rows + [""]
 
 
 def differences_section(args, paper, lines):
