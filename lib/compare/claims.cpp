@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/atomic_output.hpp"
 
 namespace sublens::compare {
 
@@ -66,6 +67,20 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
     const auto refine_document = io::read_json(refine_path.string());
     io::require_schema(refine_document, "sublens/refine", 1);
     const io::JsonNode refine(refine_document);
+    // A refine made from another version of this grid (collected again since, e.g. with a second
+    // start per cell) no longer belongs to it, skipped or not: make reruns it, and until then its
+    // numbers are not this grid's.
+    if (refine.has("grid") && refine.has("provenance") && refine.at("provenance").has("inputs")) {
+      const std::string given = refine.at("grid").string();
+      const io::JsonNode inputs = refine.at("provenance").at("inputs");
+      for (std::size_t i = 0; i < inputs.size(); ++i) {
+        if (inputs.at(i).at("path").string() != given) continue;
+        if (inputs.at(i).at("sha256").string() != io::sha256_of_file(grid_path.string())) {
+          ours.refine_stale = true;
+          return ours;
+        }
+      }
+    }
     if (refine.has("skipped") && refine.at("skipped").boolean()) return ours;
     const io::JsonNode mass = refine.at("posterior").at("subhalo.log10_m200");
     ours.refined = true;
@@ -112,6 +127,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       our["cell"] = {ours.column, ours.row};
       // On data with no subhalo a detection is a false positive (the paper's word for it).
       our["verdict"] = dataset == "smooth" && ours.verdict == "detection" ? std::string("false positive") : ours.verdict;
+      if (ours.refine_stale) our["refine_stale"] = true;
       if (ours.refined) {
         our["refine_log10_m200"] = {ours.log10_m200_median, ours.log10_m200_hi68 - ours.log10_m200_median,
                                     ours.log10_m200_median - ours.log10_m200_lo68};
@@ -268,7 +284,7 @@ std::string ClaimsReport::markdown() const {
         const auto& m = ours["refine_log10_m200"];
         out << fmt(m[0].get<double>(), 2) << " +" << fmt(m[1].get<double>(), 2) << " -" << fmt(m[2].get<double>(), 2);
       } else {
-        out << "-";
+        out << (ours.value("refine_stale", false) ? "refine of an earlier grid" : "-");
       }
       out << " |\n";
     } else {
@@ -301,7 +317,7 @@ std::string ClaimsReport::latex() const {
         out << "$" << fmt(m[0].get<double>(), 2) << "^{+" << fmt(m[1].get<double>(), 2) << "}_{-"
             << fmt(m[2].get<double>(), 2) << "}$";
       } else {
-        out << "--";
+        out << (ours.value("refine_stale", false) ? "refine of an earlier grid" : "--");
       }
     } else {
       out << "not run & -- & --";

@@ -24,6 +24,7 @@ struct OurResult {
   std::vector<double> cell_delta_logl;  // by cell index
   int cells_per_side = 0;
   bool refined = false;
+  bool refine_stale = false;  // refine.json was made from another version of grid.json
   double log10_m200_median = 0, log10_m200_lo68 = 0, log10_m200_hi68 = 0;
   double log10_m200_lo99 = 0, log10_m200_hi99 = 0;
   std::optional<bool> truth_in_99;

@@ -184,6 +184,23 @@ open(sys.argv[2], "w").write("A := --x 1 \\\n     --y 2 \\\n  --z 3\nB ?= b\n")
 assert make_report.profile_settings(sys.argv[2]) == [("A", "--x 1 --y 2 --z 3"), ("B", "b")], \
     make_report.profile_settings(sys.argv[2])
 PY
+# A refine made from another version of its grid is flagged, not shown as the grid's
+# (make_report.refine_columns; the claims do the same in lib/compare/claims.cpp).
+"$PYTHON" - "$root/tools/report" "$results/p1/m5e9/ebpl-parametric" "$work/regrid.json" <<'PY' || fail "make_report.py shows a refine of an earlier grid as the grid's"
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import make_report
+folder, copy = sys.argv[2], sys.argv[3]
+refine = json.load(open(folder + "/refine.json"))
+assert not refine.get("skipped"), "the tiny m5e9 eBPL grid is refined"
+mass, _ = make_report.refine_columns(refine, folder + "/refine.json", 1e3, folder + "/grid.json")
+assert mass[0].isdigit(), mass
+grid = json.load(open(folder + "/grid.json"))
+grid["cells"][0]["delta_log_likelihood"] += 1.0
+json.dump(grid, open(copy, "w"))
+mass, _ = make_report.refine_columns(refine, folder + "/refine.json", 1e3, copy)
+assert mass.startswith("refine of an earlier grid"), mass
+PY
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
   fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"
 fi

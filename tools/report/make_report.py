@@ -19,6 +19,7 @@ opens by saying it is partial; --claims and --timings then name the partial clai
 timings files.
 """
 import argparse
+import hashlib
 import json
 import os
 import re
@@ -195,13 +196,26 @@ def paper_dl(row):
     return "–"
 
 
-def refine_columns(refine, refine_path, dl):
+def refine_of_another_grid(refine, grid_path):
+    """Whether refine.json was made from another version of grid_path (its provenance records the
+    grid file's sha256; lib/compare/claims.cpp read_our_result decides the same)."""
+    inputs = refine.get("provenance", {}).get("inputs", [])
+    recorded = [i.get("sha256") for i in inputs if i.get("path") == refine.get("grid")]
+    if not recorded or not os.path.exists(grid_path):
+        return False
+    with open(grid_path, "rb") as f:
+        return recorded[0] != hashlib.sha256(f.read()).hexdigest()
+
+
+def refine_columns(refine, refine_path, dl, grid_path=None):
     """The refined mass (median and 68% errors) and whether the truth is inside 99% (with the refined
     position's distance from the truth), or why there is no refine."""
     if refine is None and isinstance(dl, (int, float)) and dl <= 5:
         return "skipped (≤ 5)", "–"  # the DAG's refine would be (--only-if-above 5)
     if refine is None:
         return "not refined yet", "–"
+    if grid_path is not None and refine_of_another_grid(refine, grid_path):
+        return "refine of an earlier grid (to be rerun)", "–"
     if refine.get("skipped"):
         return "skipped", "–"
     posterior = get(refine, refine_path, ["posterior", "subhalo.log10_m200"])
@@ -234,7 +248,7 @@ def results_section(args, paper, lines):
                 best = get(grid, grid_path, ["max"])
                 refine_path = os.path.join(folder, "refine.json")
                 refine = load_json(refine_path) if not PARTIAL or os.path.exists(refine_path) else None
-                mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"))
+                mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"), grid_path)
                 lines.append(f"| {projection} | {dataset} | {fit} | {fmt(smooth.get('max_log_likelihood'), 1)} | "
                              f"{fmt(best.get('delta_log_likelihood'), 1)} | ({best.get('column')}, {best.get('row')}) | "
                              f"{best.get('verdict')} | {mass} | {inside} |")
@@ -312,7 +326,7 @@ def stellar_mge_section(args, lines):
             best = get(load_json(grid_path), grid_path, ["max"])
             refine_path = os.path.join(base, "refine.json")
             refine = load_json(refine_path) if os.path.exists(refine_path) else None
-            mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"))
+            mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"), grid_path)
             lines.append(f"| {projection}/{dataset}/{fit} | {stars} | {fmt(psi)} | "
                          f"{fmt(best.get('delta_log_likelihood'), 1)} | ({best.get('column')}, {best.get('row')}) | "
                          f"{best.get('verdict')} | {mass} | {inside} |")

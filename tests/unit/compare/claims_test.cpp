@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/atomic_output.hpp"
 #include "support/test_support.hpp"
 
 namespace sublens::compare {
@@ -122,6 +123,42 @@ TEST(Claims, ParametricToPixelisedRatioIsTheMedianOverPairs) {
   report = evaluate_claims(root, io::JsonNode(paper));
   EXPECT_NE(report.claims[6].evidence.find("ratio 4.0 over 3 pairs"), std::string::npos) << report.claims[6].evidence;
   EXPECT_EQ(report.claims[6].status, "not reproduced") << report.claims[6].evidence;
+}
+
+TEST(Claims, ARefineOfAnEarlierGridIsNotTheGridsRefine) {
+  testing::ScratchDir dir;
+  const std::string root = dir.path().string();
+  const auto paper = io::read_json(testing::shared_reference("../paper/paper-values.json"));
+  const std::string folder = root + "/p1/m5e9/ebpl-pixelised";
+  std::vector<double> cells(25, 1.0);
+  cells[14] = 144.3;
+  write_grid(folder, cells);
+  write_refine(folder, false, 0.03);
+  // The refine records the grid file it read, as bin/refine's provenance does.
+  auto record_grid = [&](const std::string& sha256) {
+    io::Json refine = io::read_json(folder + "/refine.json").root;
+    refine["grid"] = folder + "/grid.json";
+    refine["provenance"] = {{"inputs", {{{"path", folder + "/truth.json"}, {"sha256", "00"}},
+                                        {{"path", folder + "/grid.json"}, {"sha256", sha256}}}}};
+    io::write_json(folder + "/refine.json", refine);
+  };
+  record_grid(io::sha256_of_file(folder + "/grid.json"));
+  OurResult ours = read_our_result(root, 1, "m5e9", "ebpl", "pixelised");
+  EXPECT_TRUE(ours.refined);
+  EXPECT_FALSE(ours.refine_stale);
+  // The grid collected again (one cell rose): the refine belongs to the old file.
+  cells[3] = 2.5;
+  write_grid(folder, cells);
+  ours = read_our_result(root, 1, "m5e9", "ebpl", "pixelised");
+  EXPECT_FALSE(ours.refined);
+  EXPECT_TRUE(ours.refine_stale);
+  EXPECT_FALSE(ours.truth_in_99.has_value());
+  const ClaimsReport report = evaluate_claims(root, io::JsonNode(paper));
+  const std::string table = report.markdown();
+  EXPECT_NE(table.find("| 144.3 | (4, 2) | detection | refine of an earlier grid |"), std::string::npos) << table;
+  // Recorded against the new file, it is the grid's refine again.
+  record_grid(io::sha256_of_file(folder + "/grid.json"));
+  EXPECT_TRUE(read_our_result(root, 1, "m5e9", "ebpl", "pixelised").refined);
 }
 
 }  // namespace
