@@ -207,14 +207,14 @@ def refine_of_another_grid(refine, grid_path):
         return recorded[0] != hashlib.sha256(f.read()).hexdigest()
 
 
-def refine_columns(refine, refine_path, dl, grid_path=None):
+def refine_columns(refine, refine_path, dl, grid_path):
     """The refined mass (median and 68% errors) and whether the truth is inside 99% (with the refined
     position's distance from the truth), or why there is no refine."""
     if refine is None and isinstance(dl, (int, float)) and dl <= 5:
         return "skipped (≤ 5)", "–"  # the DAG's refine would be (--only-if-above 5)
     if refine is None:
         return "not refined yet", "–"
-    if grid_path is not None and refine_of_another_grid(refine, grid_path):
+    if refine_of_another_grid(refine, grid_path):
         return "refine of an earlier grid (to be rerun)", "–"
     if refine.get("skipped"):
         return "skipped", "–"
