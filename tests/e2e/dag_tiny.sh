@@ -193,8 +193,14 @@ import make_report
 folder, copy = sys.argv[2], sys.argv[3]
 refine = json.load(open(folder + "/refine.json"))
 assert not refine.get("skipped"), "the tiny m5e9 eBPL grid is refined"
-mass, _ = make_report.refine_columns(refine, folder + "/refine.json", 1e3, folder + "/grid.json")
+mass, inside = make_report.refine_columns(refine, folder + "/refine.json", 1e3, folder + "/grid.json")
 assert mass[0].isdigit(), mass
+truth = refine["truth"]
+expected = (f"{'yes' if truth['log10_m200_inside_99'] else 'no'} (true {truth['log10_m200']:.2f}, "
+            f"{truth['mass_bias_factor']:.2f}×, {truth['distance']:.2f}\" away)")
+assert inside == expected, (inside, expected)
+assert abs(10 ** (refine["posterior"]["subhalo.log10_m200"]["median"] - truth["log10_m200"])
+           - truth["mass_bias_factor"]) < 1e-6 * truth["mass_bias_factor"], "mass_bias_factor is the median's"
 grid = json.load(open(folder + "/grid.json"))
 grid["cells"][0]["delta_log_likelihood"] += 1.0
 json.dump(grid, open(copy, "w"))
