@@ -429,8 +429,38 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   out["posterior"] = subhalo_summary(result, name);
   out["log_evidence"] = result["log_evidence"];
   out["max_log_likelihood"] = result["max_log_likelihood"];
-  const double base_logl = grid_result.at("baseline").at("max_log_likelihood").number();
+  // ΔL is a difference of maxima, as in collect_grid: the baseline is also evaluated at the
+  // refine's maximum-likelihood lens (its subhalo dropped) and polished from there, and the
+  // better of that and the grid's baseline is the refine's. A nested search over lens and
+  // subhalo can take the lens further uphill than the grid's optimised baseline reached, and
+  // without this that gain reads as the subhalo's (full-size p2/m5e9 eBPL + pixelised: ΔL 40.1
+  // against the grid's baseline with the subhalo at its 10^6 Msun prior edge).
+  const double grid_base_logl = grid_result.at("baseline").at("max_log_likelihood").number();
+  const io::Json& macro = grid_result.at("macro_model").raw();
+  const io::Json refine_point = max_likelihood_by_name(result);
+  io::Json from_refine;
+  if (settings.polish_calls > 0) {
+    const io::Json polished = polish_from("baseline (from the refine's lens)", macro, refine_point,
+                                          result["posterior"], settings.polish_calls, likelihood, dataset,
+                                          adapt ? &*adapt : nullptr, settings.polish_method);
+    from_refine = {{"start_log_likelihood", polished["start_log_likelihood"]},
+                   {"max_log_likelihood", polished["max_log_likelihood"]},
+                   {"calls", polished["calls"]},
+                   {"converged", polished["converged"]},
+                   {"max_likelihood", polished["max_likelihood"]}};
+  } else {
+    const double start = log_likelihoods_at("baseline at the refine's lens", macro, {refine_point}, likelihood,
+                                            dataset, adapt ? &*adapt : nullptr)
+                             .front();
+    from_refine = {{"start_log_likelihood", start}, {"max_log_likelihood", start}, {"calls", 1}};
+  }
+  const double from_refine_logl = from_refine["max_log_likelihood"].get<double>();
+  const double base_logl = std::isfinite(from_refine_logl) ? std::max(grid_base_logl, from_refine_logl) : grid_base_logl;
+  out["baseline"] = {{"max_log_likelihood", base_logl},
+                     {"grid_max_log_likelihood", grid_base_logl},
+                     {"from_refine", from_refine}};
   out["delta_log_likelihood"] = result["max_log_likelihood"].get<double>() - base_logl;
+  out["delta_log_likelihood_grid_baseline"] = result["max_log_likelihood"].get<double>() - grid_base_logl;
   // An optimised grid's baseline has no evidence (cell_search "optimise"): Delta ln Z is null.
   const io::JsonNode base_logz = grid_result.at("baseline").at("log_evidence");
   out["delta_log_evidence"] = base_logz.raw().is_number()

@@ -126,6 +126,9 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
 // refined position (any nfw_m200 of the truth model named "subhalo*") lies inside the 68% and
 // 99% intervals and the mass bias factor 10^(median log10 m200 - true). refine.json also
 // carries the search's model and full posterior, which a second-subhalo grid passes on.
+// Its delta_log_likelihood is against the better of the grid's baseline and the baseline
+// polished (polish_calls; 0: evaluated only) from the refine's maximum-likelihood lens with
+// the subhalo dropped ("baseline" records both; delta_log_likelihood_grid_baseline the first).
 io::Json run_refine(const io::JsonNode& grid, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                     const io::JsonNode* truth, const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance);

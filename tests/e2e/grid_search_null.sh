@@ -30,6 +30,32 @@ PY
 import json; r = json.load(open("refine/refine.json"))
 assert r["skipped"] and "not above 5" in r["reason"], r' || fail "refine did not record its skip"
 [[ ! -e refine/refine_search.json ]] || fail "a skipped refine ran its search"
+# A refine's Delta L is against the better of the grid's baseline and the baseline polished
+# from the refine's own lens with its subhalo dropped: given a grid whose baseline fell 30 nats
+# short, the refine on data without a subhalo still finds no subhalo worth 5, while against
+# that baseline alone it reads some 30 more.
+"$py" -c '
+import json; g = json.load(open("grid/grid.json"))
+g["baseline"]["max_log_likelihood"] -= 30
+for c in g["cells"]: c["delta_log_likelihood"] += 30
+g["max"]["delta_log_likelihood"] += 30
+json.dump(g, open("grid_short_baseline.json", "w"))' || fail "grid_short_baseline.json"
+"$bin/refine" smooth.fits grid_short_baseline.json --live-points 20 --slices 3 --sampler-method slice \
+  --polish-calls 300 --threads 1 -q -o refine_short || fail "refine on a grid with a short baseline"
+"$py" - <<'PY' || fail "the refine's baseline from its own lens"
+import json
+r, g = json.load(open("refine_short/refine.json")), json.load(open("grid_short_baseline.json"))
+b = r["baseline"]
+print("refine Delta L", round(r["delta_log_likelihood"], 2), "against the grid's baseline",
+      round(r["delta_log_likelihood_grid_baseline"], 2), "from the refine's lens", b["from_refine"])
+assert b["grid_max_log_likelihood"] == g["baseline"]["max_log_likelihood"]
+assert b["max_log_likelihood"] == max(b["grid_max_log_likelihood"], b["from_refine"]["max_log_likelihood"])
+assert b["from_refine"]["max_log_likelihood"] >= b["from_refine"]["start_log_likelihood"]
+assert 0 < b["from_refine"]["calls"] <= 300 + 1
+assert abs(r["max_log_likelihood"] - b["max_log_likelihood"] - r["delta_log_likelihood"]) < 1e-9
+assert r["delta_log_likelihood_grid_baseline"] > 25, r["delta_log_likelihood_grid_baseline"]
+assert r["delta_log_likelihood"] < 5, r["delta_log_likelihood"]
+PY
 
 # c. parts vs whole.
 small=(--cells-per-side 2 --half-extent 1.0 --live-points 8 --baseline-live-points 8 --slices 3 --sampler-method slice --threads 1 -q --seed 7)
