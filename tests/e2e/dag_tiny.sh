@@ -194,10 +194,10 @@ folder, copy = sys.argv[2], sys.argv[3]
 refine = json.load(open(folder + "/refine.json"))
 assert not refine.get("skipped"), "the tiny m5e9 eBPL grid is refined"
 mass, inside = make_report.refine_columns(refine, folder + "/refine.json", 1e3, folder + "/grid.json")
-assert mass[0].isdigit(), mass
+assert mass[0].isdigit() and mass.endswith(f", Δ lnL {refine['delta_log_likelihood']:.1f}"), mass
 truth = refine["truth"]
 expected = (f"{'yes' if truth['log10_m200_inside_99'] else 'no'} (true {truth['log10_m200']:.2f}, "
-            f"{truth['mass_bias_factor']:.2f}×, {truth['distance']:.2f}\" away)")
+            f"{truth['mass_bias_factor']:.3g}×, {truth['distance']:.2f}\" away)")
 assert inside == expected, (inside, expected)
 assert abs(10 ** (refine["posterior"]["subhalo.log10_m200"]["median"] - truth["log10_m200"])
            - truth["mass_bias_factor"]) < 1e-6 * truth["mass_bias_factor"], "mass_bias_factor is the median's"

@@ -222,13 +222,16 @@ def refine_columns(refine, refine_path, dl, grid_path):
     lo, hi = posterior.get("interval_68", [None, None])
     median = posterior.get("median")
     mass = f"{fmt(median)} (+{fmt(hi - median)} −{fmt(median - lo)})"
+    if isinstance(refine.get("delta_log_likelihood"), (int, float)):
+        # Against the better of the grid's baseline and the one polished from the refine's lens.
+        mass += f", Δ lnL {fmt(refine['delta_log_likelihood'], 1)}"
     truth = refine.get("truth", {})
     inside = fmt(truth.get("log10_m200_inside_99"))
     details = []
     if isinstance(truth.get("log10_m200"), (int, float)):
         details.append(f"true {truth['log10_m200']:.2f}")
     if isinstance(truth.get("mass_bias_factor"), (int, float)):
-        details.append(f"{truth['mass_bias_factor']:.2f}×")
+        details.append(f"{truth['mass_bias_factor']:.3g}×")
     if isinstance(truth.get("distance"), (int, float)):
         details.append(f"{truth['distance']:.2f}\" away")  # a far refine is another subhalo
     if details:
@@ -242,7 +245,7 @@ def results_section(args, paper, lines):
     lines += ["## 4. Subhalo search: results", "",
               "Per fit: the smooth fit (`fit-smooth`), the Δ lnL grid (`grid-search`, paper §3.2.4) and, where the "
               "grid's maximum Δ lnL is above 5, the refined subhalo (`refine`).", "",
-              "| projection | dataset | fit | smooth max ln L | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200 | true mass in 99% (true log10 m200, refined / true mass, refined position from the truth) |",
+              "| projection | dataset | fit | smooth max ln L | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200, refined Δ lnL | true mass in 99% (true log10 m200, refined / true mass, refined position from the truth) |",
               "| --- | --- | --- | ---: | ---: | --- | --- | --- | --- |"]
     for projection, dataset, fit in args.runs:
                 folder = os.path.join(args.results, projection, dataset, fit)
@@ -318,7 +321,7 @@ def stellar_mge_section(args, lines):
               " refits the same chain and grid with the galaxy's own stellar MGE (`mge-fit` of the stellar κ map, "
               "from which the mock was made) as the stars: the stars are then exact up to Ψ (true Ψ = 1), and the "
               "elliptical NFW + shear is the only approximation left.", "",
-              "| run | stars | Ψ (median) | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200 | true mass in 99% (true log10 m200, refined / true mass, refined position from the truth) |",
+              "| run | stars | Ψ (median) | grid max Δ lnL | cell (col, row) | verdict | refined log10 m200, refined Δ lnL | true mass in 99% (true log10 m200, refined / true mass, refined position from the truth) |",
               "| --- | --- | ---: | ---: | --- | --- | --- | --- |"]
     for projection, dataset, fit in runs:
         for stars, base in (("3 cored Sérsics (the DAG's)", os.path.join(args.results, projection, dataset, fit)),
