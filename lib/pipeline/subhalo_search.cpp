@@ -403,11 +403,22 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   return out;
 }
 
+io::JsonNode refine_start_cell(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings) {
+  if (settings.refine_from_cell < 0) return grid_result.at("max");
+  const io::JsonNode cells = grid_result.at("cells");
+  if (settings.refine_from_cell >= static_cast<int>(cells.size())) {
+    throw core::InputError(core::Location{grid_result.file(), "cells"}, "no such cell to refine from (--from-cell)",
+                           std::to_string(settings.refine_from_cell),
+                           "a cell index below " + std::to_string(cells.size()));
+  }
+  return cells.at(static_cast<std::size_t>(settings.refine_from_cell));
+}
+
 io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                     const io::JsonNode* truth, const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance) {
   require_same_dataset(grid_result, dataset);
-  const io::JsonNode best = grid_result.at("max");
+  const io::JsonNode best = refine_start_cell(grid_result, settings);
   const double x = best.at("best").at("x").number(), y = best.at("best").at("y").number();
   const GridSpec grid = GridSpec::from_json(grid_result.at("grid"));
   const std::string name = grid_result.string_or("subhalo_name", "subhalo");
@@ -426,6 +437,7 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   out["grid"] = grid_result.file();
   out["subhalo_name"] = name;
   out["start"] = {{"x", x}, {"y", y}, {"sigma", settings.refine_position_sigma}};
+  if (settings.refine_from_cell >= 0) out["start"]["from_cell"] = settings.refine_from_cell;
   out["posterior"] = subhalo_summary(result, name);
   out["log_evidence"] = result["log_evidence"];
   out["max_log_likelihood"] = result["max_log_likelihood"];

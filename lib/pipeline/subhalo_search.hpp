@@ -48,6 +48,9 @@ struct SubhaloSearchSettings {
   // decomposed + pixelised: the true subhalo's cell 15.6 below the repolished baseline).
   int repolish_cells_from_baseline_calls = 0;
   double refine_position_sigma = 0.5;  // arcsec (paper)
+  // >= 0: the refine starts from this cell's best subhalo instead of the grid's maximum (a
+  // diagnostic: does the likelihood support a subhalo where the grid's cell found none?).
+  int refine_from_cell = -1;
   // "nested" (the paper's: each cell and the baseline sampled with nested sampling, then
   // polished) or "optimise": no sampler, the polish (polish_method, polish_calls per start)
   // from the smooth fit's maximum-likelihood macro model with the subhalo at the cell's centre
@@ -129,6 +132,10 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
 // Its delta_log_likelihood is against the better of the grid's baseline and the baseline
 // polished (polish_calls; 0: evaluated only) from the refine's maximum-likelihood lens with
 // the subhalo dropped ("baseline" records both; delta_log_likelihood_grid_baseline the first).
+// The grid entry the refine starts from: the grid's "max", or cells[refine_from_cell]
+// (InputError naming the grid file when there is no such cell).
+io::JsonNode refine_start_cell(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
+
 io::Json run_refine(const io::JsonNode& grid, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                     const io::JsonNode* truth, const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance);

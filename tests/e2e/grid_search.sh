@@ -196,6 +196,24 @@ assert 0.8 < t["mass_bias_factor"] < 1.25, t
 assert r["search"]["model"]["mass"][-1]["name"] == "subhalo"
 assert "lens.einstein_radius" in r["search"]["posterior"] and "subhalo.m200" in r["search"]["posterior"]
 PY
+# --from-cell K: the refine starts from cell K's best subhalo, not the grid's maximum; from a
+# cell next to the detection its position prior (sd 0.5") still reaches the true subhalo.
+from_cell=$("$py" -c '
+import json; g = json.load(open("grid/grid.json")); m = g["max"]
+print(next(c["index"] for c in g["cells"] if abs(c["column"] - m["column"]) + abs(c["row"] - m["row"]) == 1))')
+"$bin/refine" sub.fits grid/grid.json --from-cell "$from_cell" --truth truth.json --live-points 40 --slices 5 \
+  --sampler-method slice --threads 1 -q -o refine_from_cell || fail "refine --from-cell"
+FROM_CELL="$from_cell" "$py" - <<'PY' || fail "refine --from-cell: the start and the recovered subhalo"
+import json, os
+k = int(os.environ["FROM_CELL"])
+r, g = json.load(open("refine_from_cell/refine.json")), json.load(open("grid/grid.json"))
+cell = g["cells"][k]
+assert k != g["max"]["cell"] and r["start"]["from_cell"] == k, (k, r["start"])
+assert (r["start"]["x"], r["start"]["y"]) == (cell["best"]["x"], cell["best"]["y"]), (r["start"], cell["best"])
+t = r["truth"]
+print("refine from cell", k, "log10 m200", r["posterior"]["subhalo.log10_m200"]["median"], "distance", t["distance"])
+assert t["log10_m200_inside_99"] and t["distance"] < 0.2, t
+PY
 
 # Second-subhalo search: the first subhalo in the model and in the baseline.
 "$bin/grid-search" sub.fits fit/smooth.json --with-subhalo refine/refine.json "${grid_args[@]}" -o grid2 \

@@ -43,5 +43,11 @@ cat > foreign-grid.json <<'JSON'
  "max": {"delta_log_likelihood": 20.0, "best": {"x": 0.5, "y": 0.5, "log10_m200": 9.0}}}
 JSON
 expect_error refine-dataset 'foreign-grid.json\[dataset.sha256\].*another dataset' refine data.fits foreign-grid.json
+"${PYTHON:-/usr/bin/python3}" -c '
+import json; smooth = json.load(open("fit/smooth.json"))
+cell = {"delta_log_likelihood": 1.0, "best": {"x": 0.5, "y": 0.5, "log10_m200": 9.0}}
+json.dump({"schema": "sublens/grid", "version": 1, "dataset": smooth["dataset"], "max": cell, "cells": [cell] * 4},
+          open("four-cells.json", "w"))' || fail "four-cells.json"
+expect_error refine-from-cell 'four-cells.json\[cells\].*no such cell.*got 4.*below 4' refine data.fits four-cells.json --from-cell 4
 expect_error refine-schema 'fit/smooth.json\[schema\].*sublens/grid' refine data.fits fit/smooth.json
 exit 0

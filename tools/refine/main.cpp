@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
   app.add_option("--polish-calls", settings.polish_calls, "Nelder-Mead calls polishing each search's maximum ln L (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--polish-method", settings.polish_method, "how the polish maximises: nelder_mead (with restarts) or bobyqa (Powell's quadratic models)")->check(CLI::IsMember({"nelder_mead", "bobyqa"}))->capture_default_str();
   app.add_option("--sampler-method", settings.method, "proposal method")->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))->capture_default_str();
+  app.add_option("--from-cell", settings.refine_from_cell,
+                 "start from this cell's best subhalo (index as grid.json's cells) instead of the grid's maximum: "
+                 "a diagnostic of a cell the grid found empty (--only-if-above still reads the grid's maximum)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--position-sigma", settings.refine_position_sigma, "Gaussian position prior sigma [arcsec]")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--only-if-above", only_if_above,
@@ -51,6 +55,7 @@ int main(int argc, char** argv) {
     const imaging::Dataset dataset = imaging::read_dataset(dataset_file.local_path(), dataset_path);
     const pipeline::DatasetRef ref = pipeline::DatasetRef::of(dataset, dataset_path);
     pipeline::require_same_dataset(grid, ref);
+    pipeline::refine_start_cell(grid, settings);
     std::optional<io::JsonDocument> truth;
     std::optional<io::JsonNode> truth_node;
     if (!truth_path.empty()) {
