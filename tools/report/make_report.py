@@ -437,6 +437,10 @@ def differences_section(args, paper, lines):
               "the no-subhalo baseline is polished again from every cell's macro model. Δ lnL is a difference of "
               "maxima, as the paper's; a cell's value is a lower bound, and on the nearest-cell pixelised likelihood "
               "a local optimiser stops on the mesh's jumps.",
+              "- **The refine's Δ lnL** is against the better of the grid's baseline and the baseline polished again "
+              "from the refine's own lens with its subhalo dropped (refine.json's `baseline`): the refine samples lens "
+              "and subhalo together and can take the lens further uphill than the grid's optimised baseline went, a "
+              "gain that is not the subhalo's.",
               "- **The decomposed model's stars.** Each cored Sérsic's Gaussian decomposition spans σ from 0.01 to "
               "50 × max(r_e, r_b) (the paper's rule uses r_e): light fits with r_b ≫ r_e lost their outer mass "
               "otherwise.",
