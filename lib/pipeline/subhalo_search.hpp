@@ -124,6 +124,10 @@ io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& s
 io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const std::string& directory, const io::Provenance& provenance);
 
+// The grid entry the refine starts from: the grid's "max", or cells[refine_from_cell]
+// (InputError naming the grid file when there is no such cell).
+io::JsonNode refine_start_cell(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
+
 // The refine stage: the macro model + a subhalo with a Gaussian position prior at the best
 // cell's maximum-likelihood position; with `truth`, whether the true subhalo nearest the
 // refined position (any nfw_m200 of the truth model named "subhalo*") lies inside the 68% and
@@ -132,10 +136,6 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
 // Its delta_log_likelihood is against the better of the grid's baseline and the baseline
 // polished (polish_calls; 0: evaluated only) from the refine's maximum-likelihood lens with
 // the subhalo dropped ("baseline" records both; delta_log_likelihood_grid_baseline the first).
-// The grid entry the refine starts from: the grid's "max", or cells[refine_from_cell]
-// (InputError naming the grid file when there is no such cell).
-io::JsonNode refine_start_cell(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
-
 io::Json run_refine(const io::JsonNode& grid, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                     const io::JsonNode* truth, const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance);
