@@ -353,6 +353,39 @@ void write_best_fit(const SearchEvaluator& evaluator, const std::vector<double>&
   }
 }
 
+// A reused search whose fit file is missing (a folder of result JSONs alone, e.g. a fresh
+// clone's committed results/) gets it back from its maximum-likelihood point: the same images
+// (the likelihood is deterministic) under the search's own provenance, so the file is
+// byte-identical to the one first written and the next search's adapt-image checksum still
+// matches its result's. The samples cannot be remade and stay missing.
+void restore_missing_fit(const std::string& name, const io::Json& found, const io::Json& model_json,
+                         const model::LikelihoodSettings& likelihood_settings, const DatasetRef& dataset,
+                         const RunOptions& options, const std::string& directory, const AdaptImage* adapt,
+                         const io::Json& adapt_json) {
+  const fs::path fit_path = fs::path(directory) / (name + ".fit.fits");
+  if (fs::exists(fit_path)) return;
+  const std::string where = (fs::path(directory) / (name + ".json")).string();
+  if (!found.contains("provenance") || !found.contains("max_likelihood")) {
+    throw core::DataError(core::Location{where, "provenance"},
+                          "a reused search without its fit file has no provenance or maximum to remake it from");
+  }
+  const std::unique_ptr<SearchEvaluator> evaluator =
+      make_evaluator(name, model_json, likelihood_settings, dataset, directory, adapt);
+  const std::vector<double> best =
+      theta_by_names(evaluator->names(), max_likelihood_by_name(found), {where, "max_likelihood."});
+  const io::Provenance provenance = io::Provenance::from_json(io::JsonNode(found["provenance"], where, "provenance"));
+  io::Json remade = found;
+  write_best_fit(*evaluator, best, name, dataset, options, directory, provenance, adapt_json, remade);
+  const double recorded = found.contains("fit") ? found["fit"].value("log_likelihood", 0.0) : 0.0;
+  const double now = remade["fit"].value("log_likelihood", 0.0);
+  if (!options.quiet) {
+    std::cerr << name << ": remade its missing fit file from the maximum-likelihood point (ln L " << now
+              << (std::abs(now - recorded) <= 1e-9 * std::max(1.0, std::abs(recorded))
+                      ? ", as recorded)\n"
+                      : ", recorded " + std::to_string(recorded) + ": the likelihood has changed since)\n");
+  }
+}
+
 std::string source_type_of(const io::Json& model) {
   const auto source = model.find("source");
   return source != model.end() && source->is_object() ? source->value("type", std::string()) : std::string();
@@ -584,7 +617,10 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
     return std::nullopt;
   };
   if (options.reuse_finished) {
-    if (auto found = reusable(result_path)) return *found;
+    if (auto found = reusable(result_path)) {
+      restore_missing_fit(name, *found, model_json, likelihood_settings, dataset, options, directory, adapt, adapt_json);
+      return *found;
+    }
     for (const auto& other : options.reuse_from) {
       const fs::path other_path = fs::path(other) / (name + ".json");
       if (!fs::exists(other) || fs::equivalent(fs::path(other), fs::path(directory))) continue;
@@ -599,6 +635,7 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
         fs::rename(temporary, to);
       }
       if (!options.quiet) std::cerr << name << ": reused the finished search in " << other << "\n";
+      restore_missing_fit(name, *found, model_json, likelihood_settings, dataset, options, directory, adapt, adapt_json);
       return *found;
     }
   }
