@@ -311,6 +311,15 @@ budget:
 	  --project "$(RUN_PROJECTIONS)" "$(RUN_DATASETS)" "$(RUN_FITS)" $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) ))
 	mv -f $(R)/.tmp.budget.md $(R)/budget.md
 
+# Replays a sample of the committed results with this checkout's tools on this machine and
+# diffs each with the file in git (scripts/verify-results.sh: the datasets made again, the
+# other inputs from git, each result's recorded command line): by default every parametric
+# grid's baseline and best cell (a pixelised fit's need its adapt image, which git does not
+# hold). make PROFILE=full verify -> results/verify.md; VERIFY_TARGETS='...' for others.
+VERIFY_TARGETS ?= $(shell $(PYTHON) -c 'import glob, json, os, sys; [print(os.path.dirname(g) + "/baseline.json", os.path.dirname(g) + "/cells/%d.json" % json.load(open(g))["max"]["cell"]) for g in sorted(glob.glob(sys.argv[1] + "/p*/*/*-parametric/grid.json"))]' $(R))
+verify:
+	scripts/verify-results.sh -p $(PROFILE) -j $(JOBS) -o $(R)/verify.md $(VERIFY_TARGETS)
+
 # The same on whatever is finished (a reproduction made in parts): the claims and timings of the
 # runs that have their grid, and the report with the others marked not run (any time):
 # make PROFILE=full report-partial -> RESULTS/claims-partial.*, timings-partial.md, REPORT_PARTIAL.
@@ -336,7 +345,7 @@ $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) too
 	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) -o $(TMP)
 	mv -f $(TMP) $@
 
-.PHONY: experiments quick reproduce p1 p2 report timings claims figures budget report-partial
+.PHONY: experiments quick reproduce p1 p2 report timings claims figures budget report-partial verify
 # Everything of PROFILE.
 experiments: $(REPORT)
 claims: $(R)/claims.json

@@ -234,6 +234,15 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   for (int k = 0; k < grid.cell_count(); ++k) {
     cell_results.push_back(read_result(fs::path(directory) / "cells" / (std::to_string(k) + ".json")));
   }
+  // The parts collected are inputs too: a grid names the very baseline and cells it was made
+  // from, so a replay (scripts/verify-results.sh) or a reader can check them.
+  io::Provenance recorded = provenance;
+  recorded.add_input((fs::path(directory) / "baseline.json").string(),
+                     io::sha256_of_file((fs::path(directory) / "baseline.json").string()));
+  for (int k = 0; k < grid.cell_count(); ++k) {
+    const std::string cell_path = (fs::path(directory) / "cells" / (std::to_string(k) + ".json")).string();
+    recorded.add_input(cell_path, io::sha256_of_file(cell_path));
+  }
 
   // ΔL is a difference of maxima: the baseline is polished again from the macro model (the
   // subhalo dropped) of each of the best cells, so ΔL does not count how much further one
@@ -386,13 +395,13 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                 {"verdict", detection_verdict(best_dl)},
                 {"best", cells[best]["best"]}};
   out["wall_s_cells"] = wall;
-  out["provenance"] = provenance.to_json();
+  out["provenance"] = recorded.to_json();
 
   // grid.fits: the maps with a WCS whose pixels are the cells (CDELT = cell size).
   {
     const std::string path = (fs::path(directory) / "grid.fits").string();
     io::AtomicOutput output(path);
-    io::FitsWriter writer(output.temp_path(), provenance, path);
+    io::FitsWriter writer(output.temp_path(), recorded, path);
     writer.add_image("DELTA_LOGL", delta_logl, "", grid.cell_size());
     writer.add_image("DELTA_LOGZ", delta_logz, "", grid.cell_size());
     writer.add_image("BEST_LOG10_M200", best_mass, "log10 Msun", grid.cell_size());
