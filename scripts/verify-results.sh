@@ -17,8 +17,9 @@
 # made before grids listed their parts as inputs takes its baseline and cells from git.
 # ROOT: the project whose results/ and bin/ are used (default: this script's checkout); the
 # TARGETs are paths inside it.
-# Prints one line per target and writes a Markdown table to REPORT (default: stdout only);
-# exits 1 when any target differs or fails.
+# Prints one line per target (same, differs, changed, missing or failed) and writes a Markdown
+# table to REPORT (default: stdout only); exits 1 unless every target is the same, 2 on bad
+# arguments or a target without provenance.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 work="" jobs=2 report="" profile=full
@@ -47,12 +48,15 @@ import json, os, re, sys
 for target in sys.argv[1:]:
     try:
         provenance = json.load(open(target))["provenance"]
+        inputs = [(entry["path"], entry["sha256"]) for entry in provenance["inputs"]]
+        command = provenance["command_line"]
     except Exception as error:
-        sys.exit(f"verify-results: {target}: no readable provenance ({error}); expected a sublens result JSON")
-    for entry in provenance["inputs"]:
-        kind = "dataset" if re.fullmatch(r"results/p\d/[^/]+/dataset\.fits", entry["path"]) else "file"
-        print(f"{target}\t{kind}\t{entry['path']}\t{entry['sha256']}")
-    print(f"{target}\tcommand\t{provenance['command_line']}\t-")
+        sys.exit(f"verify-results: {target}: no readable provenance (missing {error}); "
+                 "expected a sublens result JSON with provenance.inputs and provenance.command_line")
+    for path, sha in inputs:
+        kind = "dataset" if re.fullmatch(r"results/p\d/[^/]+/dataset\.fits", path) else "file"
+        print(f"{target}\t{kind}\t{path}\t{sha}")
+    print(f"{target}\tcommand\t{command}\t-")
 PY
 
 datasets=$(awk -F'\t' '$2 == "dataset" {print $3}' "$plan" | sort -u)
