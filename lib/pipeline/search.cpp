@@ -585,6 +585,9 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   // four chains of a dataset share their first, SIE search).
   auto reusable = [&](const fs::path& path) -> std::optional<io::Json> {
     if (!fs::exists(path)) return std::nullopt;
+    if (options.reuse_requires_samples &&
+        !fs::exists(path.parent_path() / (name + ".samples.fits")))
+      return std::nullopt;
     const auto document = io::read_json(path.string());
     const io::Json& root = document.root;
     if (root.value("schema", "") == kResultSchema && root.contains("model") && root["model"] == model_json &&

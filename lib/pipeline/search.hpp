@@ -34,6 +34,9 @@ struct RunOptions {
   double checkpoint_seconds = 60.0;
   bool reuse_finished = true;  // a result file already present for the same inputs is kept
   std::vector<std::string> reuse_from;  // other output folders whose identical finished searches are copied
+  // A finished search is reused only with its samples file (a refine's samples draw Fig. 7;
+  // a fit's chain needs only its results and fit images, which a reuse remakes when missing).
+  bool reuse_requires_samples = false;
   // Non-empty: run the chain up to and including this search, write no smooth.json and
   // return that search's result (the DAG runs a dataset's shared first search once and the
   // four chains reuse it).

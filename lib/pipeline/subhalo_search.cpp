@@ -438,7 +438,9 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
       model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
   const SearchSampling sampling = search_sampling(settings, settings.refine_live_points);
   const std::optional<AdaptImage> adapt = adapt_image_of_result(grid_result);
-  const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, options, directory,
+  RunOptions refine_options = options;
+  refine_options.reuse_requires_samples = true;  // Fig. 7 is drawn from the refine's samples
+  const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, refine_options, directory,
                                      provenance, adapt ? &*adapt : nullptr);
 
   io::Json out = io::make_document(kRefineSchema, 1);

@@ -196,6 +196,27 @@ assert 0.8 < t["mass_bias_factor"] < 1.25, t
 assert r["search"]["model"]["mass"][-1]["name"] == "subhalo"
 assert "lens.einstein_radius" in r["search"]["posterior"] and "subhalo.m200" in r["search"]["posterior"]
 PY
+# A refine run again reuses its finished search, but only with the search's samples (Fig. 7 is
+# drawn from them): a folder holding the result JSON alone (a fresh clone of committed
+# results) reruns the search and writes them.
+samples_before=$(stat -c %Y.%i refine/refine_search.samples.fits) || fail "refine wrote no samples"
+sleep 1
+"$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
+  --threads 1 -q -o refine || fail "refine again"
+[[ "$(stat -c %Y.%i refine/refine_search.samples.fits)" == "$samples_before" ]] ||
+  fail "a refine run again did not reuse its finished search"
+mkdir -p refine_json_only && cp refine/refine_search.json refine_json_only/
+"$bin/refine" sub.fits grid/grid.json --truth truth.json --live-points 40 --slices 5 --sampler-method slice \
+  --threads 1 -q -o refine_json_only || fail "refine over a result JSON without its samples"
+[[ -f refine_json_only/refine_search.samples.fits ]] ||
+  fail "a refine search without its samples was reused: no samples for Fig. 7"
+"$py" - <<'PY' || fail "the rerun search differs from the first run (same inputs and seed)"
+import json
+a, b = (json.load(open(f"{d}/refine_search.json")) for d in ("refine", "refine_json_only"))
+for r in (a, b):
+    r.pop("provenance"), r.pop("wall_s")
+assert a == b
+PY
 # --from-cell K: the refine starts from cell K's best subhalo, not the grid's maximum; from a
 # cell next to the detection its position prior (sd 0.5") still reaches the true subhalo.
 from_cell=$("$py" -c '
