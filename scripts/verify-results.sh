@@ -10,7 +10,8 @@
 # the datasets are made again by the DAG (make PROFILE=PROFILE RESULTS=WORK/results, full by
 # default: galaxy, kappa-map, mge-fit, simulate; a dataset is the same dataset when its content
 # is, whatever its header's provenance), every other input is copied from git and must have
-# the sha256 the target recorded, and the command line is run as recorded. The new file is
+# the sha256 the target recorded, and the command line is run as recorded, by this checkout's
+# tool of the same name. The new file is
 # compared with the committed one by bin/compare within experiments/verify-tolerances.json
 # (provenance, paths and wall times ignored). Inputs that git does not hold (a pixelised
 # fit's adapt image, samples) are not made: such a target reports what it lacks. A collect
@@ -56,7 +57,10 @@ for target in sys.argv[1:]:
     for path, sha in inputs:
         kind = "dataset" if re.fullmatch(r"results/p\d/[^/]+/dataset\.fits", path) else "file"
         print(f"{target}\t{kind}\t{path}\t{sha}")
-    print(f"{target}\tcommand\t{command}\t-")
+    # The checkout's own tool, whatever binary path the command line recorded (a run made by
+    # binaries kept outside the tree names them by absolute path).
+    program, _, arguments = command.partition(" ")
+    print(f"{target}\tcommand\tbin/{os.path.basename(program)} {arguments}\t-")
 PY
 
 datasets=$(awk -F'\t' '$2 == "dataset" {print $3}' "$plan" | sort -u)

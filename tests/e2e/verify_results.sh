@@ -3,9 +3,10 @@
 # its provenance (command line, inputs with their sha256) in a scratch root and diffed with the
 # committed file. On a small project (tests/reference/grid's smooth fit and an optimised 3 x 3
 # grid): the collect (its parts listed as inputs), the baseline and a cell replay to the same
-# files; a committed number changed by hand is caught
-# (exit 1, "differs"); an input changed since is refused ("changed") without running; a file
-# without provenance is one error line, exit 2.
+# files, also when the command line names a binary outside the tree (this checkout's tool of
+# that name runs); a committed number changed by hand is caught (exit 1, "differs"); an input
+# changed since is refused ("changed") without running; a file without provenance is one error
+# line, exit 2.
 set -uo pipefail
 bin="$SUBLENS_BIN"
 ref="$SUBLENS_ROOT/tests/reference/grid"
@@ -44,6 +45,20 @@ bash "$verify" -r project -w work1 -j 1 -o report1.md "$cell" > out1.txt 2>&1 ||
 grep -q "^same  *$cell" out1.txt || { cat out1.txt; fail "the replayed cell is not reported the same"; }
 grep -q "| \`$cell\` | same |" report1.md || { cat report1.md; fail "the report lacks the cell's row"; }
 [[ -f "work1/replays/1/$cell" ]] || fail "the replay did not write into its scratch root"
+
+# A result made by binaries kept outside the tree names them by absolute path: the replay runs
+# this checkout's tool of the same name.
+mkdir -p project2 && cp -a project/results project2/ && ln -sfn "$bin" project2/bin &&
+  ln -sfn "$SUBLENS_ROOT/experiments" project2/experiments
+/usr/bin/python3 - "project2/$cell" <<'PY' || fail "editing the cell's command line"
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["provenance"]["command_line"] = d["provenance"]["command_line"].replace("bin/grid-search", "/nonexistent/bin-old/grid-search", 1)
+assert d["provenance"]["command_line"].startswith("/nonexistent/")
+json.dump(d, open(sys.argv[1], "w"), indent=1)
+PY
+bash "$verify" -r project2 -w work5 -j 1 "$cell" > out5.txt 2>&1 || { cat out5.txt; fail "replay of a result made by binaries outside the tree"; }
+grep -q "^same  *$cell" out5.txt || { cat out5.txt; fail "the outside-binary result did not replay the same"; }
 
 # A committed number changed by hand: the replay differs.
 /usr/bin/python3 - "project/$cell" <<'PY' || fail "editing the cell"
