@@ -131,7 +131,7 @@ replay() {
 export -f replay
 export root work plan
 
-lines=$( (cat "$verdicts"; xargs -a "$runnable" -P "$jobs" -L1 bash -c 'replay "$1" "$2"' _) | sort -t$'\t' -k2)
+lines=$( (cat "$verdicts"; xargs -r -a "$runnable" -P "$jobs" -L1 bash -c 'replay "$1" "$2"' _) | sort -t$'\t' -k2)
 printf '%s\n' "$lines" | awk -F'\t' '{printf "%-8s %s  %s\n", $1, $2, $3}'
 if [[ -n "$report" ]]; then
   {

@@ -76,6 +76,7 @@ bash "$verify" -r project -w work3 -j 1 "$cell" > out3.txt 2>&1 && { cat out3.tx
 grep -q "^changed  *$cell  *input results/mock/fit/smooth.json changed since" out3.txt ||
   { cat out3.txt; fail "the changed input is not named"; }
 [[ -f "work3/replays/1/$cell" ]] && fail "the target was replayed from a changed input"
+[[ $(wc -l < out3.txt) -eq 1 ]] || { cat out3.txt; fail "with nothing runnable, more than the one verdict line"; }
 
 # No provenance: one error line, exit 2.
 echo '{"schema": "sublens/result"}' > project/results/mock/bare.json
