@@ -376,13 +376,17 @@ void restore_missing_fit(const std::string& name, const io::Json& found, const i
   const io::Provenance provenance = io::Provenance::from_json(io::JsonNode(found["provenance"], where, "provenance"));
   io::Json remade = found;
   write_best_fit(*evaluator, best, name, dataset, options, directory, provenance, adapt_json, remade);
-  const double recorded = found.contains("fit") ? found["fit"].value("log_likelihood", 0.0) : 0.0;
-  const double now = remade["fit"].value("log_likelihood", 0.0);
   if (!options.quiet) {
-    std::cerr << name << ": remade its missing fit file from the maximum-likelihood point (ln L " << now
-              << (std::abs(now - recorded) <= 1e-9 * std::max(1.0, std::abs(recorded))
-                      ? ", as recorded)\n"
-                      : ", recorded " + std::to_string(recorded) + ": the likelihood has changed since)\n");
+    const double now = remade["fit"].value("log_likelihood", 0.0);
+    std::cerr << name << ": remade its missing fit file from the maximum-likelihood point (ln L " << now;
+    if (!found.contains("fit")) {
+      std::cerr << "; the result recorded none)\n";
+    } else {
+      const double recorded = found["fit"].value("log_likelihood", 0.0);
+      std::cerr << (std::abs(now - recorded) <= 1e-9 * std::max(1.0, std::abs(recorded))
+                        ? ", as recorded)\n"
+                        : ", recorded " + std::to_string(recorded) + ": the likelihood has changed since)\n");
+    }
   }
 }
 

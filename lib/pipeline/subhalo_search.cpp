@@ -223,24 +223,22 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
     require_same_dataset(io::JsonNode(document), dataset);
     return document.root;
   };
-  const io::Json baseline = read_result(fs::path(directory) / "baseline.json");
+  const std::string baseline_path = (fs::path(directory) / "baseline.json").string();
+  const io::Json baseline = read_result(baseline_path);
   const double search_base_logl = baseline["max_log_likelihood"].get<double>();
   // Optimised searches (cell_search "optimise") have no evidence: Delta ln Z is then null.
   const auto evidence_of = [](const io::Json& result) {
     return result["log_evidence"].is_number() ? result["log_evidence"].get<double>() : std::nan("");
   };
   const double base_logz = evidence_of(baseline);
-  std::vector<io::Json> cell_results;
-  for (int k = 0; k < grid.cell_count(); ++k) {
-    cell_results.push_back(read_result(fs::path(directory) / "cells" / (std::to_string(k) + ".json")));
-  }
   // The parts collected are inputs too: a grid names the very baseline and cells it was made
   // from, so a replay (scripts/verify-results.sh) or a reader can check them.
   io::Provenance recorded = provenance;
-  recorded.add_input((fs::path(directory) / "baseline.json").string(),
-                     io::sha256_of_file((fs::path(directory) / "baseline.json").string()));
+  recorded.add_input(baseline_path, io::sha256_of_file(baseline_path));
+  std::vector<io::Json> cell_results;
   for (int k = 0; k < grid.cell_count(); ++k) {
     const std::string cell_path = (fs::path(directory) / "cells" / (std::to_string(k) + ".json")).string();
+    cell_results.push_back(read_result(cell_path));
     recorded.add_input(cell_path, io::sha256_of_file(cell_path));
   }
 
@@ -255,7 +253,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   io::Json base_point = max_likelihood_by_name(baseline);
   // The adapt image the baseline was fitted with, for the repolishes of the baseline and cells.
   const std::optional<AdaptImage> adapt =
-      adapt_image_of_result(io::JsonNode(baseline, (fs::path(directory) / "baseline.json").string()));
+      adapt_image_of_result(io::JsonNode(baseline, baseline_path));
   io::Json repolished = io::Json::array();
   std::vector<double> macro_logl(grid.cell_count(), std::nan(""));
   if (settings.polish_calls > 0 && settings.repolish_cells > 0) {
