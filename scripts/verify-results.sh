@@ -9,7 +9,8 @@
 # In a scratch project root per target under WORK (bin/ and experiments/ linked to ROOT's),
 # the datasets are made again by the DAG (make PROFILE=PROFILE RESULTS=WORK/results, full by
 # default: galaxy, kappa-map, mge-fit, simulate; a dataset is the same dataset when its content
-# is, whatever its header's provenance), every other input is copied from git and must have
+# is, whatever its header's provenance; so is the truth file simulate writes beside it, which a
+# refine reads), every other input is copied from git and must have
 # the sha256 the target recorded, and the command line is run as recorded, by this checkout's
 # tool of the same name. The new file is
 # compared with the committed one by bin/compare within experiments/verify-tolerances.json
@@ -55,7 +56,11 @@ for target in sys.argv[1:]:
         sys.exit(f"verify-results: {target}: no readable provenance (missing {error}); "
                  "expected a sublens result JSON with provenance.inputs and provenance.command_line")
     for path, sha in inputs:
-        kind = "dataset" if re.fullmatch(r"results/p\d/[^/]+/dataset\.fits", path) else "file"
+        # A dataset and its truth file are made again by the DAG: their header or provenance
+        # names the commit that made them, so their sha256 need not be the one recorded; the
+        # replayed output's diff with the committed one is what decides.
+        made = re.fullmatch(r"results/p\d/[^/]+/(dataset\.fits|truth\.json)", path)
+        kind = "dataset" if made else "file"
         print(f"{target}\t{kind}\t{path}\t{sha}")
     # The checkout's own tool, whatever binary path the command line recorded (a run made by
     # binaries kept outside the tree names them by absolute path).

@@ -138,6 +138,10 @@ void build_mapping(const InversionProblem& problem, const double* sx, const doub
     // power of 2, as the 4 x 4 sub-grid; to rounding otherwise), instead of a chain of
     // read-modify-writes through the accumulator's memory (bench likelihood, CPU minima of
     // 30 calls: 1.86-1.97 ms against 2.18-2.23; issue 7 item 6).
+    // Measured and not faster (2026-12-22): testing a whole image pixel's 16 sub-pixels at
+    // once against the previous cell's bisectors (8-lane, with a rounding margin that keeps
+    // the walk's answer) and skipping the walks when all are inside. 37% of the pixels pass,
+    // yet mapping went 1.62-1.65 -> 1.59-1.62 ms: a walk that stays in its cell is cheap.
     int v = 0;
     for (int i = 0; i < n; ++i) {
       int run_cell = -1, run = 0;
