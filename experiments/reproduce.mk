@@ -44,6 +44,9 @@ DATASETS_FILE ?= experiments/datasets.json
 PAPER_VALUES ?= $(abspath ../shared/paper/paper-values.json)
 REPORT ?= $(RESULTS)/report.md
 REFINE_THRESHOLD ?= 5
+# Other KMeans meshes on which a pixelised grid's maxima are evaluated again (mesh_noise.json;
+# grid-search --mesh-noise): how much its Delta L owes to the one mesh it was fitted on.
+MESH_NOISE_SEEDS ?= 50
 # Projections whose maps, MGE, light fits and datasets are made (Figs 1-3, 9); the fits,
 # grids and refines run on RUN_PROJECTIONS.
 MAP_PROJECTIONS ?= $(RUN_PROJECTIONS)
@@ -98,6 +101,7 @@ STAMP_GRID_PIXELISED := $(call stamp,grid-pixelised,GRID_PIXELISED_OPTIONS)
 STAMP_COLLECT := $(call stamp,collect,GRID_COLLECT_OPTIONS)
 STAMP_COLLECT_PIXELISED := $(call stamp,collect-pixelised,GRID_PIXELISED_COLLECT_OPTIONS)
 STAMP_REFINE := $(call stamp,refine,REFINE_OPTIONS REFINE_THRESHOLD SEED THREADS)
+STAMP_MESH_NOISE := $(call stamp,mesh-noise,MESH_NOISE_SEEDS)
 # The shared first search depends on that search alone (and the pipeline's likelihood), not on
 # the rest of the eBPL pipeline file, so an edit of the eBPL mass search reruns only its chain.
 FIRST_SEARCH_SETTINGS := $(shell $(PYTHON) -c 'import json, sys; p = json.load(open(sys.argv[1])); \
@@ -242,6 +246,13 @@ $(5)/fig7_corner.png: $(5)/refine.json $(R)/$(1)/$(2)/truth.json tools/plot/fig7
 	fi
 	mv -f $$(TMP) $$@
 endef
+# A pixelised grid's Delta L on other brightness meshes (no refit): $(1) projection, $(2)
+# dataset, $(3) the fit folder.
+define mesh_noise_rule
+$(3)/mesh_noise.json: $(3)/grid.json $(STAMP_MESH_NOISE) $(call T,grid-search)
+	$$(RUN) bin/grid-search $(R)/$(1)/$(2)/dataset.fits $(3)/smooth.json --mesh-noise $(MESH_NOISE_SEEDS) \
+	  $$(call grid_options,pixelised) $(COMMON) -o $(3)
+endef
 fit_folder = $(R)/$(1)/$(2)/$(3)
 # The fits of a dataset: RUN_FITS, or RUN_FITS_<dataset> when the profile sets it.
 # decomposed-pixelised brings decomposed-parametric, whose smooth.json gives it its mass priors.
@@ -253,6 +264,8 @@ $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(if $(filter %-pixel
   $(eval $(call pixelised_source_rule,$(p),$(d))))))
 $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),\
   $(eval $(call fit_rule,$(p),$(d),$(word 1,$(subst -, ,$(f))),$(word 2,$(subst -, ,$(f))),$(call fit_folder,$(p),$(d),$(f)))))))
+$(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(filter %-pixelised,$(call fits_of,$(d))),\
+  $(eval $(call mesh_noise_rule,$(p),$(d),$(call fit_folder,$(p),$(d),$(f)))))))
 
 # ---- figures of the galaxy and datasets (paper Figs 1-4, 9) ------------------------------
 FIRST_PROJECTION := $(firstword $(MAP_PROJECTIONS))
@@ -285,12 +298,13 @@ $(R)/figures/fig9_light_fits.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/light
 # ---- claims, report, timings --------------------------------------------------------------
 FIT_FOLDERS := $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(call fit_folder,$(p),$(d),$(f)))))
 ALL_REFINES := $(FIT_FOLDERS:%=%/refine.json)
+ALL_MESH_NOISE := $(foreach f,$(filter %-pixelised,$(FIT_FOLDERS)),$(f)/mesh_noise.json)
 FIT_FIGURES := $(foreach f,$(FIT_FOLDERS),$(f)/fig5_residuals.png $(f)/fig6_delta_l.png $(f)/fig7_corner.png)
 GALAXY_FIGURES := $(addprefix $(R)/figures/,fig1_kappa_profiles.png fig2_mge_contours.png fig3_maps.png \
                     fig4_flowchart.png fig9_light_fits.png)
 
 # compare --claims reads RESULTS/<pN>/<dataset>/<model>-<source>/{grid,refine}.json.
-$(R)/claims.json: $(ALL_REFINES) $(PAPER_VALUES) $(call T,compare)
+$(R)/claims.json: $(ALL_REFINES) $(ALL_MESH_NOISE) $(PAPER_VALUES) $(call T,compare)
 	$(RUN) bin/compare --claims $(R) $(PAPER_VALUES) -q -o $(R)/.tmp.claims
 	mv -f $(R)/.tmp.claims.md $(R)/claims.md
 	mv -f $(R)/.tmp.claims.tex $(R)/claims.tex

@@ -62,6 +62,18 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
   for (std::size_t i = 0; i < cells.size(); ++i) {
     ours.cell_delta_logl.push_back(cells.at(i).at("delta_log_likelihood").number());
   }
+  const fs::path noise_path = folder / "mesh_noise.json";
+  if (fs::exists(noise_path)) {
+    const auto noise_document = io::read_json(noise_path.string());
+    io::require_schema(noise_document, "sublens/mesh-noise", 1);
+    const io::JsonNode other = io::JsonNode(noise_document).at("max").at("grid_max_other_meshes");
+    ours.meshes = static_cast<int>(other.at("meshes").integer());
+    if (ours.meshes > 0) {
+      ours.mesh_mean = other.at("mean").number();
+      ours.mesh_sd = other.at("sd").number();
+      ours.mesh_fraction_above_5 = other.at("fraction_above_5").number();
+    }
+  }
   const fs::path refine_path = folder / "refine.json";
   if (fs::exists(refine_path)) {
     const auto refine_document = io::read_json(refine_path.string());
@@ -128,6 +140,10 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       // On data with no subhalo a detection is a false positive (the paper's word for it).
       our["verdict"] = dataset == "smooth" && ours.verdict == "detection" ? std::string("false positive") : ours.verdict;
       if (ours.refine_stale) our["refine_stale"] = true;
+      if (ours.meshes > 0) {
+        our["max_dL_other_meshes"] = {{"meshes", ours.meshes}, {"mean", ours.mesh_mean}, {"sd", ours.mesh_sd},
+                                      {"fraction_above_5", ours.mesh_fraction_above_5}};
+      }
       if (ours.refined) {
         our["refine_log10_m200"] = {ours.log10_m200_median, ours.log10_m200_hi68 - ours.log10_m200_median,
                                     ours.log10_m200_median - ours.log10_m200_lo68};
@@ -143,7 +159,16 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
 
   const io::JsonNode claim_texts = paper.at("claims");
   auto text_of = [&](int k) { return k < static_cast<int>(claim_texts.size()) ? claim_texts.at(k).string() : ""; };
-  auto dl = [](const OurResult& r) { return r.present ? fmt(r.max_delta_logl) : std::string("n/a"); };
+  // A pixelised grid's max dL carries its spread over other meshes when that was measured.
+  auto dl = [](const OurResult& r) {
+    if (!r.present) return std::string("n/a");
+    std::string out = fmt(r.max_delta_logl);
+    if (r.meshes > 0) {
+      out += " (on " + std::to_string(r.meshes) + " other meshes " + fmt(r.mesh_mean) + " +- " + fmt(r.mesh_sd) +
+             ", above 5 on " + fmt(100 * r.mesh_fraction_above_5, 0) + "%)";
+    }
+    return out;
+  };
   // ", refined 2.43\" from the truth": said where the refined subhalo is not the injected one.
   auto elsewhere = [](const OurResult& r) {
     return r.truth_distance && !r.found_injected()
@@ -278,7 +303,12 @@ std::string ClaimsReport::markdown() const {
         << row["projection"].get<int>() << " | " << row["dataset"].get<std::string>() << " | " << paper_dl
         << " | " << paper.value("verdict", "-") << " | ";
     if (ours["present"].get<bool>()) {
-      out << fmt(ours["max_dL"].get<double>()) << " | (" << ours["cell"][0].get<int>() << ", "
+      out << fmt(ours["max_dL"].get<double>());
+      if (ours.contains("max_dL_other_meshes")) {
+        const auto& noise = ours["max_dL_other_meshes"];
+        out << " (other meshes " << fmt(noise["mean"].get<double>()) << " +- " << fmt(noise["sd"].get<double>()) << ")";
+      }
+      out << " | (" << ours["cell"][0].get<int>() << ", "
           << ours["cell"][1].get<int>() << ") | " << ours["verdict"].get<std::string>() << " | ";
       if (ours.contains("refine_log10_m200")) {
         const auto& m = ours["refine_log10_m200"];

@@ -34,6 +34,10 @@ struct OurResult {
   // injected one recovered (found_injected).
   std::optional<double> truth_distance;
   double cell_size = 0;
+  // A pixelised grid's max Delta L on other KMeans meshes (mesh_noise.json, when made): over
+  // `meshes` meshes its mean and sd and the fraction above 5.
+  int meshes = 0;
+  double mesh_mean = 0, mesh_sd = 0, mesh_fraction_above_5 = 0;
   bool found_injected() const { return truth_distance && *truth_distance <= cell_size; }
 };
 

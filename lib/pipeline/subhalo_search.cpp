@@ -410,6 +410,179 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   return out;
 }
 
+io::Json grid_mesh_noise(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+                         const std::string& directory, int seeds, const io::Provenance& provenance,
+                         const std::function<void(const std::string&)>& progress) {
+  const GridSpec& grid = settings.grid;
+  const auto read = [&](const fs::path& path, const char* schema, int version, const char* what) {
+    if (!fs::exists(path)) {
+      throw core::InputError(core::Location{path.string(), {}}, std::string("the grid's ") + what + " is missing", {},
+                             "a collected grid (--baseline, every --cell, then --collect)");
+    }
+    const auto document = io::read_json(path.string());
+    io::require_schema(document, schema, version);
+    require_same_dataset(io::JsonNode(document), dataset);
+    return document.root;
+  };
+  const std::string grid_path = (fs::path(directory) / "grid.json").string();
+  const std::string baseline_path = (fs::path(directory) / "baseline.json").string();
+  const io::Json collected = read(grid_path, kGridSchema, 1, "grid.json");
+  const io::Json baseline = read(baseline_path, kResultSchema, kResultVersion, "baseline");
+  if (seeds < 1) {
+    throw core::InputError(core::Location{"", "--mesh-noise"}, "the mesh noise needs at least one other mesh",
+                           std::to_string(seeds), ">= 1 seeds");
+  }
+  const int count = grid.cell_count();
+  if (static_cast<int>(collected["cells"].size()) != count) {
+    throw DataError(core::Location{grid_path, "cells"}, "the grid has another number of cells than asked",
+                    std::to_string(collected["cells"].size()), std::to_string(count) + " (--cells-per-side)");
+  }
+  const io::Json& source = baseline["model"]["source"];
+  if (source_type_of(baseline["model"]) != "pixelised" || source.value("mesh", "") != "brightness") {
+    throw DataError(core::Location{baseline_path, "model.source"},
+                    "the mesh noise re-seeds a brightness (KMeans) mesh; this source has none",
+                    source.is_object() ? source.value("type", "") + " " + source.value("mesh", "") : "none",
+                    "a pixelised source with \"mesh\": \"brightness\"");
+  }
+  const std::optional<AdaptImage> adapt = adapt_image_of_result(io::JsonNode(baseline, baseline_path));
+  if (!adapt) {
+    throw DataError(core::Location{baseline_path, "adapt_image"}, "the baseline records no adapt image", {},
+                    "the adapt image its brightness mesh was built from");
+  }
+
+  // The points collect_grid kept: the baseline's maximum over its search and repolishes (the
+  // first strictly larger, as there), each cell's own maximum unless its repolish from the
+  // baseline was kept.
+  io::Json base_point = max_likelihood_by_name(baseline);
+  double base_recorded = baseline["max_log_likelihood"].get<double>();
+  for (const io::Json& repolish : collected["baseline"]["repolished"]) {
+    if (repolish["max_log_likelihood"].get<double>() > base_recorded) {
+      base_recorded = repolish["max_log_likelihood"].get<double>();
+      base_point = repolish["max_likelihood"];
+    }
+  }
+  if (base_recorded != collected["baseline"]["max_log_likelihood"].get<double>()) {
+    throw DataError(core::Location{grid_path, "baseline.max_log_likelihood"},
+                    "the grid's baseline maximum is none of its baseline's and repolishes' maxima",
+                    core::to_string_exact(collected["baseline"]["max_log_likelihood"].get<double>()),
+                    core::to_string_exact(base_recorded));
+  }
+  std::vector<io::Json> cell_points;
+  std::vector<double> cell_recorded;
+  io::Json cell_model;
+  for (int k = 0; k < count; ++k) {
+    const io::Json& entry = collected["cells"][k];
+    const io::Json cell = read(fs::path(directory) / "cells" / (std::to_string(k) + ".json"), kResultSchema,
+                               kResultVersion, ("cell " + std::to_string(k)).c_str());
+    if (k == 0) cell_model = cell["model"];
+    const bool from_baseline = entry.contains("from_baseline") && entry["from_baseline"].value("kept", false);
+    cell_points.push_back(from_baseline ? entry["from_baseline"]["max_likelihood"] : max_likelihood_by_name(cell));
+    cell_recorded.push_back(entry["max_log_likelihood"].get<double>());
+  }
+
+  // One baseline and one cell evaluator a mesh: the cells' models differ only in their
+  // subhalo's prior box, which the evaluation at a point does not read.
+  const std::int64_t own_seed = source.value("kmeans_seed", std::int64_t{0});
+  const auto evaluate = [&](std::int64_t seed, std::vector<double>& cells) {
+    const io::Json keys = {{"kmeans_seed", seed}};
+    const std::string tag = " (kmeans seed " + std::to_string(seed) + ")";
+    cells = log_likelihoods_at("mesh noise: cells" + tag, with_source_keys(cell_model, keys), cell_points,
+                               base.likelihood, dataset, &*adapt);
+    return log_likelihoods_at("mesh noise: baseline" + tag, with_source_keys(baseline["model"], keys),
+                              {base_point}, base.likelihood, dataset, &*adapt)[0];
+  };
+  std::vector<double> own_cells;
+  const double own_base = evaluate(own_seed, own_cells);
+  double own_difference = std::abs(own_base - base_recorded);
+  for (int k = 0; k < count; ++k) own_difference = std::max(own_difference, std::abs(own_cells[k] - cell_recorded[k]));
+  if (progress) {
+    progress("mesh noise: the grid's own mesh gives back its maxima to " + core::to_string_exact(own_difference));
+  }
+
+  const int recorded_max_cell = collected["max"]["cell"].get<int>();
+  std::vector<std::vector<double>> delta(count);  // [cell][seed], NaN where a mesh rejected a point
+  std::vector<double> base_values, max_delta;
+  io::Json per_seed = io::Json::array();
+  for (int s = 1; s <= seeds; ++s) {
+    const std::int64_t seed = own_seed + s;
+    std::vector<double> cells;
+    const double base_value = evaluate(seed, cells);
+    double best = -std::numeric_limits<double>::infinity();
+    int best_cell = -1;
+    io::Json row = io::Json::array();
+    for (int k = 0; k < count; ++k) {
+      const double d = std::isfinite(base_value) && std::isfinite(cells[k]) ? cells[k] - base_value : std::nan("");
+      delta[k].push_back(d);
+      row.push_back(std::isfinite(d) ? io::Json(d) : io::Json());
+      if (std::isfinite(d) && d > best) best = d, best_cell = k;
+    }
+    if (std::isfinite(base_value)) base_values.push_back(base_value);
+    if (best_cell >= 0) max_delta.push_back(best);
+    per_seed.push_back({{"kmeans_seed", seed},
+                        {"baseline_log_likelihood", std::isfinite(base_value) ? io::Json(base_value) : io::Json()},
+                        {"delta_log_likelihood", row},
+                        {"max_delta_log_likelihood", best_cell >= 0 ? io::Json(best) : io::Json()},
+                        {"max_cell", best_cell}});
+    if (progress) {
+      progress("mesh noise: seed " + std::to_string(s) + " of " + std::to_string(seeds) + ": max Delta L " +
+               (best_cell >= 0 ? core::to_string_exact(best) : std::string("none")) + " in cell " +
+               std::to_string(best_cell));
+    }
+  }
+
+  // Mean, sd (n - 1) and how many of the values exceed each threshold.
+  const auto summary = [](const std::vector<double>& all) {
+    std::vector<double> v;
+    for (double x : all)
+      if (std::isfinite(x)) v.push_back(x);
+    io::Json out = {{"meshes", v.size()}, {"rejected", all.size() - v.size()}};
+    if (v.empty()) return out;
+    double mean = 0;
+    for (double x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    out["mean"] = mean;
+    out["sd"] = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+    out["min"] = *std::min_element(v.begin(), v.end());
+    out["max"] = *std::max_element(v.begin(), v.end());
+    for (const double threshold : {5.0, 10.0}) {
+      const auto above = std::count_if(v.begin(), v.end(), [&](double x) { return x > threshold; });
+      out["fraction_above_" + std::to_string(static_cast<int>(threshold))] =
+          static_cast<double>(above) / static_cast<double>(v.size());
+    }
+    return out;
+  };
+  io::Json cells = io::Json::array();
+  for (int k = 0; k < count; ++k) {
+    io::Json entry = summary(delta[k]);
+    entry["index"] = k;
+    entry["own_mesh_delta_log_likelihood"] = own_cells[k] - own_base;
+    cells.push_back(entry);
+  }
+
+  io::Json out = io::make_document("sublens/mesh-noise", 1);
+  out["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
+  out["grid"] = grid_path;
+  out["adapt_image"] = adapt->to_json();
+  out["own_kmeans_seed"] = own_seed;
+  out["seeds"] = seeds;
+  out["own_mesh_max_abs_difference"] = own_difference;
+  out["baseline"] = {{"own_mesh_log_likelihood", own_base}, {"other_meshes", summary(base_values)}};
+  out["max"] = {{"recorded_delta_log_likelihood", collected["max"]["delta_log_likelihood"]},
+                {"recorded_cell", recorded_max_cell},
+                {"recorded_cell_other_meshes", summary(delta[recorded_max_cell])},
+                {"grid_max_other_meshes", summary(max_delta)}};
+  out["cells"] = cells;
+  out["per_seed"] = per_seed;
+  io::Provenance recorded = provenance;
+  recorded.add_input(grid_path, io::sha256_of_file(grid_path));
+  recorded.add_input(baseline_path, io::sha256_of_file(baseline_path));
+  out["provenance"] = recorded.to_json();
+  io::write_json((fs::path(directory) / "mesh_noise.json").string(), out);
+  return out;
+}
+
 io::JsonNode refine_start_cell(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings) {
   if (settings.refine_from_cell < 0) return grid_result.at("max");
   const io::JsonNode cells = grid_result.at("cells");

@@ -11,6 +11,7 @@
 // Delta L measures what a second subhalo adds beyond the first.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -123,6 +124,21 @@ io::Json run_cell(const GridBase& base, int cell, const SubhaloSearchSettings& s
 // "subhalo.log10_m200" for the grid's subhalo whatever its model name ("subhalo_name").
 io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                       const std::string& directory, const io::Provenance& provenance);
+
+// The mesh noise of a collected pixelised grid (paper §4.1: the Voronoi source pixels make
+// the likelihood rough in the mass parameters; Etherington et al. 2022 measure that noise by
+// re-evaluating a fit with other KMeans seeds). The grid's baseline maximum and every cell's
+// maximum (as collect_grid chose them) are evaluated again on `seeds` other brightness meshes
+// (the source's kmeans_seed + 1 .. + seeds; same adapt image, regularisation and points, no
+// refit) and on the grid's own mesh, which must give back the collected maxima (recorded as
+// "own_mesh_max_abs_difference"). Writes DIR/mesh_noise.json: per seed the baseline ln L and
+// every cell's Delta L, per cell their mean and sd, and per seed the grid's max Delta L, with
+// the fraction of meshes on which it exceeds 5 and 10 (the paper's thresholds). DataError when
+// the grid's source has no brightness mesh (nothing to re-seed). `progress` (may be empty)
+// hears one line per seed.
+io::Json grid_mesh_noise(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
+                         const std::string& directory, int seeds, const io::Provenance& provenance,
+                         const std::function<void(const std::string&)>& progress = {});
 
 // The grid entry the refine starts from: the grid's "max", or cells[refine_from_cell]
 // (InputError naming the grid file when there is no such cell).

@@ -36,6 +36,13 @@ assert abs(best["best"]["x"] - x) < 0.2 and abs(best["best"]["y"] - y) < 0.2, be
 left = [c["delta_log_likelihood"] for c in g["cells"] if c["column"] == 0]
 assert max(left) < 0.1 * best["delta_log_likelihood"], left
 PY
+# The mesh noise re-seeds a pixelised source's KMeans mesh: a parametric grid is refused with one
+# line naming the baseline's source, and nothing is written (the pixelised case:
+# grid_mesh_noise.sh).
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --mesh-noise 2 -o grid 2> noise.err &&
+  fail "--mesh-noise on a parametric grid succeeded"
+grep -q "grid/baseline.json.*model.source.*brightness" noise.err || { cat noise.err; fail "unclear --mesh-noise refusal"; }
+[[ -e grid/mesh_noise.json ]] && fail "a refused --mesh-noise wrote mesh_noise.json"
 # Collecting with a polish budget polishes the baseline again from the best cells' macro models
 # (the subhalo dropped): never below the baseline search's maximum, and a real subhalo's gain
 # survives it (the macro model alone cannot reach the cell's maximum).

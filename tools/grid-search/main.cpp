@@ -1,7 +1,9 @@
 // grid-search: the subhalo grid search of paper §3.2.4. With no mode flag it runs the
 // baseline, every cell and the collection in one process; --baseline, --cell K and --collect
 // run one part each, so Make or a cluster runs the cells in parallel. Writes into -o DIR:
-// baseline.json, cells/<k>.json (+ samples and fit images), grid.json and grid.fits.
+// baseline.json, cells/<k>.json (+ samples and fit images), grid.json and grid.fits;
+// --mesh-noise N then re-evaluates a pixelised grid's maxima on N other KMeans meshes
+// (mesh_noise.json).
 // --with-subhalo REFINE.json runs the second-subhalo search (paper §5.2.2): the first subhalo
 // stays in the model (and in the baseline) with its priors passed from the refine posterior.
 // Every input is checked before anything is written.
@@ -21,7 +23,7 @@ int main(int argc, char** argv) {
   std::string dataset_path, smooth_path, with_subhalo;
   pipeline::SubhaloSearchSettings settings;
   pipeline::RunOptions options;
-  int cell = -1;
+  int cell = -1, mesh_noise = 0;
   bool baseline_only = false, collect_only = false;
   auto& app = tool.app();
   app.add_option("DATASET", dataset_path, "dataset FITS")->required();
@@ -29,6 +31,8 @@ int main(int argc, char** argv) {
   app.add_option("--cell", cell, "run only this cell (k = row * n + column, row 0 at the bottom)");
   app.add_flag("--baseline", baseline_only, "run only the no-subhalo baseline refit");
   app.add_flag("--collect", collect_only, "only assemble grid.json and grid.fits from finished parts");
+  app.add_option("--mesh-noise", mesh_noise, "after --collect, a pixelised grid only: evaluate the baseline's and every cell's maximum again on this many other KMeans brightness meshes (no refit) and write mesh_noise.json: how much Delta L depends on the mesh")
+      ->check(CLI::PositiveNumber);
   app.add_option("--cells-per-side", settings.grid.cells_per_side, "grid cells per side (1 to 50)")->capture_default_str();
   app.add_option("--half-extent", settings.grid.half_extent, "grid half-size [arcsec]; the cells must lie inside the image")->capture_default_str();
   app.add_option("--live-points", settings.cell_live_points, "live points per cell")->check(CLI::Range(2, 100000))->capture_default_str();
@@ -60,8 +64,9 @@ int main(int argc, char** argv) {
     options.threads = tool.common().threads;
     options.quiet = tool.common().quiet;
     options.min_live_points = 2;
-    if ((cell >= 0) + baseline_only + collect_only > 1) {
-      throw core::InputError(core::Location{"", "--cell"}, "give at most one of --cell, --baseline, --collect");
+    if ((cell >= 0) + baseline_only + collect_only + (mesh_noise > 0) > 1) {
+      throw core::InputError(core::Location{"", "--cell"},
+                             "give at most one of --cell, --baseline, --collect, --mesh-noise");
     }
     io::InputFile dataset_file(dataset_path);
     tool.record_input(dataset_path, dataset_file.local_path());
@@ -95,6 +100,18 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(directory);
     if (baseline_only) {
       pipeline::run_baseline(base, settings, ref, options, directory, tool.provenance());
+      return;
+    }
+    if (mesh_noise > 0) {
+      const io::Json noise = pipeline::grid_mesh_noise(base, settings, ref, directory, mesh_noise, tool.provenance(),
+                                                       [&](const std::string& line) { tool.progress(line); });
+      const io::Json& other = noise["max"]["grid_max_other_meshes"];
+      tool.progress("grid max Delta L " +
+                    core::to_string_exact(noise["max"]["recorded_delta_log_likelihood"].get<double>()) +
+                    "; on " + std::to_string(other.value("meshes", 0)) + " other meshes " +
+                    (other.contains("mean") ? core::to_string_exact(other["mean"].get<double>()) + " +- " +
+                                                  core::to_string_exact(other["sd"].get<double>())
+                                            : std::string("none evaluated")));
       return;
     }
     if (cell >= 0) {
