@@ -412,6 +412,45 @@ def cell_repolish_section(args, lines):
               "| --- | --- | --- | --- | --- | ---: | --- | ---: |"] + rows + [""]
 
 
+def mesh_noise_section(args, lines):
+    """Each pixelised grid's Delta lnL on other KMeans meshes (RESULTS/P/D/F/mesh_noise.json,
+    grid-search --mesh-noise): the grid's baseline and cell maxima evaluated again, no refit, on
+    meshes built from the same adapt image with other seeds. The paper (Sec. 4.1) notes that the
+    Voronoi source pixels make a pixelised fit's likelihood rough in the mass parameters; this
+    measures how much of a grid's Delta lnL belongs to the one mesh it was fitted on."""
+    rows = []
+    for projection, dataset, fit in args.runs:
+        path = os.path.join(args.results, projection, dataset, fit, "mesh_noise.json")
+        if not os.path.exists(path):
+            continue
+        noise = load_json(path)
+        best = get(noise, path, ["max"])
+        other = best["grid_max_other_meshes"]
+        cell = best["recorded_cell_other_meshes"]
+        if not other.get("meshes"):
+            continue
+        base_other = noise["baseline"]["other_meshes"].get("mean")
+        shift = None if base_other is None else base_other - noise["baseline"]["own_mesh_log_likelihood"]
+        rows.append(f"| {projection}/{dataset}/{fit} | {fmt(best['recorded_delta_log_likelihood'], 1)} "
+                    f"(cell {best['recorded_cell']}) | {other['meshes']} | {fmt(other['mean'], 1)} ± {fmt(other['sd'], 1)} "
+                    f"| {fmt(other['min'], 1)} – {fmt(other['max'], 1)} | {fmt(100 * other['fraction_above_5'], 0)}% "
+                    f"| {fmt(100 * other['fraction_above_10'], 0)}% | {fmt(cell.get('mean'), 1)} ± {fmt(cell.get('sd'), 1)} "
+                    f"| {fmt(shift, 1)} |")
+    if not rows:
+        return
+    lines += ["### 4.6 How much of Δ lnL belongs to the mesh", "",
+              "A pixelised grid's baseline and cells share one brightness mesh: the KMeans centres of the smooth "
+              "fit's adapt image, traced to the source plane. The paper notes (§4.1) that the Voronoi source "
+              "pixels make the likelihood rough in the mass parameters. `grid-search --mesh-noise` evaluates the "
+              "grid's baseline maximum and every cell's maximum again on other meshes, built from the same adapt "
+              "image with other KMeans seeds. Nothing is refitted. On each mesh the grid's maximum ΔlnL is the "
+              "best cell's gain over the baseline on that mesh. The grid's own mesh gives back every collected "
+              "maximum, which checks the evaluation. The last column is the baseline's mean ln L change on the "
+              "other meshes: how much the fit is tuned to its own mesh.", "",
+              "| run | grid max Δ lnL, own mesh (cell) | other meshes | max Δ lnL there: mean ± sd | min – max | above 5 | above 10 | that cell's Δ lnL there | baseline ln L there − own |",
+              "| --- | --- | ---: | --- | --- | ---: | ---: | --- | ---: |"] + rows + [""]
+
+
 def differences_section(args, paper, lines):
     simulation = get(paper, args.paper_values, ["simulation"])
     settings = dict(profile_settings(args.profile_file))
@@ -521,6 +560,7 @@ def main():
     results_section(args, paper, lines)
     stellar_mge_section(args, lines)
     cell_repolish_section(args, lines)
+    mesh_noise_section(args, lines)
     differences_section(args, paper, lines)
     lines += ["## 6. Timings", ""]
     timings = read_text(args.timings or os.path.join(args.results, "timings.md")).splitlines()
