@@ -195,6 +195,19 @@ io::Json log10_mass_summary(const io::Json& m200) {
 }
 
 namespace {
+// A part of a grid (a baseline, cell or grid.json) of the given schema, for this dataset;
+// InputError naming the file and what to run when it is missing.
+io::Json read_grid_part(const fs::path& path, const char* schema, int version, const DatasetRef& dataset,
+                        const std::string& expected) {
+  if (!fs::exists(path)) {
+    throw core::InputError(core::Location{path.string(), {}}, "a grid search result is missing", {}, expected);
+  }
+  const auto document = io::read_json(path.string());
+  io::require_schema(document, schema, version);
+  require_same_dataset(io::JsonNode(document), dataset);
+  return document.root;
+}
+
 // The posterior of the search's subhalo `name`, under the generic keys "subhalo.*".
 io::Json subhalo_summary(const io::Json& result, const std::string& name) {
   const io::Json& posterior = result["posterior"];
@@ -214,14 +227,8 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   const GridSpec& grid = settings.grid;
   const std::string& name = base.subhalo_name;
   const auto read_result = [&](const fs::path& path) {
-    if (!fs::exists(path)) {
-      throw core::InputError(core::Location{path.string(), {}}, "a grid search result is missing", {},
-                             "run the baseline and every cell first (--baseline, --cell K)");
-    }
-    const auto document = io::read_json(path.string());
-    io::require_schema(document, kResultSchema, kResultVersion);
-    require_same_dataset(io::JsonNode(document), dataset);
-    return document.root;
+    return read_grid_part(path, kResultSchema, kResultVersion, dataset,
+                          "run the baseline and every cell first (--baseline, --cell K)");
   };
   const std::string baseline_path = (fs::path(directory) / "baseline.json").string();
   const io::Json baseline = read_result(baseline_path);
@@ -414,20 +421,13 @@ io::Json grid_mesh_noise(const GridBase& base, const SubhaloSearchSettings& sett
                          const std::string& directory, int seeds, const io::Provenance& provenance,
                          const std::function<void(const std::string&)>& progress) {
   const GridSpec& grid = settings.grid;
-  const auto read = [&](const fs::path& path, const char* schema, int version, const char* what) {
-    if (!fs::exists(path)) {
-      throw core::InputError(core::Location{path.string(), {}}, std::string("the grid's ") + what + " is missing", {},
-                             "a collected grid (--baseline, every --cell, then --collect)");
-    }
-    const auto document = io::read_json(path.string());
-    io::require_schema(document, schema, version);
-    require_same_dataset(io::JsonNode(document), dataset);
-    return document.root;
+  const auto read = [&](const fs::path& path, const char* schema, int version) {
+    return read_grid_part(path, schema, version, dataset, "a collected grid (--baseline, every --cell, then --collect)");
   };
   const std::string grid_path = (fs::path(directory) / "grid.json").string();
   const std::string baseline_path = (fs::path(directory) / "baseline.json").string();
-  const io::Json collected = read(grid_path, kGridSchema, 1, "grid.json");
-  const io::Json baseline = read(baseline_path, kResultSchema, kResultVersion, "baseline");
+  const io::Json collected = read(grid_path, kGridSchema, 1);
+  const io::Json baseline = read(baseline_path, kResultSchema, kResultVersion);
   if (seeds < 1) {
     throw core::InputError(core::Location{"", "--mesh-noise"}, "the mesh noise needs at least one other mesh",
                            std::to_string(seeds), ">= 1 seeds");
@@ -473,7 +473,7 @@ io::Json grid_mesh_noise(const GridBase& base, const SubhaloSearchSettings& sett
   for (int k = 0; k < count; ++k) {
     const io::Json& entry = collected["cells"][k];
     const io::Json cell = read(fs::path(directory) / "cells" / (std::to_string(k) + ".json"), kResultSchema,
-                               kResultVersion, ("cell " + std::to_string(k)).c_str());
+                               kResultVersion);
     if (k == 0) cell_model = cell["model"];
     const bool from_baseline = entry.contains("from_baseline") && entry["from_baseline"].value("kept", false);
     cell_points.push_back(from_baseline ? entry["from_baseline"]["max_likelihood"] : max_likelihood_by_name(cell));

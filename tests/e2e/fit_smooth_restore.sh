@@ -4,17 +4,14 @@
 # maximum-likelihood point under its own provenance, byte for byte, so the next search's
 # adapt image (the previous search's model image) has the checksum its result recorded and
 # that search is reused too instead of rerun. A short pixelised chain of
-# scripts/injection-recovery.sh (magnification mesh, KMeans brightness mesh with adaptive
+# tests/e2e/helpers/short-pixelised-chain.sh (magnification mesh, KMeans brightness mesh with adaptive
 # regularisation on the first one's adapt image, then the eBPL + shear search on the second's):
 # both adapt-image hand-overs are exercised. ~30 s CPU.
 set -uo pipefail
 bin="$SUBLENS_BIN"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-INJECTION_CHECK=0 INJECTION_PEAK_SNR=40 INJECTION_LIVE_POINTS=10 INJECTION_MESH_LIVE_POINTS=10 \
-  INJECTION_SOURCE_PIXELS=100 INJECTION_MESH_SHAPE=10 INJECTION_SIZE=40 INJECTION_MASK_RADIUS=1.8 \
-  bash "$SUBLENS_ROOT/scripts/injection-recovery.sh" ebpl-pixelised "$PWD/chain" > chain.json 2> chain.err \
-  || { tail -5 chain.err; fail "the chain (scripts/injection-recovery.sh)"; }
+bash "$SUBLENS_ROOT/tests/e2e/helpers/short-pixelised-chain.sh" "$PWD/chain" || exit 1
 cd chain || fail "no chain folder"
 searches=$(ls fit/*.fit.fits 2>/dev/null | xargs -n1 basename | sed 's/\.fit\.fits$//')
 [[ $(wc -w <<<"$searches") -ge 3 ]] || fail "the chain wrote fewer than 3 searches: $searches"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # grid-search --mesh-noise: a collected pixelised grid's maxima evaluated again on other KMeans
-# brightness meshes. On a short pixelised chain of scripts/injection-recovery.sh (as
-# fit_smooth_restore.sh) and a 2 x 2 optimised grid: the grid's own mesh gives back every
+# brightness meshes. On the short pixelised chain of tests/e2e/helpers/short-pixelised-chain.sh
+# and a 2 x 2 optimised grid: the grid's own mesh gives back every
 # collected maximum; other seeds give other meshes (the baseline's ln L moves) and the same
 # seeds the same numbers; the summaries agree with the per-seed values. ~1 min CPU.
 set -uo pipefail
@@ -9,10 +9,7 @@ bin="$SUBLENS_BIN"
 py="${PYTHON:-/usr/bin/python3}"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-INJECTION_CHECK=0 INJECTION_PEAK_SNR=40 INJECTION_LIVE_POINTS=10 INJECTION_MESH_LIVE_POINTS=10 \
-  INJECTION_SOURCE_PIXELS=100 INJECTION_MESH_SHAPE=10 INJECTION_SIZE=40 INJECTION_MASK_RADIUS=1.8 \
-  bash "$SUBLENS_ROOT/scripts/injection-recovery.sh" ebpl-pixelised "$PWD/chain" > chain.json 2> chain.err \
-  || { tail -5 chain.err; fail "the chain (scripts/injection-recovery.sh)"; }
+bash "$SUBLENS_ROOT/tests/e2e/helpers/short-pixelised-chain.sh" "$PWD/chain" || exit 1
 cd chain || fail "no chain folder"
 grep -q '"mesh": "brightness"' fit/smooth.json || fail "the chain's fit has no brightness mesh: nothing to test"
 grid=(--cells-per-side 2 --half-extent 0.8 --cell-search optimise --polish-method bobyqa --polish-calls 60
