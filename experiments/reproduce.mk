@@ -264,7 +264,12 @@ $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(if $(filter %-pixel
   $(eval $(call pixelised_source_rule,$(p),$(d))))))
 $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),\
   $(eval $(call fit_rule,$(p),$(d),$(word 1,$(subst -, ,$(f))),$(word 2,$(subst -, ,$(f))),$(call fit_folder,$(p),$(d),$(f)))))))
-$(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(filter %-pixelised,$(call fits_of,$(d))),\
+# Only a brightness (KMeans) mesh has seeds to vary: the fits whose pipeline's last search
+# has one (not the quick profile's magnification-mesh chain).
+last_mesh = $(shell $(PYTHON) -c 'import json, sys; s = json.load(open(sys.argv[1]))["searches"][-1]; \
+  print((s.get("model", {}).get("source") or {}).get("mesh", ""))' $(PIPELINES)/pixelised-$(1).json 2>/dev/null)
+MESH_NOISE_FITS := $(foreach m,ebpl decomposed,$(if $(filter brightness,$(call last_mesh,$(m))),$(m)-pixelised))
+$(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(filter $(MESH_NOISE_FITS),$(call fits_of,$(d))),\
   $(eval $(call mesh_noise_rule,$(p),$(d),$(call fit_folder,$(p),$(d),$(f)))))))
 
 # ---- figures of the galaxy and datasets (paper Figs 1-4, 9) ------------------------------
@@ -298,7 +303,7 @@ $(R)/figures/fig9_light_fits.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/light
 # ---- claims, report, timings --------------------------------------------------------------
 FIT_FOLDERS := $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(call fit_folder,$(p),$(d),$(f)))))
 ALL_REFINES := $(FIT_FOLDERS:%=%/refine.json)
-ALL_MESH_NOISE := $(foreach f,$(filter %-pixelised,$(FIT_FOLDERS)),$(f)/mesh_noise.json)
+ALL_MESH_NOISE := $(foreach f,$(FIT_FOLDERS),$(if $(filter $(MESH_NOISE_FITS),$(notdir $(f))),$(f)/mesh_noise.json))
 FIT_FIGURES := $(foreach f,$(FIT_FOLDERS),$(f)/fig5_residuals.png $(f)/fig6_delta_l.png $(f)/fig7_corner.png)
 GALAXY_FIGURES := $(addprefix $(R)/figures/,fig1_kappa_profiles.png fig2_mge_contours.png fig3_maps.png \
                     fig4_flowchart.png fig9_light_fits.png)

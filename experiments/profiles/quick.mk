@@ -38,7 +38,6 @@ GRID_PIXELISED_OPTIONS := --surrogate-interpolation delaunay --surrogate-polish-
                           --optimise-macro-step 0.02 --optimise-polish-starts 1
 GRID_COLLECT_OPTIONS := --repolish-cells 9 --repolish-above -1e300
 GRID_PIXELISED_COLLECT_OPTIONS := --repolish-cells-from-baseline 500
-MESH_NOISE_SEEDS := 20
 REFINE_OPTIONS := --live-points 15 --dlogz 1 --sampler-method slice --slices-per-dimension 1 \
                   --polish-calls 1000 --polish-method bobyqa
 RUN_PROJECTIONS := p1
