@@ -100,6 +100,38 @@ TEST(Claims, DecisionsFollowTheStatedRules) {
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not reproduced");
 }
 
+TEST(Claims, APixelisedGridCarriesItsMeshNoise) {
+  testing::ScratchDir dir;
+  const std::string root = dir.path().string();
+  std::vector<double> plausible(25, 1.0);
+  plausible[3] = 8.1;  // our p2/smooth eBPL + pixelised
+  const std::string folder = root + "/p2/smooth/ebpl-pixelised";
+  write_grid(folder, plausible);
+  const auto paper = io::read_json(testing::shared_reference("../paper/paper-values.json"));
+  const auto c2_of = [&] { return evaluate_claims(root, io::JsonNode(paper)).claims[1]; };
+  EXPECT_EQ(c2_of().evidence.find("other meshes"), std::string::npos) << "no mesh_noise.json yet";
+  io::Json noise = io::make_document("sublens/mesh-noise", 1);
+  noise["max"] = {{"grid_max_other_meshes",
+                   {{"meshes", 50}, {"rejected", 0}, {"mean", 3.26}, {"sd", 1.5}, {"fraction_above_5", 0.12}}}};
+  io::write_json(folder + "/mesh_noise.json", noise);
+  const ClaimsReport report = evaluate_claims(root, io::JsonNode(paper));
+  // The verdict is still the grid's own (8.1 > 5), with the spread beside it.
+  EXPECT_EQ(report.claims[1].status, "not reproduced");
+  EXPECT_NE(report.claims[1].evidence.find("max dL 8.1 (on 50 other meshes 3.3 +- 1.5, above 5 on 12%)"),
+            std::string::npos)
+      << report.claims[1].evidence;
+  const io::Json* row = nullptr;
+  for (const auto& r : report.rows)
+    if (r["projection"] == 2 && r["dataset"] == "smooth" && r["model"] == "ebpl" && r["source"] == "pixelised") row = &r;
+  ASSERT_NE(row, nullptr);
+  EXPECT_DOUBLE_EQ((*row)["ours"]["max_dL_other_meshes"]["sd"].get<double>(), 1.5);
+  EXPECT_NE(report.markdown().find("| 8.1 (other meshes 3.3 +- 1.5) |"), std::string::npos) << report.markdown();
+  // Another schema is refused, not read as mesh noise.
+  noise["schema"] = "sublens/grid";
+  io::write_json(folder + "/mesh_noise.json", noise);
+  EXPECT_THROW(evaluate_claims(root, io::JsonNode(paper)), core::Error);
+}
+
 TEST(Claims, ParametricToPixelisedRatioIsTheMedianOverPairs) {
   testing::ScratchDir dir;
   const std::string root = dir.path().string();
