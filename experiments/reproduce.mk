@@ -375,7 +375,8 @@ report: $(REPORT)
 # One projection: its fits, grids, refines and figures.
 p1 p2:
 	$(MAKE) PROFILE=$(PROFILE) RUN_PROJECTIONS=$@ \
-	  $(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(foreach t,refine.json fig5_residuals.png fig6_delta_l.png fig7_corner.png,$(R)/$@/$(d)/$(f)/$(t))))
+	  $(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(foreach t,refine.json fig5_residuals.png fig6_delta_l.png fig7_corner.png \
+	    $(if $(filter $(MESH_NOISE_FITS),$(f)),mesh_noise.json),$(R)/$@/$(d)/$(f)/$(t))))
 
 # The quick run uses both cores by default (JOBS=2); the full one as many as make -j gives.
 JOBS ?= 2
