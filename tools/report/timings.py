@@ -53,7 +53,8 @@ def kind_of(command):
         script = next((w for w in words[1:] if w.endswith(".py")), "?")
         return "figure/report: " + os.path.basename(script)
     if tool == "grid-search":
-        for flag, name in (("--baseline", "baseline"), ("--cell", "cell"), ("--collect", "collect")):
+        for flag, name in (("--baseline", "baseline"), ("--cell", "cell"), ("--collect", "collect"),
+                           ("--mesh-noise", "mesh noise")):
             if flag in words:
                 return f"grid-search {name}"
     return tool
@@ -112,7 +113,7 @@ def collect(results, exclude=()):
 
 
 ORDER = ["galaxy", "kappa-map", "mge-fit", "fit-light", "simulate", "fit-smooth", "grid-search baseline",
-         "grid-search cell", "grid-search collect", "refine", "compare"]
+         "grid-search cell", "grid-search collect", "grid-search mesh noise", "refine", "compare"]
 
 
 def markdown(steps, profile):
@@ -168,7 +169,8 @@ def budget_kind(command):
             return "pixelised source stage (per dataset)"
         return f"smooth fit {option('--model')}-{option('--source')}"
     if tool == "grid-search":
-        for flag, name in (("--baseline", "baseline"), ("--cell", "cell"), ("--collect", "collect")):
+        for flag, name in (("--baseline", "baseline"), ("--cell", "cell"), ("--collect", "collect"),
+                           ("--mesh-noise", "mesh noise")):
             if flag in words:
                 return f"grid {name} {chain('/smooth.json')}"
     if tool == "refine":
@@ -199,6 +201,8 @@ def projection_markdown(steps, results, projections, datasets, fits, cells):
         counts[f"grid baseline {fit}"] = n_sets
         counts[f"grid cell {fit}"] = n_sets * cells
         counts[f"grid collect {fit}"] = n_sets
+        if fit.endswith("pixelised"):
+            counts[f"grid mesh noise {fit}"] = n_sets
         needed = 0
         for p in projections:
             for d in datasets:
