@@ -437,8 +437,12 @@ io::Json grid_mesh_noise(const GridBase& base, const SubhaloSearchSettings& sett
     throw DataError(core::Location{grid_path, "cells"}, "the grid has another number of cells than asked",
                     std::to_string(collected["cells"].size()), std::to_string(count) + " (--cells-per-side)");
   }
-  const io::Json& source = baseline["model"]["source"];
-  if (source_type_of(baseline["model"]) != "pixelised" || source.value("mesh", "") != "brightness") {
+  // (contains() first: a const json's operator[] on a missing key is undefined.)
+  const io::Json no_source;
+  const bool has_source = baseline.contains("model") && baseline["model"].is_object() &&
+                          baseline["model"].contains("source");
+  const io::Json& source = has_source ? baseline["model"]["source"] : no_source;
+  if (!source.is_object() || source_type_of(baseline["model"]) != "pixelised" || source.value("mesh", "") != "brightness") {
     throw DataError(core::Location{baseline_path, "model.source"},
                     "the mesh noise re-seeds a brightness (KMeans) mesh; this source has none",
                     source.is_object() ? source.value("type", "") + " " + source.value("mesh", "") : "none",
