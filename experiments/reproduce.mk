@@ -300,6 +300,74 @@ $(R)/figures/fig9_light_fits.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/light
 	  --label "$(PROFILE) profile" -o $(TMP)
 	mv -f $(TMP) $@
 
+# ---- the paper's multi-panel figures (Figs 5-8, 10-13, A1-A4) from the per-fit results ----
+# A fit's figures in the paper's layout: its Delta L maps with the projections as rows and the
+# datasets as columns (each row on its own colour scale; Figs 6, 11, A1, A3), its refined subhalo
+# posteriors overlaid per projection for the pixelised fits (Figs 7, 8, 12, 13) and over both
+# projections for the parametric ones (A2, A4; the datasets with a subhalo, a skipped refine
+# listed as not refined), and the smooth dataset's data, model and residuals per projection for
+# the pixelised fits (Figs 5, 10). Only the projections and datasets the profile runs appear.
+PAPER_DELTA_L_FIGURE_ebpl-pixelised := fig6
+PAPER_DELTA_L_FIGURE_decomposed-pixelised := fig11
+PAPER_DELTA_L_FIGURE_ebpl-parametric := figA1
+PAPER_DELTA_L_FIGURE_decomposed-parametric := figA3
+PAPER_CORNER_FIGURE_ebpl-pixelised_p1 := fig7
+PAPER_CORNER_FIGURE_ebpl-pixelised_p2 := fig8
+PAPER_CORNER_FIGURE_decomposed-pixelised_p1 := fig12
+PAPER_CORNER_FIGURE_decomposed-pixelised_p2 := fig13
+PAPER_CORNER_FIGURE_ebpl-parametric := figA2
+PAPER_CORNER_FIGURE_decomposed-parametric := figA4
+PAPER_RESIDUAL_FIGURE_ebpl-pixelised := fig5
+PAPER_RESIDUAL_FIGURE_decomposed-pixelised := fig10
+SMOOTH_DATASET ?= smooth
+datasets_with = $(foreach d,$(RUN_DATASETS),$(if $(filter $(1),$(call fits_of,$(d))),$(d)))
+subhalo_datasets_with = $(filter-out $(SMOOTH_DATASET),$(call datasets_with,$(1)))
+fit_title = $(subst ebpl,eBPL,$(subst -, + ,$(1))) source
+# $(1) fit, $(2) figure name
+define paper_delta_l_rule
+$(R)/figures/$(2)_delta_l_$(1).png: $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(call datasets_with,$(1)),\
+    $(R)/$(p)/$(d)/$(1)/grid.json $(R)/$(p)/$(d)/truth.json)) tools/plot/fig6_delta_l_map.py
+	@mkdir -p $$(@D)
+	$$(PY) tools/plot/fig6_delta_l_map.py $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(call datasets_with,$(1)),\
+	  --grid "$(p) $(d)=$(R)/$(p)/$(d)/$(1)/grid.json" --truth $(R)/$(p)/$(d)/truth.json)) \
+	  --columns $(words $(call datasets_with,$(1))) --colour-scale row --title "$(patsubst fig%,Fig. %,$(2)): $(call fit_title,$(1))" -o $$(TMP)
+	mv -f $$(TMP) $$@
+endef
+# $(1) fit, $(2) figure name, $(3) projections overlaid
+define paper_corner_rule
+$(R)/figures/$(2)_corner_$(1).png: $(foreach p,$(3),$(foreach d,$(call subhalo_datasets_with,$(1)),\
+    $(R)/$(p)/$(d)/$(1)/refine.json $(R)/$(p)/$(d)/truth.json)) tools/plot/fig7_subhalo_corner.py
+	@mkdir -p $$(@D)
+	$$(PY) tools/plot/fig7_subhalo_corner.py $(foreach p,$(3),$(foreach d,$(call subhalo_datasets_with,$(1)),\
+	  --refine "$(p) $(d)=$(R)/$(p)/$(d)/$(1)/refine.json" --truth $(R)/$(p)/$(d)/truth.json)) \
+	  --title "$(patsubst fig%,Fig. %,$(2)): $(call fit_title,$(1))" -o $$(TMP)
+	mv -f $$(TMP) $$@
+endef
+# $(1) fit, $(2) figure name, $(3) dataset
+define paper_residual_rule
+$(R)/figures/$(2)_residuals_$(1).png: $(foreach p,$(RUN_PROJECTIONS),$(R)/$(p)/$(3)/$(1)/smooth.json) \
+    tools/plot/fig5_fit_residuals.py
+	@mkdir -p $$(@D)
+	$$(PY) tools/plot/fig5_fit_residuals.py --data $(R)/$(firstword $(RUN_PROJECTIONS))/$(3)/dataset.fits \
+	  $(foreach p,$(RUN_PROJECTIONS),--fit "$(p) $(3)=$(R)/$(p)/$(3)/$(1)/$$$$($(PYTHON) -c 'import json,sys; print(json.load(open(sys.argv[1]))["search"])' $(R)/$(p)/$(3)/$(1)/smooth.json).fit.fits" \
+	    --data-for "$(p) $(3)=$(R)/$(p)/$(3)/dataset.fits") -o $$(TMP)
+	mv -f $$(TMP) $$@
+endef
+PAPER_FIGURES :=
+$(foreach f,$(ALL_FITS),$(if $(and $(PAPER_DELTA_L_FIGURE_$(f)),$(call datasets_with,$(f))),\
+  $(eval $(call paper_delta_l_rule,$(f),$(PAPER_DELTA_L_FIGURE_$(f))))\
+  $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_DELTA_L_FIGURE_$(f))_delta_l_$(f).png)))
+$(foreach f,$(ALL_FITS),$(if $(call subhalo_datasets_with,$(f)),\
+  $(if $(PAPER_CORNER_FIGURE_$(f)),\
+    $(eval $(call paper_corner_rule,$(f),$(PAPER_CORNER_FIGURE_$(f)),$(RUN_PROJECTIONS)))\
+    $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_CORNER_FIGURE_$(f))_corner_$(f).png))\
+  $(foreach p,$(RUN_PROJECTIONS),$(if $(PAPER_CORNER_FIGURE_$(f)_$(p)),\
+    $(eval $(call paper_corner_rule,$(f),$(PAPER_CORNER_FIGURE_$(f)_$(p)),$(p)))\
+    $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_CORNER_FIGURE_$(f)_$(p))_corner_$(f).png)))))
+$(foreach f,$(ALL_FITS),$(if $(and $(PAPER_RESIDUAL_FIGURE_$(f)),$(filter $(SMOOTH_DATASET),$(call datasets_with,$(f)))),\
+  $(eval $(call paper_residual_rule,$(f),$(PAPER_RESIDUAL_FIGURE_$(f)),$(SMOOTH_DATASET)))\
+  $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_RESIDUAL_FIGURE_$(f))_residuals_$(f).png)))
+
 # ---- claims, report, timings --------------------------------------------------------------
 FIT_FOLDERS := $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(call fit_folder,$(p),$(d),$(f)))))
 ALL_REFINES := $(FIT_FOLDERS:%=%/refine.json)
@@ -315,7 +383,7 @@ $(R)/claims.json: $(ALL_REFINES) $(ALL_MESH_NOISE) $(PAPER_VALUES) $(call T,comp
 	mv -f $(R)/.tmp.claims.tex $(R)/claims.tex
 	mv -f $(R)/.tmp.claims.json $@
 
-$(R)/timings.md: $(R)/claims.json $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/timings.py
+$(R)/timings.md: $(R)/claims.json $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGURES) tools/report/timings.py
 	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(TMP)
 	mv -f $(TMP) $@
 
@@ -352,23 +420,27 @@ report-partial:
 	$(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
 	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
 	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
+	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) \
 	  --partial --claims $(R)/claims-partial.json --timings $(R)/timings-partial.md -o $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL))
 	mv -f $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL)) $(REPORT_PARTIAL)
 
 # The report: every number read from $(R) by tools/report/make_report.py, never typed.
-$(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) tools/report/make_report.py \
+$(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGURES) tools/report/make_report.py \
     $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
 	@mkdir -p $(@D)
 	$(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
 	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
-	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) -o $(TMP)
+	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
+	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) -o $(TMP)
 	mv -f $(TMP) $@
 
-.PHONY: experiments quick reproduce p1 p2 report timings claims figures budget report-partial verify
+.PHONY: experiments quick reproduce p1 p2 report timings claims figures paper-figures budget report-partial verify
 # Everything of PROFILE.
 experiments: $(REPORT)
 claims: $(R)/claims.json
-figures: $(FIT_FIGURES) $(GALAXY_FIGURES)
+figures: $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGURES)
+# The paper's multi-panel figures alone (from finished grids and refines).
+paper-figures: $(PAPER_FIGURES)
 timings: $(R)/timings.md
 report: $(REPORT)
 

@@ -40,6 +40,13 @@ echo "dag_tiny: ${#files[@]} outputs match the reference"
 for file in report.md claims.md timings.md figures/fig1_kappa_profiles.png figures/fig4_flowchart.png; do
   [[ -s "$results/$file" ]] || fail "missing $file"
 done
+# The paper's multi-panel figures of the profile's fits (both parametric: Figs A1-A4), in the report.
+for file in figA1_delta_l_ebpl-parametric figA2_corner_ebpl-parametric figA3_delta_l_decomposed-parametric \
+    figA4_corner_decomposed-parametric; do
+  [[ -s "$results/figures/$file.png" ]] || fail "missing figures/$file.png"
+  grep -qF "](results/figures/$file.png)" "$results/report.md" || grep -qF "figures/$file.png)" "$results/report.md" \
+    || fail "report.md does not show figures/$file.png"
+done
 for fit in "$results"/p1/*/*-parametric/ "$results"/p1/*/*-pixelised/; do
   [[ -d "$fit" ]] || continue
   for file in smooth.json baseline.json grid.json refine.json fig5_residuals.png fig6_delta_l.png fig7_corner.png; do

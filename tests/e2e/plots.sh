@@ -96,6 +96,36 @@ check_png fig6z.png
   --truth truth.json -o fig7.png || fail "fig7"
 check_png fig7.png
 
+# The paper's layouts: six grids in rows of three with a colour scale per row and a truth per panel
+# (Figs 6, 11, A1, A3); refines overlaid from their refine.json, a skipped one listed as not refined,
+# a truth per run (Figs 7, 8, 12, 13, A2, A4); every refine skipped still gives a figure.
+"$PY" - <<'PYEOF'
+import json, os
+os.makedirs("r1", exist_ok=True); os.makedirs("r2", exist_ok=True)
+os.replace("a.samples.fits", "r1/refine_search.samples.fits")
+os.symlink(os.path.abspath("r1/refine_search.samples.fits"), "a.samples.fits")
+json.dump({"schema": "sublens/refine", "version": 1, "search": {"file": "refine_search.json"}}, open("r1/refine.json", "w"))
+json.dump({"schema": "sublens/refine", "version": 1, "skipped": True, "reason": "max Delta L 1.7 is not above 5"},
+          open("r2/refine.json", "w"))
+t = json.load(open("truth.json")); t["model"]["mass"].pop(); json.dump(t, open("smooth-truth.json", "w"))
+t = json.load(open("truth.json")); t["model"]["mass"][1]["m200"] = 5e8; json.dump(t, open("truth-5e8.json", "w"))
+PYEOF
+six=()
+for p in p1 p2; do for d in smooth m5e8 m5e9; do
+  t=truth.json; [[ $d == smooth ]] && t=smooth-truth.json
+  six+=(--grid "$p $d=grid.json" --truth "$t")
+done; done
+"$PY" "$plot/fig6_delta_l_map.py" "${six[@]}" --columns 3 --colour-scale row --title "Fig. 6" -o fig6-six.png \
+  || fail "fig6 in the paper's layout"
+check_png fig6-six.png
+"$PY" -c "import matplotlib.image as m, sys; h, w = m.imread('fig6-six.png').shape[:2]; sys.exit(not (w > h > w / 2))" \
+  || fail "fig6-six.png is not two rows of three panels"
+"$PY" "$plot/fig7_subhalo_corner.py" --samples other=b.samples.fits --refine 5e9=r1/refine.json --refine 5e8=r2/refine.json \
+  --truth truth.json --truth truth.json --truth truth-5e8.json --title "Fig. 7" -o fig7-refines.png || fail "fig7 from refines"
+check_png fig7-refines.png
+"$PY" "$plot/fig7_subhalo_corner.py" --refine 5e8=r2/refine.json --title "Fig. 8" -o fig7-none.png || fail "fig7, all skipped"
+check_png fig7-none.png
+
 # Bad inputs: one line naming file and key, non-zero exit, no PNG.
 expect_error() {
   local want="$1" png="$2"; shift 2
@@ -120,7 +150,10 @@ expect_error "bad-truth.json[model.mass[1].centre]" x3.png \
 expect_error "main.json: cannot read FITS" x4.png "$PY" "$plot/fig7_subhalo_corner.py" --samples main.json -o x4.png
 expect_error "nores.fit.fits[NORMALISED_RESIDUAL]" x5.png \
   "$PY" "$plot/fig5_fit_residuals.py" --data data.fits --fit nores.fit.fits -o x5.png
-echo "plots: fig5, fig6 (2 variants), fig7 and 5 error cases OK"
+expect_error "--truth: given 2 times; expected once or once per grid (3)" x6.png "$PY" "$plot/fig6_delta_l_map.py" \
+  --grid a=grid.json --grid b=grid.json --grid c=grid.json --truth truth.json --truth truth.json -o x6.png
+expect_error "grid.json[schema]: not a refine result" x7.png "$PY" "$plot/fig7_subhalo_corner.py" --refine a=grid.json -o x7.png
+echo "plots: fig5, fig6 (3 variants), fig7 (3 variants) and 7 error cases OK"
 
 # The credible levels against the analytic 2-d Gaussian: the super-level set at level(p) holds mass p, and
 # its radius is sqrt(-2 ln(1 - p)) sigma.

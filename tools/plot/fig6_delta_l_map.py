@@ -8,8 +8,13 @@ a detection, 5 < Delta ln L <= 10 a tentative one (lib/pipeline detection_verdic
 outlined, the best-fitting subhalo position of every cell dotted, and the true subhalo position (simulate's
 truth.json mass entry named "subhalo", or --true-position) drawn as a star when there is one.
 
+Several grids make a panel each, in rows of --columns: the paper's Figs 6, 11, A1 and A3 are one fit's
+grids with the projections as rows and the datasets (smooth, 5e8, 5e9) as columns, each row on its own
+colour scale (--colour-scale row). --truth once marks every panel; repeated, once per grid in order.
+
 Usage: fig6_delta_l_map.py --grid grid/grid.json [--truth truth.json | --true-position 0.81,0.12]
-           [--quantity logl|logz] [--grid label=other/grid.json ...] -o fig6.png
+           [--quantity logl|logz] [--grid label=other/grid.json ...] [--columns 3] [--colour-scale row]
+           [--title "Fig. 6"] -o fig6.png
 """
 import argparse
 import json
@@ -59,15 +64,19 @@ def true_position(args):
         return x, y
     if not args.truth:
         return None
-    truth = load_json(args.truth)
-    mass = need(truth, args.truth, "model.mass")
+    return truth_position(args.truth[0])
+
+
+def truth_position(path):
+    truth = load_json(path)
+    mass = need(truth, path, "model.mass")
     if not isinstance(mass, list):
-        fail(f"{args.truth}[model.mass]: not a list")
+        fail(f"{path}[model.mass]: not a list")
     for i, entry in enumerate(mass):
         if isinstance(entry, dict) and entry.get("name") == "subhalo":
-            centre = need(entry, args.truth, "centre", f"model.mass[{i}].")
+            centre = need(entry, path, "centre", f"model.mass[{i}].")
             if not (isinstance(centre, list) and len(centre) == 2):
-                fail(f"{args.truth}[model.mass[{i}].centre]: expected [x, y]; got {centre!r}")
+                fail(f"{path}[model.mass[{i}].centre]: expected [x, y]; got {centre!r}")
             return float(centre[0]), float(centre[1])
     return None  # a smooth dataset: no subhalo to mark
 
@@ -105,11 +114,16 @@ def read_grid(path, quantity):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--grid", action="append", required=True, help="[label=]grid.json; repeat for panels")
-    parser.add_argument("--truth", help="simulate's truth.json (mass entry named 'subhalo')")
+    parser.add_argument("--truth", action="append",
+                        help="simulate's truth.json (mass entry named 'subhalo'); once for all panels or once per grid")
     parser.add_argument("--true-position", help="x,y of the true subhalo in arcsec (instead of --truth)")
     parser.add_argument("--quantity", choices=("logl", "logz"), default="logl",
                         help="Delta ln L (the paper's figures) or Delta ln Z")
     parser.add_argument("--vmax", type=float, default=None, help="upper end of the colour scale")
+    parser.add_argument("--columns", type=int, default=None, help="panels per row (default: all in one row)")
+    parser.add_argument("--colour-scale", choices=("shared", "row"), default="shared",
+                        help="one colour scale for every panel, or one per row (the paper's layout)")
+    parser.add_argument("--title", help="a title over the whole figure")
     parser.add_argument("-o", "--output", required=True)
     args = parser.parse_args()
 
@@ -118,8 +132,20 @@ def main():
         label, sep, path = item.partition("=")
         if not sep:
             label, path = "", item
+        if label in grids:
+            fail(f"--grid: label {label!r} given twice; expected one label per panel")
         grids[label] = path
-    truth = true_position(args)
+    if args.truth and args.true_position:
+        fail("--truth and --true-position: expected one of them")
+    if args.truth and len(args.truth) not in (1, len(grids)):
+        fail(f"--truth: given {len(args.truth)} times; expected once or once per grid ({len(grids)})")
+    if args.truth and len(args.truth) == len(grids) > 1:
+        truths = [truth_position(path) for path in args.truth]
+    else:
+        truths = [true_position(args)] * len(grids)
+    columns = args.columns or len(grids)
+    if columns < 1:
+        fail(f"--columns: expected >= 1; got {columns}")
 
     import matplotlib
     matplotlib.use("Agg")
@@ -128,15 +154,30 @@ def main():
     from matplotlib.patches import Rectangle
 
     loaded = {label: read_grid(path, args.quantity) for label, path in grids.items()}
-    finite = np.concatenate([v[0][np.isfinite(v[0])] for v in loaded.values()])
-    vmax = args.vmax or max(THRESHOLD_DETECTION + 2.0, float(finite.max()) if finite.size else 0.0)
-    # Symmetric about 0 so that small negative cells (a subhalo that does not help) stay pale.
-    vmin = min(-vmax, float(finite.min()) if finite.size else -vmax)
-    norm = Normalize(vmin=vmin, vmax=vmax)
+    rows = (len(loaded) + columns - 1) // columns
+
+    def scale_of(values_list):
+        finite = np.concatenate([v[np.isfinite(v)] for v in values_list])
+        vmax = args.vmax or max(THRESHOLD_DETECTION + 2.0, float(finite.max()) if finite.size else 0.0)
+        # Symmetric about 0 so that small negative cells (a subhalo that does not help) stay pale.
+        vmin = min(-vmax, float(finite.min()) if finite.size else -vmax)
+        return vmin, vmax
+
+    panels = list(loaded.items())
+    if args.colour_scale == "row":
+        scales = [scale_of([v[0] for _, v in panels[r * columns:(r + 1) * columns]]) for r in range(rows)]
+    else:
+        scales = [scale_of([v[0] for _, v in panels])] * rows
     symbol = r"$\Delta \ln L$" if args.quantity == "logl" else r"$\Delta \ln Z$"
 
-    fig, axes = plt.subplots(1, len(loaded), figsize=(4.6 * len(loaded), 4.4), squeeze=False)
-    for ax, (label, (values, half, best, max_cell)) in zip(axes[0], loaded.items()):
+    fig, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 4.4 * rows), squeeze=False)
+    for ax in axes.ravel()[len(panels):]:
+        ax.axis("off")
+    for index, (label, (values, half, best, max_cell)) in enumerate(panels):
+        ax = axes[index // columns][index % columns]
+        truth = truths[index]
+        vmin, vmax = scales[index // columns]
+        norm = Normalize(vmin=vmin, vmax=vmax)
         side = values.shape[0]
         shown = ax.imshow(values, origin="lower", extent=[-half, half, -half, half], cmap="RdBu_r", norm=norm,
                           interpolation="nearest")
@@ -185,7 +226,9 @@ def main():
         bar.ax.tick_params(labelsize=7)
     fig.text(0.01, 0.01, "colour bar: dashed 5 (tentative), solid 10 (detection); gold: best cell",
              fontsize=7)
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    if args.title:
+        fig.suptitle(args.title, fontsize=11)
+    fig.tight_layout(rect=(0, 0.03 / rows, 1, 1))
     fig.savefig(args.output, dpi=80)
 
 

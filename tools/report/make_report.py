@@ -282,7 +282,24 @@ def results_section(args, paper, lines):
                      f"{paper_dl(paper_row)} | {paper_row.get('verdict', '–')} | "
                      f"{fmt(ours.get('max_dL'), 1) if ours.get('present') else 'not run'} | {ours.get('verdict', '–')} |")
     lines.append("")
-    lines += ["### 4.3 Figures per fit (paper Figs 5-8, 10-13)", ""]
+    lines += ["### 4.3 Figures (paper Figs 5-8, 10-13, A1-A4)", ""]
+    if args.paper_figures:
+        lines += ["In the paper's layout (each made from the per-fit results below; only the projections and "
+                  "datasets this profile runs): Δ lnL maps with the projections as rows, each row on its own "
+                  "colour scale; the refined subhalo posteriors of the datasets with a subhalo overlaid, a "
+                  "skipped refine listed as not refined; the smooth dataset's data, model and normalised "
+                  "residuals.", ""]
+        def figure_order(relative):  # Figs 5, 6, ..., 13, then A1-A4
+            number = os.path.basename(relative).split("_")[0][len("fig"):]
+            return (number.startswith("A"), int(number.lstrip("A") or 0))
+
+        for relative in sorted(args.paper_figures, key=figure_order):
+            target = os.path.join(args.results, relative)
+            parts = os.path.basename(relative)[:-len(".png")].split("_")
+            number, kind, fit = parts[0], "_".join(parts[1:-1]), parts[-1]
+            caption = (f"Fig. {number[3:]}: {dict(delta_l='Δ lnL maps', corner='refined subhalo posteriors', residuals='data, model and normalised residuals').get(kind, kind)}, {fit}")
+            lines += [f"**{caption}**", "", image(args.report_dir, target, caption), ""]
+    lines += ["Per fit:", ""]
     for projection, dataset, fit in args.runs:
                 folder = os.path.join(args.results, projection, dataset, fit)
                 if PARTIAL and not os.path.exists(os.path.join(folder, "grid.json")):
@@ -522,6 +539,8 @@ def main():
     parser.add_argument("--run", dest="runs", action="append", required=True,
                         help="<projection>/<dataset>/<model>-<source>, a fit folder under --results")
     parser.add_argument("--map-projection", dest="map_projections", action="append")
+    parser.add_argument("--paper-figure", dest="paper_figures", action="append", default=[],
+                        help="figures/<figN>_<kind>_<fit>.png under --results: a multi-panel figure in the paper's layout")
     parser.add_argument("--partial", action="store_true",
                         help="a reproduction made in parts: runs without a grid are 'not run', missing figures noted")
     parser.add_argument("--claims", help="the claims JSON (default RESULTS/claims.json)")
