@@ -307,18 +307,12 @@ $(R)/figures/fig9_light_fits.png: $(foreach p,$(MAP_PROJECTIONS),$(R)/$(p)/light
 # projections for the parametric ones (A2, A4; the datasets with a subhalo, a skipped refine
 # listed as not refined), and the smooth dataset's data, model and residuals per projection for
 # the pixelised fits (Figs 5, 10). Only the projections and datasets the profile runs appear.
-PAPER_DELTA_L_FIGURE_ebpl-pixelised := fig6
-PAPER_DELTA_L_FIGURE_decomposed-pixelised := fig11
-PAPER_DELTA_L_FIGURE_ebpl-parametric := figA1
-PAPER_DELTA_L_FIGURE_decomposed-parametric := figA3
-PAPER_CORNER_FIGURE_ebpl-pixelised_p1 := fig7
-PAPER_CORNER_FIGURE_ebpl-pixelised_p2 := fig8
-PAPER_CORNER_FIGURE_decomposed-pixelised_p1 := fig12
-PAPER_CORNER_FIGURE_decomposed-pixelised_p2 := fig13
-PAPER_CORNER_FIGURE_ebpl-parametric := figA2
-PAPER_CORNER_FIGURE_decomposed-parametric := figA4
-PAPER_RESIDUAL_FIGURE_ebpl-pixelised := fig5
-PAPER_RESIDUAL_FIGURE_decomposed-pixelised := fig10
+# key=figure tables; a corner key with a projection overlays that projection's datasets only.
+PAPER_DELTA_L_FIGURES ?= ebpl-pixelised=fig6 decomposed-pixelised=fig11 ebpl-parametric=figA1 decomposed-parametric=figA3
+PAPER_CORNER_FIGURES ?= ebpl-pixelised_p1=fig7 ebpl-pixelised_p2=fig8 decomposed-pixelised_p1=fig12 \
+  decomposed-pixelised_p2=fig13 ebpl-parametric=figA2 decomposed-parametric=figA4
+PAPER_RESIDUAL_FIGURES ?= ebpl-pixelised=fig5 decomposed-pixelised=fig10
+figure_of = $(patsubst $(1)=%,%,$(filter $(1)=%,$(2)))
 SMOOTH_DATASET ?= smooth
 datasets_with = $(foreach d,$(RUN_DATASETS),$(if $(filter $(1),$(call fits_of,$(d))),$(d)))
 subhalo_datasets_with = $(filter-out $(SMOOTH_DATASET),$(call datasets_with,$(1)))
@@ -350,23 +344,21 @@ $(R)/figures/$(2)_residuals_$(1).png: $(foreach p,$(RUN_PROJECTIONS),$(R)/$(p)/$
 	@mkdir -p $$(@D)
 	$$(PY) tools/plot/fig5_fit_residuals.py --data $(R)/$(firstword $(RUN_PROJECTIONS))/$(3)/dataset.fits \
 	  $(foreach p,$(RUN_PROJECTIONS),--fit "$(p) $(3)=$(R)/$(p)/$(3)/$(1)/$$$$($(PYTHON) -c 'import json,sys; print(json.load(open(sys.argv[1]))["search"])' $(R)/$(p)/$(3)/$(1)/smooth.json).fit.fits" \
+	    --result "$(p) $(3)=$(R)/$(p)/$(3)/$(1)/$$$$($(PYTHON) -c 'import json,sys; print(json.load(open(sys.argv[1]))["search"])' $(R)/$(p)/$(3)/$(1)/smooth.json).json" \
 	    --data-for "$(p) $(3)=$(R)/$(p)/$(3)/dataset.fits") -o $$(TMP)
 	mv -f $$(TMP) $$@
 endef
 PAPER_FIGURES :=
-$(foreach f,$(ALL_FITS),$(if $(and $(PAPER_DELTA_L_FIGURE_$(f)),$(call datasets_with,$(f))),\
-  $(eval $(call paper_delta_l_rule,$(f),$(PAPER_DELTA_L_FIGURE_$(f))))\
-  $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_DELTA_L_FIGURE_$(f))_delta_l_$(f).png)))
+$(foreach f,$(ALL_FITS),$(foreach n,$(call figure_of,$(f),$(PAPER_DELTA_L_FIGURES)),$(if $(call datasets_with,$(f)),\
+  $(eval $(call paper_delta_l_rule,$(f),$(n)))$(eval PAPER_FIGURES += $(R)/figures/$(n)_delta_l_$(f).png))))
 $(foreach f,$(ALL_FITS),$(if $(call subhalo_datasets_with,$(f)),\
-  $(if $(PAPER_CORNER_FIGURE_$(f)),\
-    $(eval $(call paper_corner_rule,$(f),$(PAPER_CORNER_FIGURE_$(f)),$(RUN_PROJECTIONS)))\
-    $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_CORNER_FIGURE_$(f))_corner_$(f).png))\
-  $(foreach p,$(RUN_PROJECTIONS),$(if $(PAPER_CORNER_FIGURE_$(f)_$(p)),\
-    $(eval $(call paper_corner_rule,$(f),$(PAPER_CORNER_FIGURE_$(f)_$(p)),$(p)))\
-    $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_CORNER_FIGURE_$(f)_$(p))_corner_$(f).png)))))
-$(foreach f,$(ALL_FITS),$(if $(and $(PAPER_RESIDUAL_FIGURE_$(f)),$(filter $(SMOOTH_DATASET),$(call datasets_with,$(f)))),\
-  $(eval $(call paper_residual_rule,$(f),$(PAPER_RESIDUAL_FIGURE_$(f)),$(SMOOTH_DATASET)))\
-  $(eval PAPER_FIGURES += $(R)/figures/$(PAPER_RESIDUAL_FIGURE_$(f))_residuals_$(f).png)))
+  $(foreach n,$(call figure_of,$(f),$(PAPER_CORNER_FIGURES)),\
+    $(eval $(call paper_corner_rule,$(f),$(n),$(RUN_PROJECTIONS)))$(eval PAPER_FIGURES += $(R)/figures/$(n)_corner_$(f).png))\
+  $(foreach p,$(RUN_PROJECTIONS),$(foreach n,$(call figure_of,$(f)_$(p),$(PAPER_CORNER_FIGURES)),\
+    $(eval $(call paper_corner_rule,$(f),$(n),$(p)))$(eval PAPER_FIGURES += $(R)/figures/$(n)_corner_$(f).png)))))
+$(foreach f,$(ALL_FITS),$(if $(filter $(SMOOTH_DATASET),$(call datasets_with,$(f))),\
+  $(foreach n,$(call figure_of,$(f),$(PAPER_RESIDUAL_FIGURES)),\
+    $(eval $(call paper_residual_rule,$(f),$(n),$(SMOOTH_DATASET)))$(eval PAPER_FIGURES += $(R)/figures/$(n)_residuals_$(f).png))))
 
 # ---- claims, report, timings --------------------------------------------------------------
 FIT_FOLDERS := $(foreach p,$(RUN_PROJECTIONS),$(foreach d,$(RUN_DATASETS),$(foreach f,$(call fits_of,$(d)),$(call fit_folder,$(p),$(d),$(f)))))

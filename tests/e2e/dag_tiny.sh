@@ -47,6 +47,11 @@ for file in figA1_delta_l_ebpl-parametric figA2_corner_ebpl-parametric figA3_del
   grep -qF "](results/figures/$file.png)" "$results/report.md" || grep -qF "figures/$file.png)" "$results/report.md" \
     || fail "report.md does not show figures/$file.png"
 done
+# The residual figure of Figs 5 and 10 is made for the pixelised fits only; named for a parametric one,
+# the rule runs here on the tiny fits.
+dag 'PAPER_RESIDUAL_FIGURES=ebpl-parametric=fig5' "$results/figures/fig5_residuals_ebpl-parametric.png" >"$work/fig5.log" 2>&1 \
+  || { tail -5 "$work/fig5.log"; fail "the Fig. 5 rule failed"; }
+[[ -s "$results/figures/fig5_residuals_ebpl-parametric.png" ]] || fail "missing figures/fig5_residuals_ebpl-parametric.png"
 for fit in "$results"/p1/*/*-parametric/ "$results"/p1/*/*-pixelised/; do
   [[ -d "$fit" ]] || continue
   for file in smooth.json baseline.json grid.json refine.json fig5_residuals.png fig6_delta_l.png fig7_corner.png; do
