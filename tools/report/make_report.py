@@ -463,11 +463,11 @@ def mesh_noise_section(args, lines):
               "image with other KMeans seeds. Nothing is refitted. On each mesh the grid's maximum ΔlnL is the "
               "best cell's gain over the baseline on that mesh. The grid's own mesh gives back every collected "
               "maximum, which checks the evaluation. The last column is the baseline's mean ln L change on the "
-              "other meshes: how much the fit is tuned to its own mesh. The baseline, repolished from every "
-              "cell's start on its own mesh, is tuned to it more than the cells are, so away from it ΔlnL tends "
-              "to rise (on the comparison grids of results/comparison/mesh-dependence each cell's mean over the "
-              "other meshes lay up to 28 nats above its own-mesh value): the spread (sd) measures the mesh "
-              "noise, the mean over meshes is biased high.", "",
+              "other meshes: how much the fit is tuned to its own mesh. The baseline and the cells are each "
+              "tuned to the own mesh by different amounts, so a cell's mean ΔlnL over the other meshes is not "
+              "its own-mesh value (on the five comparison grids of results/comparison/mesh-dependence the "
+              "cells' mean minus own value has a median of −6.8 to +9.5 nats per grid, up to +90 for one "
+              "cell): the spread (sd) is the mesh noise; the mean carries that offset.", "",
               "| run | grid max Δ lnL, own mesh (cell) | other meshes | max Δ lnL there: mean ± sd | min – max | above 5 | above 10 | that cell's Δ lnL there | baseline ln L there − own |",
               "| --- | --- | ---: | --- | --- | ---: | ---: | --- | ---: |"] + rows + [""]
 
