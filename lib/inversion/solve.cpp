@@ -384,6 +384,11 @@ void add_curvature(const InversionProblem& problem, InversionWorkspace::Impl& w)
   // model image then needs a separate P (M s), +0.4 ms); summing each 8 x 8 (or 4 x 4) image
   // tile's row updates into a dense Gram matrix over its source pixels, then adding that
   // into F (curvature 5.0 ms against 2.6; 4 x 4: 8.7 against 3.5 on a loaded machine).
+  // Nor (2026-12-23, bench likelihood, 3 interleaved rounds): clearing only the previous
+  // factor's non-zero tiles and handing the tiled Cholesky F + H's tiles from B's and H's
+  // patterns instead of its scan (bit for bit the same ln Z): the clearing fell 0.1 ms and
+  // the factorisation 0.17 ms, but the per-row tile pass cost 0.85 ms (0.48 branch-free),
+  // so the call went 13.0-13.2 -> 13.6-14.2 ms.
   w.curvature.resize(s_count, s_count);
   for (int c = 0; c < s_count; ++c)
     std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,
