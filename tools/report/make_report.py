@@ -465,7 +465,7 @@ def mesh_noise_section(args, lines):
               "maximum, which checks the evaluation. The last column is the baseline's mean ln L change on the "
               "other meshes: how much the fit is tuned to its own mesh. The baseline and the cells are each "
               "tuned to the own mesh by different amounts, so a cell's mean ΔlnL over the other meshes is not "
-              "its own-mesh value (on the five comparison grids of results/comparison/mesh-dependence the "
+              "its own-mesh value (on the six comparison grids of results/comparison/mesh-dependence the "
               "cells' mean minus own value has a median of −6.8 to +9.5 nats per grid, up to +90 for one "
               "cell): the spread (sd) is the mesh noise; the mean carries that offset.", "",
               "| run | grid max Δ lnL, own mesh (cell) | other meshes | max Δ lnL there: mean ± sd | min – max | above 5 | above 10 | that cell's Δ lnL there | baseline ln L there − own |",
