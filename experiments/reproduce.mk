@@ -228,9 +228,7 @@ $(5)/refine.json: $(5)/grid.json $(R)/$(1)/$(2)/truth.json $(STAMP_REFINE) $(cal
 # Figures of this fit: Fig. 5 (data, model, residuals of the smooth fit), Fig. 6 (Delta lnL
 # map) and Fig. 7 (the refined subhalo's posterior, or a note that refine was skipped).
 $(5)/fig5_residuals.png: $(5)/smooth.json tools/plot/fig5_fit_residuals.py
-	search=$$$$($(PYTHON) -c 'import json,sys; print(json.load(open(sys.argv[1]))["search"])' $$<); \
-	$$(PY) tools/plot/fig5_fit_residuals.py --data $(R)/$(1)/$(2)/dataset.fits \
-	  --fit "$(3)-$(4)=$(5)/$$$$search.fit.fits" --result "$(3)-$(4)=$(5)/$$$$search.json" -o $$(TMP)
+	$$(PY) tools/plot/fig5_fit_residuals.py --data $(R)/$(1)/$(2)/dataset.fits --smooth "$(3)-$(4)=$$<" -o $$(TMP)
 	mv -f $$(TMP) $$@
 
 $(5)/fig6_delta_l.png: $(5)/grid.json $(R)/$(1)/$(2)/truth.json tools/plot/fig6_delta_l_map.py
@@ -343,8 +341,7 @@ $(R)/figures/$(2)_residuals_$(1).png: $(foreach p,$(RUN_PROJECTIONS),$(R)/$(p)/$
     tools/plot/fig5_fit_residuals.py
 	@mkdir -p $$(@D)
 	$$(PY) tools/plot/fig5_fit_residuals.py --data $(R)/$(firstword $(RUN_PROJECTIONS))/$(3)/dataset.fits \
-	  $(foreach p,$(RUN_PROJECTIONS),--fit "$(p) $(3)=$(R)/$(p)/$(3)/$(1)/$$$$($(PYTHON) -c 'import json,sys; print(json.load(open(sys.argv[1]))["search"])' $(R)/$(p)/$(3)/$(1)/smooth.json).fit.fits" \
-	    --result "$(p) $(3)=$(R)/$(p)/$(3)/$(1)/$$$$($(PYTHON) -c 'import json,sys; print(json.load(open(sys.argv[1]))["search"])' $(R)/$(p)/$(3)/$(1)/smooth.json).json" \
+	  $(foreach p,$(RUN_PROJECTIONS),--smooth "$(p) $(3)=$(R)/$(p)/$(3)/$(1)/smooth.json" \
 	    --data-for "$(p) $(3)=$(R)/$(p)/$(3)/dataset.fits") -o $$(TMP)
 	mv -f $$(TMP) $$@
 endef

@@ -386,9 +386,9 @@ void add_curvature(const InversionProblem& problem, InversionWorkspace::Impl& w)
   // into F (curvature 5.0 ms against 2.6; 4 x 4: 8.7 against 3.5 on a loaded machine).
   // Nor (2026-12-23, bench likelihood, 3 interleaved rounds): clearing only the previous
   // factor's non-zero tiles and handing the tiled Cholesky F + H's tiles from B's and H's
-  // patterns instead of its scan (bit for bit the same ln Z): the clearing fell 0.1 ms and
-  // the factorisation 0.17 ms, but the per-row tile pass cost 0.85 ms (0.48 branch-free),
-  // so the call went 13.0-13.2 -> 13.6-14.2 ms.
+  // patterns instead of its scan (bit for bit the same ln Z): the factorisation went
+  // 2.78-2.86 -> 2.62-2.73 ms and clearing the flagged tiles took 0.06-0.12 ms, but the
+  // per-row tile pass cost 0.85 ms (0.48 branch-free), so the call went 12.8-13.2 -> 13.6-14.2.
   w.curvature.resize(s_count, s_count);
   for (int c = 0; c < s_count; ++c)
     std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,

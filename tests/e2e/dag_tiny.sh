@@ -44,8 +44,7 @@ done
 for file in figA1_delta_l_ebpl-parametric figA2_corner_ebpl-parametric figA3_delta_l_decomposed-parametric \
     figA4_corner_decomposed-parametric; do
   [[ -s "$results/figures/$file.png" ]] || fail "missing figures/$file.png"
-  grep -qF "](results/figures/$file.png)" "$results/report.md" || grep -qF "figures/$file.png)" "$results/report.md" \
-    || fail "report.md does not show figures/$file.png"
+  grep -qF "](figures/$file.png)" "$results/report.md" || fail "report.md does not show figures/$file.png"
 done
 # The residual figure of Figs 5 and 10 is made for the pixelised fits only; named for a parametric one,
 # the rule runs here on the tiny fits.

@@ -87,6 +87,12 @@ check_png() { [[ -s "$1" ]] || fail "$1 not written"; "$PY" -c "import sys; sys.
 "$PY" "$plot/fig5_fit_residuals.py" --data data.fits --fit smooth=main.fit.fits --result smooth=main.json \
   --half-width 1 -o fig5.png || fail "fig5"
 check_png fig5.png
+# --smooth takes the fit and the chi^2 of the search a smooth.json names, beside it.
+mkdir -p chain && cp main.fit.fits chain/last.fit.fits && cp main.json chain/last.json
+echo '{"schema": "sublens/result", "version": 1, "search": "last"}' > chain/smooth.json
+"$PY" "$plot/fig5_fit_residuals.py" --data data.fits --smooth "p1 smooth=chain/smooth.json" -o fig5-smooth.png \
+  || fail "fig5 from a smooth.json"
+check_png fig5-smooth.png
 "$PY" "$plot/fig6_delta_l_map.py" --grid grid.json --truth truth.json -o fig6.png || fail "fig6"
 check_png fig6.png
 "$PY" "$plot/fig6_delta_l_map.py" --grid p1=grid.json --grid p1-again=grid.json --quantity logz -o fig6z.png \
@@ -152,8 +158,10 @@ expect_error "nores.fit.fits[NORMALISED_RESIDUAL]" x5.png \
   "$PY" "$plot/fig5_fit_residuals.py" --data data.fits --fit nores.fit.fits -o x5.png
 expect_error "--truth: given 2 times; expected once or once per grid (3)" x6.png "$PY" "$plot/fig6_delta_l_map.py" \
   --grid a=grid.json --grid b=grid.json --grid c=grid.json --truth truth.json --truth truth.json -o x6.png
+expect_error "grid.json[search]: expected the name of the chain's last search" x8.png \
+  "$PY" "$plot/fig5_fit_residuals.py" --data data.fits --smooth a=grid.json -o x8.png
 expect_error "grid.json[schema]: not a refine result" x7.png "$PY" "$plot/fig7_subhalo_corner.py" --refine a=grid.json -o x7.png
-echo "plots: fig5, fig6 (3 variants), fig7 (3 variants) and 7 error cases OK"
+echo "plots: fig5 (2 variants), fig6 (3 variants), fig7 (3 variants) and 8 error cases OK"
 
 # The credible levels against the analytic 2-d Gaussian: the super-level set at level(p) holds mass p, and
 # its radius is sqrt(-2 ln(1 - p)) sigma.

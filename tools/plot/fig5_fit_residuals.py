@@ -12,6 +12,7 @@ Inputs (formats of the suite):
   DIR/<search>.json  "sublens/result" v1 (fit.chi_squared_per_pixel)
 
 Usage: fig5_fit_residuals.py --data data.fits --fit "ebpl=fit/main.fit.fits" [--result ebpl=fit/main.json]
+           [--smooth "ebpl=fit/smooth.json" (its last search's fit and result)]
            [--fit label=other.fit.fits --data-for label=other-data.fits] [--half-width 2.5] -o fig5.png
 """
 import argparse
@@ -84,10 +85,28 @@ def chi2_of(path):
         fail(f"{path}[fit.chi_squared_per_pixel]: missing or not a number")
 
 
+def last_search_files(path):
+    """(fit FITS, result JSON) of the search a fit-smooth smooth.json names ("search"), beside it."""
+    import os
+    try:
+        with open(path) as f:
+            smooth = json.load(f)
+    except (OSError, ValueError) as error:
+        fail(f"{path}: cannot read JSON ({error})")
+    search = smooth.get("search") if isinstance(smooth, dict) else None
+    if not isinstance(search, str) or not search:
+        fail(f"{path}[search]: expected the name of the chain's last search; got {search!r}")
+    folder = os.path.dirname(path)
+    return os.path.join(folder, search + ".fit.fits"), os.path.join(folder, search + ".json")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--data", required=True, help="dataset FITS of every fit (unless --data-for)")
-    parser.add_argument("--fit", action="append", required=True, help="[label=]DIR/<search>.fit.fits; repeat")
+    parser.add_argument("--fit", action="append", default=[], help="[label=]DIR/<search>.fit.fits; repeat")
+    parser.add_argument("--smooth", action="append", default=[],
+                        help="label=DIR/smooth.json: the fit of its last search (DIR/<search>.fit.fits, with the "
+                             "chi^2 of DIR/<search>.json), as --fit and --result together")
     parser.add_argument("--data-for", action="append", help="label=dataset.fits for a fit of another dataset")
     parser.add_argument("--result", action="append", help="label=DIR/<search>.json for the chi^2 in the title")
     parser.add_argument("--half-width", type=float, default=None, help="arcsec shown either side of the centre")
@@ -98,6 +117,12 @@ def main():
     fits_ = labelled(args.fit, "--fit")
     data_for = labelled(args.data_for, "--data-for")
     results = labelled(args.result, "--result")
+    for label, path in labelled(args.smooth, "--smooth").items():
+        if label in fits_:
+            fail(f"--smooth: label {label!r} is also a --fit; expected one of them per label")
+        fits_[label], results[label] = last_search_files(path)
+    if not fits_:
+        fail("--fit or --smooth: expected at least one fit")
     for label in list(data_for) + list(results):
         if label not in fits_:
             fail(f"--data-for/--result: label {label!r} names no --fit; expected one of {list(fits_)}")
