@@ -71,12 +71,16 @@ def extent_of(image, scale):
     return [-nx / 2 * scale, nx / 2 * scale, -ny / 2 * scale, ny / 2 * scale]
 
 
-def chi2_of(path):
+def load_json(path):
     try:
         with open(path) as f:
-            result = json.load(f)
+            return json.load(f)
     except (OSError, ValueError) as error:
         fail(f"{path}: cannot read JSON ({error})")
+
+
+def chi2_of(path):
+    result = load_json(path)
     if result.get("schema") != "sublens/result":
         fail(f"{path}[schema]: not a fit result; got {result.get('schema')!r}; expected 'sublens/result'")
     try:
@@ -88,11 +92,7 @@ def chi2_of(path):
 def last_search_files(path):
     """(fit FITS, result JSON) of the search a fit-smooth smooth.json names ("search"), beside it."""
     import os
-    try:
-        with open(path) as f:
-            smooth = json.load(f)
-    except (OSError, ValueError) as error:
-        fail(f"{path}: cannot read JSON ({error})")
+    smooth = load_json(path)
     search = smooth.get("search") if isinstance(smooth, dict) else None
     if not isinstance(search, str) or not search:
         fail(f"{path}[search]: expected the name of the chain's last search; got {search!r}")
