@@ -36,7 +36,9 @@
 # source's intensity down at the same exposure and sky, i.e. a fainter source).
 # INJECTION_SOURCE_EFFECTIVE_RADIUS (0.11"), INJECTION_SOURCE_SERSIC_INDEX (2) and
 # INJECTION_SOURCE_CORE (0.01"): the simulated cored Sersic source's shape (Table 1's by default);
-# INJECTION_PSF_SIGMA (0.1"; Table 1's is 0.05" at 0.05" pixels).
+# INJECTION_PSF_SIGMA (0.1"; Table 1's is 0.05" at 0.05" pixels). INJECTION_METHOD (the sampler's
+# default): slice, walk (the paper's dynesty rwalk: INJECTION_SLICES walks, 5 when 0 and
+# INJECTION_SLICES_PER_DIMENSION=0), uniform or auto.
 #
 # What the settings do (measured 2026-12-13, 50 live points): with one slice per free
 # parameter every eBPL truth is inside its 99% interval (chi^2/N 0.928 on the 4 x 4 sub-grid,
@@ -214,6 +216,8 @@ source = {"type": "cored_sersic", "name": "source", "centre": [u(0.0, 0.16), u(-
 shear_prior = {"type": "shear", "name": "shear", "gamma1": u(-0.07, 0.13), "gamma2": u(-0.12, 0.08)}
 def sampler_settings(live_points):
     sampler = {"live_points": live_points, "dlogz": 0.5}
+    if env("INJECTION_METHOD", ""):
+        sampler["method"] = env("INJECTION_METHOD", "")
     if env("INJECTION_CLUSTERING", "0") == "1":
         sampler["clustering"] = True
     if int(env("INJECTION_ENSEMBLE_STEPS", "0")) > 0:
@@ -476,6 +480,7 @@ line = {"name": f"injection/{case.replace('-', '_')}" + ("" if pixelised else "_
         "parameters": len(rows), "inside_99": sum(r["inside_99"] for r in rows),
         "calls": result["calls"], "wall_s": result.get("wall_s"), "fit_cpu_s": user + system, "fit_wall_s": wall,
         "live_points": sampler.get("live_points"), "slices": sampler.get("slices"),
+        "method": sampler.get("method"),
         "log_evidence": result.get("log_evidence"), "log_evidence_error": result.get("log_evidence_error"),
         "clustering": os.environ.get("INJECTION_CLUSTERING", "0") == "1",
         "recovered": not failures, "table": rows}
