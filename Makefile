@@ -36,17 +36,19 @@ TEST_OBJ := $(TEST_SRC:%.cpp=build/obj/%.o)
 BENCH_SRC := $(sort $(wildcard bench/*.cpp))
 BENCH_BINS := $(BENCH_SRC:bench/%.cpp=bin/bench-%)
 
-.PHONY: all build deps test unit-test e2e-test bench clean quick reproduce help
+.PHONY: all build tools deps test unit-test e2e-test bench clean quick reproduce help
 .DEFAULT_GOAL := all
 
-# `make`: install missing packages, build every tool, run the quick reproduction.
+# `make`: install missing packages, build the tools (not the tests and benchmarks: the quick
+# run needs only bin/<tool>, and their third of the compile time), run the quick reproduction.
 all: deps
-	$(MAKE) -j2 build
+	$(MAKE) -j2 tools
 	$(MAKE) quick
 
 help:
 	@echo "make            deps + build + quick reproduction (see README)"
-	@echo "make build      build every tool into bin/"
+	@echo "make build      build every tool, the unit tests and the benchmarks into bin/"
+	@echo "make tools      build the tools alone"
 	@echo "make test       deps + build + unit and end-to-end tests"
 	@echo "make bench      benchmarks, figures printed as JSON"
 	@echo "make reproduce  every experiment of He et al. 2022 (PROFILE=full; report in paper/report.md)"
@@ -60,6 +62,7 @@ deps:
 	@scripts/deps.sh deps.txt
 
 build: $(TOOL_BINS) bin/unit-tests $(BENCH_BINS)
+tools: $(TOOL_BINS)
 
 # The git commit is baked into lib/core/version.cpp; the header is rewritten only when it changes.
 # "-dirty" means the code differs from the commit: changes under results/ (the DAG's outputs,
