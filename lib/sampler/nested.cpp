@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_output.hpp"
+#include "sampler/insertion.hpp"
 #include "sampler/integrator.hpp"
 
 namespace sublens::sampler {
@@ -79,6 +80,10 @@ struct RunState {
   bool use_uniform = false;              // the hybrid's choice for this bound period
   std::int64_t uniform_points = 0;
   double walk_scale = 1.0;  // the walk method's adapted step scale
+  // Insertion indices of the new points (sampler/insertion.hpp); partial when the run was
+  // resumed from a checkpoint written before they were recorded.
+  InsertionIndexTest insertion;
+  bool insertion_partial = false;
   // Clustering (Settings::clustering; empty otherwise): each live point's cluster, each
   // cluster's ln X and bounds (slice and uniform), the most clusters seen.
   std::vector<int> live_cluster;
@@ -90,7 +95,7 @@ struct RunState {
 // ---- checkpoint file: a small binary format (exact doubles), magic + version + a
 // fingerprint of the configuration, then the state. Written with io::write_text_atomic.
 constexpr char kMagic[] = "sublens-nested-checkpoint";
-constexpr std::int64_t kCheckpointVersion = 3;
+constexpr std::int64_t kCheckpointVersion = 4;
 
 class Writer {
  public:
@@ -209,6 +214,8 @@ void write_checkpoint(const std::string& path, const Fingerprint& f, const RunSt
   }
   w.put(s.max_clusters);
   w.put(s.walk_scale);
+  w.put(static_cast<std::int64_t>(s.insertion_partial));
+  for (auto c : s.insertion.counts()) w.put(c);
   io::write_text_atomic(path, w.bytes());
 }
 
@@ -225,9 +232,9 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
     throw core::DataError(core::Location{path, {}}, "not a nested-sampler checkpoint");
   }
   const auto version = r.get<std::int64_t>();
-  // Version 2 (before clustering) differs only by the missing cluster block: still readable,
-  // so runs interrupted before the change resume.
-  if (version != kCheckpointVersion && version != 2) {
+  // Versions 2 (before clustering) and 3 (before the insertion indices) differ only by the
+  // missing blocks: still readable, so runs interrupted before the changes resume.
+  if (version != kCheckpointVersion && version != 2 && version != 3) {
     throw core::DataError(core::Location{path, "version"}, "wrong checkpoint version",
                           std::to_string(version), std::to_string(kCheckpointVersion));
   }
@@ -305,6 +312,13 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
   }
   s.max_clusters = version == 2 ? 1 : r.get<std::int64_t>();
   s.walk_scale = r.get<double>();
+  s.insertion = InsertionIndexTest(static_cast<int>(f.live_points));
+  if (version >= 4) {
+    s.insertion_partial = r.get<std::int64_t>() != 0;
+    for (auto& c : s.insertion.counts()) c = r.get<std::int64_t>();
+  } else {
+    s.insertion_partial = true;
+  }
   if (!r.at_end()) throw core::DataError(core::Location{path, {}}, "checkpoint has trailing bytes");
   return s;
 }
@@ -403,6 +417,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
                 << state.iterations << " (" << state.calls << " calls)" << std::endl;
     }
   } else {
+    state.insertion = InsertionIndexTest(K);
     // Initial live points: uniform in the cube, all kept (-inf ones are a plateau of L = 0
     // that the plateau rule kills first, so the prior volume stays right).
     Random random(settings.seed, StreamPurpose::kInitialLivePoints, 0);
@@ -772,6 +787,9 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       const std::size_t slot = kill_worst();
       state.live_unit[slot] = result.unit;
       state.live_log_likelihood[slot] = result.log_likelihood;
+      // While L = 0 points remain (threshold -inf), the live set is not one constrained-prior
+      // sample, so those insertions say nothing about the proposals.
+      if (std::isfinite(current)) state.insertion.add(result.log_likelihood, state.live_log_likelihood, slot);
       if (clustering) state.live_cluster[slot] = chain_cluster[c];
     }
     if (stopped) break;
@@ -860,6 +878,8 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
     result.max_clusters = static_cast<int>(state.max_clusters);
   }
   result.slices = slices;
+  result.insertion = state.insertion;
+  result.insertion_partial = state.insertion_partial;
   result.seed = settings.seed;
   result.dlogz = settings.dlogz;
   double sum_w = 0.0, sum_w2 = 0.0;

@@ -26,6 +26,7 @@
 #include "sampler/cluster.hpp"
 #include "sampler/ellipsoid.hpp"
 #include "sampler/ensemble.hpp"
+#include "sampler/insertion.hpp"
 #include "sampler/prior.hpp"
 #include "sampler/proposal.hpp"
 
@@ -160,6 +161,11 @@ struct Result {
   int threads = 1;
   std::string method;
   int slices = 0;
+  // The new points' insertion indices among the live points and their KS test against
+  // uniform (sampler/insertion.hpp): a check of the proposals that needs no known answer.
+  // Partial: the run resumed from a checkpoint that predates them (counts after the resume).
+  InsertionIndexTest insertion;
+  bool insertion_partial = false;
   std::uint64_t seed = 0;
   double dlogz = 0.0;
   // The ensemble refinement (Settings::ensemble), when it ran: its kept positions (physical

@@ -142,6 +142,9 @@ io::Json Result::summary_json(const std::vector<std::string>& names) const {
   out["failed_chains"] = failed_chains;
   out["uniform_points"] = uniform_points;
   out["stale_proposals"] = stale_proposals;
+  io::Json insertion_json = insertion.to_json();
+  if (insertion_partial) insertion_json["partial"] = true;
+  out["insertion_index"] = insertion_json;
   // Only a refined run reports its ensemble, so other results keep their keys.
   if (ensemble_steps > 0) out["ensemble"] = ensemble_json();
   // Only a clustered run reports its clusters, so unclustered results keep their keys.

@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
     out["failed_chains"] = result.failed_chains;
     out["uniform_points"] = result.uniform_points;
     out["stale_proposals"] = result.stale_proposals;
+    out["insertion_index"] = result.insertion.to_json();
     out["clusters"] = result.clusters;
     out["max_clusters"] = result.max_clusters;
     if (std::isfinite(problem.mode_weight)) {

@@ -4,7 +4,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -191,8 +194,49 @@ TEST(SamplerNested, KilledRunResumesFromItsCheckpointToTheSameResult) {
     EXPECT_EQ(resumed.samples, reference.samples);
     EXPECT_EQ(resumed.calls, reference.calls);
     EXPECT_EQ(resumed.log_z_err, reference.log_z_err);
+    EXPECT_EQ(resumed.insertion.counts(), reference.insertion.counts());  // carried by the checkpoint
+    EXPECT_FALSE(resumed.insertion_partial);
     EXPECT_FALSE(std::filesystem::exists(s.checkpoint_path));  // removed when finished
   }
+}
+
+TEST(SamplerNested, AVersion3CheckpointResumesWithPartialInsertionIndices) {
+  // A checkpoint written before the insertion indices (version 3: the same bytes without the
+  // trailing partial flag and K counts) still resumes; the indices then cover only the
+  // iterations after the resume, and the result says so.
+  testing::ScratchDir dir;
+  const std::vector<double> mu = {0.5, -0.5}, sigma = {0.3, 0.6};
+  const std::vector<Prior> priors(2, Prior::uniform(-5, 5));
+  auto log_l = [&](const std::vector<double>& t) { return gaussian_log_l(t, mu, sigma); };
+  Settings s = quick_settings(40, Method::kUniform);
+  const Result reference = run_nested(priors, log_l, s);
+  s.checkpoint_path = dir.file("run.ckpt");
+  s.checkpoint_iterations = 50;
+  s.checkpoint_seconds = 1e9;
+  std::int64_t calls = 0;
+  auto dying = [&](const std::vector<double>& t) {
+    if (++calls == reference.calls / 2) throw SimulatedKill{};
+    return log_l(t);
+  };
+  EXPECT_THROW(run_nested(priors, dying, s), SimulatedKill);
+  std::ifstream in(s.checkpoint_path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const std::size_t version_offset = std::string("sublens-nested-checkpoint").size();
+  std::int64_t version = 0;
+  std::memcpy(&version, bytes.data() + version_offset, sizeof version);
+  ASSERT_EQ(version, 4);
+  version = 3;
+  std::memcpy(bytes.data() + version_offset, &version, sizeof version);
+  bytes.resize(bytes.size() - sizeof(std::int64_t) * (1 + 40));
+  io::write_text_atomic(s.checkpoint_path, bytes);
+  const Result resumed = run_nested(priors, log_l, s);
+  EXPECT_EQ(resumed.log_z, reference.log_z);  // the run itself is unchanged
+  EXPECT_TRUE(resumed.insertion_partial);
+  EXPECT_GT(resumed.insertion.total(), 0);
+  EXPECT_LT(resumed.insertion.total(), reference.insertion.total());
+  EXPECT_EQ(resumed.summary_json({"a", "b"})["insertion_index"]["partial"], true);
+  EXPECT_FALSE(reference.summary_json({"a", "b"})["insertion_index"].contains("partial"));
 }
 
 TEST(SamplerNested, CheckpointOfAnotherConfigurationIsRefused) {
