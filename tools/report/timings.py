@@ -277,11 +277,15 @@ def search_cost_markdown(results, projections):
                 # the shared first-search/ and pixelised-source/) is one run.
                 identity = (json.dumps(result.get("dataset"), sort_keys=True), result.get("search"),
                             calls, iterations, wall)
+                insertion = result.get("insertion_index")
+                insertion_z = (insertion.get("mean_z") if isinstance(insertion, dict) and not insertion.get("partial")
+                               else None)
                 run = runs.setdefault(identity, {
                     "search": str(result.get("search", name[:-5])), "chains": set(),
                     "row": {"live": live, "dim": len(result.get("parameters") or []), "information": information,
                             "iterations": iterations, "calls": calls, "wall": wall,
-                            "slices": slices if isinstance(slices, (int, float)) and slices > 0 else None}})
+                            "slices": slices if isinstance(slices, (int, float)) and slices > 0 else None,
+                            "insertion_z": insertion_z if isinstance(insertion_z, (int, float)) else None}})
                 # The chain folder (<model>-<source>) names the model; a grid's cells sit in its cells/.
                 chain_folder = os.path.dirname(folder) if os.path.basename(folder) == "cells" else folder
                 if chain_folder != folder:
@@ -300,6 +304,7 @@ def search_cost_markdown(results, projections):
     for name, group in sorted(groups.items(), key=lambda item: -sum(r["wall"] for r in item[1])):
         per_iteration = [r["calls"] / r["iterations"] for r in group]
         per_slice = [r["calls"] / r["iterations"] / r["slices"] for r in group if r["slices"]]
+        insertion = [r["insertion_z"] for r in group if r["insertion_z"] is not None]
         rows.append(f"| {name} | {len(group)} | {text(median(r['live'] for r in group), 0)} | "
                     f"{text(median(r['dim'] for r in group), 0)} | {text(median(r['information'] for r in group), 1)} | "
                     f"{text(median(r['iterations'] for r in group), 0)} | "
@@ -307,16 +312,20 @@ def search_cost_markdown(results, projections):
                     f"{text(median(r['slices'] for r in group), 0)} | {text(median(per_iteration), 1)} | "
                     f"{text(median(per_slice), 2)} | {text(median(r['calls'] for r in group), 0)} | "
                     f"{text(median(1e3 * r['wall'] / r['calls'] for r in group), 2)} | "
-                    f"{sum(r['wall'] for r in group):.0f} |")
+                    f"{sum(r['wall'] for r in group):.0f} | "
+                    f"{text(median(insertion) if insertion else None, 1)} |")
     out = ["## Where the nested searches' time goes", "",
            "Every sampled search result under " + ", ".join(f"`{p}/`" for p in projections) +
            " by search (grid cells and baselines only where they were sampled: the full profile maximises them); "
            "medians over the results. A search's seconds are K x H x (iterations / K H) x slices x "
            "(calls per slice) x (ms per call): K live points, H its information (prior to posterior, nats). "
-           "ms per call is the search's wall time over its calls, so it includes the machine's load.", "",
+           "ms per call is the search's wall time over its calls, so it includes the machine's load. "
+           "Insertion z: the new points' mean rank among the live points against uniform, in standard "
+           "errors (`insertion_index.mean_z`, Fowlie, Handley & Su 2020; ~0 for independent draws from "
+           "the constrained prior, > 3 when the proposals leave new points too high in ln L).", "",
            "| search | results | K | free parameters | H [nats] | iterations | iterations / K H | slices | "
-           "calls / iteration | calls / slice | calls | ms / call (wall) | total wall [s] |",
-           "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"] + rows + [""]
+           "calls / iteration | calls / slice | calls | ms / call (wall) | total wall [s] | insertion z |",
+           "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"] + rows + [""]
     return "\n".join(out)
 
 
