@@ -376,9 +376,19 @@ $(R)/timings.md: $(R)/claims.json $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGUR
 	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(TMP)
 	mv -f $(TMP) $@
 
-# Folders under RESULTS that hold no DAG steps (comparison runs, other profiles' results).
-TIMINGS_EXCLUDE ?= comparison bench quick tiny
+# Folders under RESULTS that hold no DAG steps (comparison runs, other profiles' results, the
+# committed outputs of a from-scratch run in progress).
+TIMINGS_EXCLUDE ?= comparison bench quick tiny fresh-run
 TIMINGS_OPTIONS = $(addprefix --exclude ,$(TIMINGS_EXCLUDE))
+
+# How far a run of PROFILE is (any time, also beside the running make): the tool steps done
+# (their TARGET.time files, outside TIMINGS_EXCLUDE), the steps make would still run, and the
+# steps running now (their temporary outputs). make PROFILE=full status
+status:
+	@done=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '*.time' -print | wc -l); \
+	  left=$$($(MAKE) -n --no-print-directory PROFILE=$(PROFILE) experiments 2>/dev/null | grep -c 'scripts/timed.sh' || true); \
+	  running=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '.*.time.tmp' -print | wc -l); \
+	  echo "$(PROFILE) ($(R)): $$done tool steps done, $$left to run ($$running running now)"
 
 # The whole DAG's CPU projected from the steps measured so far (any time, on partial results):
 # make PROFILE=full budget -> results/budget.md.
@@ -423,7 +433,7 @@ $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) $(P
 	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) -o $(TMP)
 	mv -f $(TMP) $@
 
-.PHONY: experiments quick reproduce p1 p2 report timings claims figures paper-figures budget report-partial verify
+.PHONY: experiments quick reproduce p1 p2 report timings claims figures paper-figures budget report-partial verify status
 # Everything of PROFILE.
 experiments: $(REPORT)
 claims: $(R)/claims.json

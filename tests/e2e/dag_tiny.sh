@@ -229,6 +229,12 @@ if grep -q 'scripts/timed.sh' "$work/make2.log"; then
   fail "a second make reran steps: $(grep -m3 -o 'scripts/timed.sh [^ ]*' "$work/make2.log" | tr '\n' ' ')"
 fi
 
+# make status counts the finished run: every step done, none left, none running.
+steps_done=$(find "$results" -name '*.time' | wc -l)
+status_line="$(dag -s status 2>&1)"
+[[ "$status_line" == *": $steps_done tool steps done, 0 to run (0 running now)" ]] \
+  || fail "make status of the finished run: '$status_line' (expected $steps_done done, 0 to run)"
+
 # A changed settings file reruns its downstream steps and nothing upstream: touching the
 # eBPL parametric pipeline makes its smooth fit, grid and refine stale, not the galaxy or the
 # decomposed fits.
