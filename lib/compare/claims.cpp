@@ -120,6 +120,18 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
                       const std::string& dataset) {
     return read_our_result(results_dir, projection, dataset, model, source);
   };
+  // The paper's number `key` for one result (paper-values.json "results"), when it gives one.
+  auto paper_number = [&](const std::string& model, const std::string& source, int projection,
+                          const std::string& dataset, const std::string& key) -> std::optional<double> {
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const io::JsonNode entry = results.at(i);
+      if (entry.at("model").string() == model && entry.at("source").string() == source &&
+          entry.at("projection").integer() == projection && dataset_name(entry.at("subhalo").raw()) == dataset &&
+          entry.has(key))
+        return entry.at(key).number();
+    }
+    return std::nullopt;
+  };
   for (std::size_t i = 0; i < results.size(); ++i) {
     const io::JsonNode entry = results.at(i);
     const std::string model = entry.at("model").string(), source = entry.at("source").string();
@@ -188,22 +200,32 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     const auto r = ours_for("ebpl", "pixelised", 2, "smooth");
     add(1, r.present, r.max_delta_logl <= 5, "max dL " + dl(r) + " (needs <= 5)");
   }
-  {  // C3: projection 1 injected subhaloes detected, mass overestimated, truth outside 99%.
+  {  // C3: projection 1 injected subhaloes detected, mass overestimated by the paper's factor
+     // (5 for 5e8, 4 for 5e9: paper-values "mass_bias_factor"; within a factor of 2 of it),
+     // truth outside 99%.
     const auto a = ours_for("ebpl", "pixelised", 1, "m5e8"), b = ours_for("ebpl", "pixelised", 1, "m5e9");
+    const double paper_a = paper_number("ebpl", "pixelised", 1, "m5e8", "mass_bias_factor").value_or(5.0);
+    const double paper_b = paper_number("ebpl", "pixelised", 1, "m5e9", "mass_bias_factor").value_or(4.0);
     const bool run = a.present && b.present && a.refined && b.refined;
-    auto holds_for = [](const OurResult& r) {
+    auto holds_for = [](const OurResult& r, double paper_factor) {
+      const double bias = r.mass_bias_factor.value_or(0);
       return r.max_delta_logl > 10 && r.found_injected() && r.truth_in_99.has_value() && !*r.truth_in_99 &&
-             r.mass_bias_factor.value_or(0) > 1.0;
+             bias >= paper_factor / 2 && bias <= paper_factor * 2;
     };
-    std::string evidence = "5e8: dL " + dl(a) + ", bias " + (a.mass_bias_factor ? fmt(*a.mass_bias_factor) : "n/a") +
-                           elsewhere(a) + "; 5e9: dL " + dl(b) + ", bias " +
-                           (b.mass_bias_factor ? fmt(*b.mass_bias_factor) : "n/a") + elsewhere(b) +
-                           " (needs dL > 10, the refined subhalo within a cell of the truth, bias > 1 and the truth outside 99%)";
-    add(2, run, run && holds_for(a) && holds_for(b), evidence);
+    auto bias_text = [](const OurResult& r, double paper_factor) {
+      return ", bias " + (r.mass_bias_factor ? fmt(*r.mass_bias_factor) : std::string("n/a")) + " (paper " +
+             fmt(paper_factor, 0) + ")";
+    };
+    std::string evidence = "5e8: dL " + dl(a) + bias_text(a, paper_a) + elsewhere(a) + "; 5e9: dL " + dl(b) +
+                           bias_text(b, paper_b) + elsewhere(b) +
+                           " (needs dL > 10, the refined subhalo within a cell of the truth, the truth outside 99% "
+                           "and the mass bias within a factor of 2 of the paper's)";
+    add(2, run, run && holds_for(a, paper_a) && holds_for(b, paper_b), evidence);
   }
   {  // C4: projection 2: 5e9 plausible or detected with the truth inside 99%; 5e8 not detected.
     const auto a = ours_for("ebpl", "pixelised", 2, "m5e8"), b = ours_for("ebpl", "pixelised", 2, "m5e9");
-    const bool run = a.present && b.present;
+    // A 5e9 grid above 5 is decided by its refine: until that is made the claim has not run.
+    const bool run = a.present && b.present && (b.max_delta_logl <= 5 || b.refined);
     const bool holds = run && a.max_delta_logl <= 5 && b.max_delta_logl > 5 && b.found_injected() &&
                        b.truth_in_99.value_or(false);
     add(3, run, holds, "5e8: dL " + dl(a) + " (needs <= 5); 5e9: dL " + dl(b) + elsewhere(b) +
@@ -226,29 +248,44 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     // "Anywhere": one false positive decides it, whether or not the other cases have run.
     add(4, run || contradicted, holds, evidence + " (each needs < 5)");
   }
-  {  // C6: the decomposed model recovers injected masses within 99%; 5e9 detected in both projections.
-    bool run = true, holds = true;
+  {  // C6: the decomposed model recovers injected masses within 99%; 5e9 detected in both
+     // projections. The paper recovers the p1 5e8 subhalo too (plausible, 9.3: "for both cases",
+     // §4.2): a 5e8 grid above 5 must then have its truth inside 99% as well; one at or below 5
+     // has no mass to test.
+    bool run = true, holds = true, contradicted = false;
     std::string evidence;
     for (int projection : {1, 2}) {
       const auto r = ours_for("decomposed", "pixelised", projection, "m5e9");
-      run = run && r.present;
-      holds = holds && r.present && r.max_delta_logl > 10 && r.found_injected() && r.truth_in_99.value_or(false);
+      const bool decided = r.present && (r.max_delta_logl <= 10 || r.refined);
+      const bool good = decided && r.max_delta_logl > 10 && r.found_injected() && r.truth_in_99.value_or(false);
+      run = run && decided;
+      holds = holds && good;
+      contradicted = contradicted || (decided && !good);
       evidence += std::string(evidence.empty() ? "" : "; ") + "5e9 p" + std::to_string(projection) + ": dL " +
                   dl(r) + ", truth in 99%: " + (r.truth_in_99 ? (*r.truth_in_99 ? "yes" : "no") : "n/a") + elsewhere(r);
     }
-    add(5, run, holds, evidence + " (needs dL > 10, the refined subhalo within a cell of the truth and its mass inside 99%)");
+    const auto light = ours_for("decomposed", "pixelised", 1, "m5e8");
+    const bool light_decided = light.present && (light.max_delta_logl <= 5 || light.refined);
+    const bool light_good = light_decided && (light.max_delta_logl <= 5 ||
+                                              (light.found_injected() && light.truth_in_99.value_or(false)));
+    run = run && light_decided;
+    holds = holds && light_good;
+    contradicted = contradicted || (light_decided && !light_good);
+    evidence += "; 5e8 p1: dL " + dl(light) + ", truth in 99%: " +
+                (light.truth_in_99 ? (*light.truth_in_99 ? "yes" : "no") : "n/a") + elsewhere(light);
+    // One case that fails decides it, whether or not the others have run (as C5).
+    add(5, run || contradicted, run && holds, evidence + " (needs each 5e9 at dL > 10, and each refined subhalo "
+                                                         "within a cell of the truth and its mass inside 99%)");
   }
-  {  // C7: parametric dL an order of magnitude above pixelised; eBPL false positive on p2.
+  {  // C7: parametric dL an order of magnitude above pixelised ("for Projection 1 ... of order
+     // ~250 compared to ~25", §4.1: the eBPL fits of projection 1; within a factor of 2 of 10,
+     // which the paper's own three ratios, 11.7, 10.4 and 7.4, meet); eBPL false positive on p2.
     std::vector<double> ratios;
-    for (const char* model : {"ebpl", "decomposed"}) {
-      for (int projection : {1, 2}) {
-        for (const char* dataset : {"smooth", "m5e8", "m5e9"}) {
-          const auto pix = ours_for(model, "pixelised", projection, dataset);
-          const auto par = ours_for(model, "parametric", projection, dataset);
-          if (pix.present && par.present && par.max_delta_logl > 5) {
-            ratios.push_back(par.max_delta_logl / std::max(pix.max_delta_logl, 1.0));
-          }
-        }
+    for (const char* dataset : {"smooth", "m5e8", "m5e9"}) {
+      const auto pix = ours_for("ebpl", "pixelised", 1, dataset);
+      const auto par = ours_for("ebpl", "parametric", 1, dataset);
+      if (pix.present && par.present && par.max_delta_logl > 5) {
+        ratios.push_back(par.max_delta_logl / std::max(pix.max_delta_logl, 1.0));
       }
     }
     const auto p2 = ours_for("ebpl", "parametric", 2, "smooth");
@@ -259,31 +296,37 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       median = ratios.size() % 2 ? ratios[half] : 0.5 * (ratios[half - 1] + ratios[half]);
     }
     const bool run = !ratios.empty() && p2.present;
-    add(6, run, run && median >= 10 && p2.max_delta_logl > 10,
-        "median parametric/pixelised dL ratio " + fmt(median) + " over " + std::to_string(ratios.size()) +
-            " pairs (needs >= 10); eBPL parametric p2 no subhalo dL " + dl(p2) + " (needs > 10)");
+    add(6, run, run && median >= 5 && p2.max_delta_logl > 10,
+        "median eBPL p1 parametric/pixelised dL ratio " + fmt(median) + " over " + std::to_string(ratios.size()) +
+            " datasets (needs >= 5: the paper's ~10 within a factor of 2); eBPL parametric p2 no subhalo dL " +
+            dl(p2) + " (needs > 10)");
   }
-  {  // C8: with a detected 5e9 subhalo, cells away from the truth also rise (dL > 5).
-    bool run = false, holds = false;
+  {  // C8: with a detected 5e9 subhalo, cells away from the truth also rise, yet the truth's
+     // cells stay the higher (§4.2 on the decomposed model's Fig. 11, "for both projections":
+     // "increases of dL ~10-15 away from the true location"; "fits at the true location infer
+     // higher overall log likelihood").
+    bool run = true, holds = true;
     std::string evidence;
-    for (const char* model : {"ebpl", "decomposed"}) {
-      for (int projection : {1, 2}) {
-        const auto r = ours_for(model, "pixelised", projection, "m5e9");
-        if (!r.present || r.cells_per_side == 0) continue;
-        run = true;
-        const auto [tc, tr] = truth_cell(projection, r.cells_per_side);
-        double offset_max = -1e300;
-        for (std::size_t k = 0; k < r.cell_delta_logl.size(); ++k) {
-          const int c = static_cast<int>(k) % r.cells_per_side, w = static_cast<int>(k) / r.cells_per_side;
-          if (std::abs(c - tc) <= 1 && std::abs(w - tr) <= 1) continue;
-          offset_max = std::max(offset_max, r.cell_delta_logl[k]);
-        }
-        if (r.max_delta_logl > 10 && offset_max > 5) holds = true;
-        evidence += std::string(evidence.empty() ? "" : "; ") + model + " p" + std::to_string(projection) +
-                    ": max dL " + fmt(r.max_delta_logl) + ", largest dL away from the truth " + fmt(offset_max);
+    for (int projection : {1, 2}) {
+      const auto r = ours_for("decomposed", "pixelised", projection, "m5e9");
+      run = run && r.present && r.cells_per_side > 0;
+      if (!r.present || r.cells_per_side == 0) {
+        holds = false;
+        continue;
       }
+      const auto [tc, tr] = truth_cell(projection, r.cells_per_side);
+      double offset_max = -1e300, truth_max = -1e300;
+      for (std::size_t k = 0; k < r.cell_delta_logl.size(); ++k) {
+        const int c = static_cast<int>(k) % r.cells_per_side, w = static_cast<int>(k) / r.cells_per_side;
+        double& target = std::abs(c - tc) <= 1 && std::abs(w - tr) <= 1 ? truth_max : offset_max;
+        target = std::max(target, r.cell_delta_logl[k]);
+      }
+      holds = holds && truth_max > 10 && offset_max > 5 && truth_max > offset_max;
+      evidence += std::string(evidence.empty() ? "" : "; ") + "p" + std::to_string(projection) +
+                  ": the truth's cells " + fmt(truth_max) + ", largest away from them " + fmt(offset_max);
     }
-    add(7, run, holds, evidence + " (needs a detection with a cell beyond the truth's neighbours at dL > 5)");
+    add(7, run, holds, evidence + " (decomposed + pixelised 5e9, each projection: a detection (> 10) in the truth's "
+                                  "cell or its neighbours, above a cell beyond them that rises above 5)");
   }
   return report;
 }

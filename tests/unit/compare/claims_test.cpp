@@ -29,11 +29,11 @@ void write_grid(const std::string& folder, const std::vector<double>& values) {
 
 // Writes a refine.json against a truth: its mass inside the 99% interval or not, the refined
 // subhalo `distance` arcsec from the injected one.
-void write_refine(const std::string& folder, bool mass_inside_99, double distance) {
+void write_refine(const std::string& folder, bool mass_inside_99, double distance, double bias = 1.27) {
   io::Json refine = io::make_document("sublens/refine", 1);
   refine["posterior"] = {{"subhalo.log10_m200", {{"median", 9.8}, {"interval_68", {9.7, 9.9}}, {"interval_99", {9.5, 9.95}}}}};
   refine["truth"] = {{"subhalo", true}, {"distance", distance}, {"log10_m200_inside_99", mass_inside_99},
-                     {"mass_bias_factor", 1.27}};
+                     {"mass_bias_factor", bias}};
   io::write_json(folder + "/refine.json", refine);
 }
 
@@ -49,21 +49,42 @@ TEST(Claims, RecoveryNeedsTheRefinedSubhaloAtTheInjectedOne) {
   write_refine(root + "/p1/m5e9/decomposed-pixelised", true, 2.43);
   write_refine(root + "/p2/m5e9/decomposed-pixelised", true, 0.1);
   ClaimVerdict c6 = evaluate_claims(root, io::JsonNode(paper)).claims[5];
+  // The failing p1 case decides it although the p1 5e8 grid has not run.
   EXPECT_EQ(c6.status, "not reproduced") << c6.evidence;
   EXPECT_NE(c6.evidence.find("refined 2.43\" from the truth (cell 0.4\")"), std::string::npos) << c6.evidence;
-  // Within a cell (0.4") of the truth it is the injected subhalo.
+  // Within a cell (0.4") of the truth it is the injected subhalo; the p1 5e8 grid is needed
+  // too (the paper recovers it): not run without it, reproduced when it stays below 5...
   write_refine(root + "/p1/m5e9/decomposed-pixelised", true, 0.35);
+  c6 = evaluate_claims(root, io::JsonNode(paper)).claims[5];
+  EXPECT_EQ(c6.status, "not run") << c6.evidence;
+  write_grid(root + "/p1/m5e8/decomposed-pixelised", std::vector<double>(25, 1.0));
   c6 = evaluate_claims(root, io::JsonNode(paper)).claims[5];
   EXPECT_EQ(c6.status, "reproduced") << c6.evidence;
   EXPECT_EQ(c6.evidence.find("from the truth"), std::string::npos) << c6.evidence;
-  // C3 (mass overestimated, truth outside 99%) likewise needs the injected subhalo refined.
+  // ... and when it rises above 5, its refine must hold the truth inside 99%.
+  std::vector<double> plausible(25, 1.0);
+  plausible[2] = 9.3;
+  write_grid(root + "/p1/m5e8/decomposed-pixelised", plausible);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[5].status, "not run");
+  write_refine(root + "/p1/m5e8/decomposed-pixelised", false, 0.2);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[5].status, "not reproduced");
+  write_refine(root + "/p1/m5e8/decomposed-pixelised", true, 0.2);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[5].status, "reproduced");
+  // C3 (mass overestimated by the paper's factor 5 and 4 within a factor of 2, truth outside
+  // 99%) likewise needs the injected subhalo refined.
   for (const char* d : {"/m5e8", "/m5e9"}) {
     write_grid(root + "/p1" + d + "/ebpl-pixelised", detection);
-    write_refine(root + "/p1" + d + "/ebpl-pixelised", false, 0.3);
+    write_refine(root + "/p1" + d + "/ebpl-pixelised", false, 0.3, 4.5);
   }
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "reproduced");
-  write_refine(root + "/p1/m5e8/ebpl-pixelised", false, 1.5);
+  write_refine(root + "/p1/m5e8/ebpl-pixelised", false, 1.5, 4.5);
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "not reproduced");
+  // An overestimate well short of the paper's (1.85 against 4 for 5e9) is not its claim.
+  write_refine(root + "/p1/m5e8/ebpl-pixelised", false, 0.3, 7.5);
+  write_refine(root + "/p1/m5e9/ebpl-pixelised", false, 0.3, 1.85);
+  const ClaimVerdict c3 = evaluate_claims(root, io::JsonNode(paper)).claims[2];
+  EXPECT_EQ(c3.status, "not reproduced") << c3.evidence;
+  EXPECT_NE(c3.evidence.find("bias 1.9 (paper 4)"), std::string::npos) << c3.evidence;
 }
 
 TEST(Claims, DecisionsFollowTheStatedRules) {
@@ -141,20 +162,73 @@ TEST(Claims, ParametricToPixelisedRatioIsTheMedianOverPairs) {
     cells[12] = value;
     return cells;
   };
-  // Two pairs, ratios 20 (p1) and 4 (p2): the median is their mean, 12, not the larger one.
+  // The paper's ratio is projection 1's eBPL fits ("~250 compared to ~25"): two pairs there,
+  // ratios 20 and 4, give the median 12 (their mean, not the larger one); the p2 pair (the
+  // false positive's) does not count.
   write_grid(root + "/p1/smooth/ebpl-pixelised", grid_with_max(10.0));
   write_grid(root + "/p1/smooth/ebpl-parametric", grid_with_max(200.0));
-  write_grid(root + "/p2/smooth/ebpl-pixelised", grid_with_max(8.0));
+  write_grid(root + "/p1/m5e8/ebpl-pixelised", grid_with_max(8.0));
+  write_grid(root + "/p1/m5e8/ebpl-parametric", grid_with_max(32.0));
+  write_grid(root + "/p2/smooth/ebpl-pixelised", grid_with_max(30.0));
   write_grid(root + "/p2/smooth/ebpl-parametric", grid_with_max(32.0));
   ClaimsReport report = evaluate_claims(root, io::JsonNode(paper));
-  EXPECT_NE(report.claims[6].evidence.find("ratio 12.0 over 2 pairs"), std::string::npos) << report.claims[6].evidence;
+  EXPECT_NE(report.claims[6].evidence.find("ratio 12.0 over 2 datasets"), std::string::npos) << report.claims[6].evidence;
   EXPECT_EQ(report.claims[6].status, "reproduced") << report.claims[6].evidence;
-  // A third pair of ratio 2 makes the median 4: not an order of magnitude.
+  // A third pair of ratio 2 makes the median 4: short of an order of magnitude (needs 5).
   write_grid(root + "/p1/m5e9/ebpl-pixelised", grid_with_max(50.0));
   write_grid(root + "/p1/m5e9/ebpl-parametric", grid_with_max(100.0));
   report = evaluate_claims(root, io::JsonNode(paper));
-  EXPECT_NE(report.claims[6].evidence.find("ratio 4.0 over 3 pairs"), std::string::npos) << report.claims[6].evidence;
+  EXPECT_NE(report.claims[6].evidence.find("ratio 4.0 over 3 datasets"), std::string::npos) << report.claims[6].evidence;
   EXPECT_EQ(report.claims[6].status, "not reproduced") << report.claims[6].evidence;
+}
+
+TEST(Claims, ThePapersOwnNumbersReproduceEveryClaim) {
+  // A results tree made from paper-values.json's "results": each grid's maximum the paper's
+  // max dL (4 for "below 5", 1.5 for "below 2.5"), in the paper's cell or, with a subhalo, in
+  // the injected one's; the paper's offset signals (the decomposed 5e9 fits) as a far cell at
+  // 12.5; a refine wherever the paper gives a refined mass, with its "truth inside 99%" and mass
+  // bias and the refined subhalo at the injected one. Every claim rule must pass on it: a rule
+  // the paper itself would fail is the wrong rule.
+  testing::ScratchDir dir;
+  const std::string root = dir.path().string();
+  const auto paper = io::read_json(testing::shared_reference("../paper/paper-values.json"));
+  const io::Json& results = paper.root["results"];
+  for (const auto& entry : results) {
+    const std::string dataset = dataset_name(entry["subhalo"]);
+    const int projection = entry["projection"].get<int>();
+    const std::string folder = root + "/p" + std::to_string(projection) + "/" + dataset + "/" +
+                               entry["model"].get<std::string>() + "-" + entry["source"].get<std::string>();
+    double max = 0;
+    if (entry.contains("max_dL")) {
+      max = entry["max_dL"].get<double>();
+    } else if (entry.contains("max_dL_below")) {
+      max = entry["max_dL_below"].get<double>() - 1.0;
+    } else {
+      continue;  // a verdict without a number (decomposed parametric p2 5e8)
+    }
+    std::vector<double> cells(25, 0.5);
+    // The injected subhalo's cell: (4, 2) on p1 at (0.81", 0.12"), (3, 0) on p2 at (0.32", -0.71").
+    int at = entry.contains("cell") ? entry["cell"][1].get<int>() * 5 + entry["cell"][0].get<int>() : 12;
+    if (dataset != "smooth") at = projection == 1 ? 14 : 3;
+    cells[at] = max;
+    if (entry.contains("offset_signals_dL")) cells[20] = 12.5;
+    write_grid(folder, cells);
+    if (entry.contains("truth_in_99")) {
+      write_refine(folder, entry["truth_in_99"].get<bool>(), 0.1, entry.value("mass_bias_factor", 1.0));
+    }
+  }
+  const ClaimsReport report = evaluate_claims(root, io::JsonNode(paper));
+  ASSERT_EQ(report.claims.size(), 8u);
+  for (const auto& claim : report.claims) EXPECT_EQ(claim.status, "reproduced") << claim.id << ": " << claim.evidence;
+  // C8 wants the truth's cells above the offset ones: an offset cell that wins is an offset
+  // detection, not the paper's mimicking signal.
+  std::vector<double> offset_wins(25, 0.5);
+  offset_wins[14] = 36.0;
+  offset_wins[20] = 40.0;
+  write_grid(root + "/p1/m5e9/decomposed-pixelised", offset_wins);
+  const ClaimVerdict c8 = evaluate_claims(root, io::JsonNode(paper)).claims[7];
+  EXPECT_EQ(c8.status, "not reproduced") << c8.evidence;
+  EXPECT_NE(c8.evidence.find("p1: the truth's cells 36.0, largest away from them 40.0"), std::string::npos) << c8.evidence;
 }
 
 TEST(Claims, ARefineOfAnEarlierGridIsNotTheGridsRefine) {
