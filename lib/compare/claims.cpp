@@ -331,10 +331,34 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
   return report;
 }
 
+namespace {
+
+// The paper's cell "(column, row)" when it gives one.
+std::string paper_cell(const io::Json& paper, const std::string& none) {
+  if (!paper.contains("cell")) return none;
+  return "(" + std::to_string(paper["cell"][0].get<int>()) + ", " + std::to_string(paper["cell"][1].get<int>()) + ")";
+}
+
+// The paper's subhalo mass [median, +, -]: the refined one (68%), else the refined one's 99%
+// errors, else the grid's estimate on data without a subhalo; with what it is.
+struct PaperMass {
+  const io::Json* value = nullptr;
+  std::string kind;
+};
+PaperMass paper_mass(const io::Json& paper) {
+  if (paper.contains("refine_log10_m200")) return {&paper["refine_log10_m200"], ""};
+  if (paper.contains("refine_log10_m200_99")) return {&paper["refine_log10_m200_99"], " (99%)"};
+  if (paper.contains("log10_m200")) return {&paper["log10_m200"], " (grid)"};
+  return {};
+}
+
+}  // namespace
+
 std::string ClaimsReport::markdown() const {
   std::ostringstream out;
-  out << "| model | source | proj. | data | paper max dL | paper verdict | our max dL | our cell | our verdict | our log10 m200 |\n";
-  out << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  out << "| model | source | proj. | data | paper max dL | paper cell | paper verdict | paper log10 m200 | our max dL | our cell | "
+         "our verdict | our log10 m200 |\n";
+  out << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& row : rows) {
     const auto& paper = row["paper"];
     const auto& ours = row["ours"];
@@ -342,9 +366,15 @@ std::string ClaimsReport::markdown() const {
                            : paper.contains("max_dL_below") ? "< " + fmt(paper["max_dL_below"].get<double>())
                                                             : "-";
     if (paper.value("approx", false)) paper_dl = "~" + paper_dl;
+    const PaperMass mass = paper_mass(paper);
+    std::string mass_text = "-";
+    if (mass.value) {
+      const auto& m = *mass.value;
+      mass_text = fmt(m[0].get<double>(), 2) + " +" + fmt(m[1].get<double>(), 2) + " -" + fmt(m[2].get<double>(), 2) + mass.kind;
+    }
     out << "| " << row["model"].get<std::string>() << " | " << row["source"].get<std::string>() << " | "
-        << row["projection"].get<int>() << " | " << row["dataset"].get<std::string>() << " | " << paper_dl
-        << " | " << paper.value("verdict", "-") << " | ";
+        << row["projection"].get<int>() << " | " << row["dataset"].get<std::string>() << " | " << paper_dl << " | "
+        << paper_cell(paper, "-") << " | " << paper.value("verdict", "-") << " | " << mass_text << " | ";
     if (ours["present"].get<bool>()) {
       out << fmt(ours["max_dL"].get<double>());
       if (ours.contains("max_dL_other_meshes")) {
@@ -373,16 +403,24 @@ std::string ClaimsReport::markdown() const {
 
 std::string ClaimsReport::latex() const {
   std::ostringstream out;
-  out << "\\begin{tabular}{llllrlrll}\n\\hline\nmodel & source & proj. & data & paper $\\Delta L$ & paper verdict & our $\\Delta L$ & our verdict & our $\\log_{10} m_{200}$\\\\\n\\hline\n";
+  out << "\\begin{tabular}{llllrllrrll}\n\\hline\nmodel & source & proj. & data & paper $\\Delta L$ & paper cell & paper verdict & "
+         "paper $\\log_{10} m_{200}$ & our $\\Delta L$ & our verdict & our $\\log_{10} m_{200}$\\\\\n\\hline\n";
   for (const auto& row : rows) {
     const auto& paper = row["paper"];
     const auto& ours = row["ours"];
     std::string paper_dl = paper.contains("max_dL") ? fmt(paper["max_dL"].get<double>())
                            : paper.contains("max_dL_below") ? "$<$" + fmt(paper["max_dL_below"].get<double>())
                                                             : "--";
+    const PaperMass mass = paper_mass(paper);
+    std::string mass_text = "--";
+    if (mass.value) {
+      const auto& m = *mass.value;
+      mass_text = "$" + fmt(m[0].get<double>(), 2) + "^{+" + fmt(m[1].get<double>(), 2) + "}_{-" + fmt(m[2].get<double>(), 2) +
+                  "}$" + (mass.kind == " (99%)" ? std::string(" (99\\%)") : mass.kind);
+    }
     out << row["model"].get<std::string>() << " & " << row["source"].get<std::string>() << " & "
         << row["projection"].get<int>() << " & " << row["dataset"].get<std::string>() << " & " << paper_dl << " & "
-        << paper.value("verdict", "--") << " & ";
+        << paper_cell(paper, "--") << " & " << paper.value("verdict", "--") << " & " << mass_text << " & ";
     if (ours["present"].get<bool>()) {
       out << fmt(ours["max_dL"].get<double>()) << " & " << ours["verdict"].get<std::string>() << " & ";
       if (ours.contains("refine_log10_m200")) {
@@ -398,7 +436,16 @@ std::string ClaimsReport::latex() const {
     out << "\\\\\n";
   }
   out << "\\hline\n\\end{tabular}\n\n\\begin{tabular}{lll}\n\\hline\nclaim & status & evidence\\\\\n\\hline\n";
-  for (const auto& claim : claims) out << claim.id << " & " << claim.status << " & " << claim.evidence << "\\\\\n";
+  // The evidence is plain text: "%" would start a LaTeX comment and "&" a new cell.
+  auto escaped = [](const std::string& text) {
+    std::string out;
+    for (char c : text) {
+      if (c == '%' || c == '&' || c == '#' || c == '_') out += '\\';
+      out += c;
+    }
+    return out;
+  };
+  for (const auto& claim : claims) out << claim.id << " & " << claim.status << " & " << escaped(claim.evidence) << "\\\\\n";
   out << "\\hline\n\\end{tabular}\n";
   return out.str();
 }

@@ -112,6 +112,16 @@ TEST(Claims, DecisionsFollowTheStatedRules) {
   write_grid(root + "/p2/smooth/ebpl-pixelised", false_positive);
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[1].status, "not reproduced");
   EXPECT_NE(report.markdown().find("| ebpl | pixelised | 1 | smooth | 21.4 |"), std::string::npos);
+  // The paper's cell and mass beside ours (issue 9 item 3): the grid's estimate on this row,
+  // the refine's 68% and 99% errors on others.
+  EXPECT_NE(report.markdown().find("| 21.4 | (0, 2) | false positive | 9.80 +0.40 -0.50 (grid) | 21.4 | (0, 2) |"),
+            std::string::npos) << report.markdown();
+  EXPECT_NE(report.markdown().find("| 81.4 | (4, 3) | detection | 10.30 +0.20 -0.20 | not run |"), std::string::npos);
+  EXPECT_NE(report.markdown().find("| plausible | 10.10 +0.50 -1.20 (99%) |"), std::string::npos);
+  // In LaTeX a "%" of the text would start a comment.
+  const std::string latex = report.latex();
+  EXPECT_NE(latex.find("(99\\%)"), std::string::npos);
+  EXPECT_EQ(latex.find("99% "), std::string::npos) << latex;
   // C5 ("no false positive for either projection, with either source"): not run while every
   // case is missing or clean, decided by one false positive however many cases have run.
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not run");
