@@ -60,7 +60,9 @@ GRID_COLLECT_OPTIONS := --repolish-cells 25 --repolish-above -1e300
 GRID_PIXELISED_COLLECT_OPTIONS := --repolish-cells-from-baseline 3000
 # Refine reports the subhalo's posterior, so it samples, with one slice per free parameter (5
 # slices left the smooth fits' intervals too narrow: scripts/injection-recovery.sh), and
-# polishes its maximum with BOBYQA.
+# polishes its maximum with BOBYQA. Its lens (and parametric source) priors are the smooth
+# fit's passed ones centred on the start cell's maximum (refine --macro-priors cell, the
+# default since 2026-12-23: the paper's software took them "from the grid result").
 REFINE_OPTIONS := --live-points 50 --slices-per-dimension 1 --polish-calls 5000 --polish-method bobyqa
 RUN_PROJECTIONS := p1 p2
 MAP_PROJECTIONS := p1 p2

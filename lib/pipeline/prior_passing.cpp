@@ -3,6 +3,7 @@
 #include "core/glob.hpp"
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "core/error.hpp"
@@ -76,30 +77,10 @@ std::map<std::string, PosteriorEstimate> posterior_estimates(const io::JsonNode&
 
 namespace {
 
-// Walks one profile list, rewriting priors in place; names as model::ModelParameterisation.
-// `fixed_now`: the parameters fixed so far in this rewrite, by name. A value tied to one of them
-// ({"same_as": name}: the decomposed model's stellar components share one Psi) is fixed to the
-// same value, since a tie needs a free parameter to follow.
+// Walks one profile list, calling rewrite_value(value, name) on every parameter value in place;
+// names as model::ModelParameterisation.
 void rewrite_group(io::Json& group, const std::string& group_name,
-                   const std::map<std::string, PosteriorEstimate>& previous,
-                   const PriorPassingSettings& settings, const std::vector<std::string>& fix,
-                   const std::vector<std::string>& fresh, std::map<std::string, double>& fixed_now) {
-  auto rewrite_value = [&](io::Json& value, const std::string& name) {
-    if (value.is_object() && value.contains("same_as") && value["same_as"].is_string()) {
-      auto tied = fixed_now.find(value["same_as"].get<std::string>());
-      if (tied != fixed_now.end()) value = io::Json{{"fixed", tied->second}};
-      return;
-    }
-    if (!value.is_object() || value.contains("fixed")) return;
-    auto found = previous.find(name);
-    if (found == previous.end() || glob_match_any(fresh, name)) return;
-    if (glob_match_any(fix, name)) {
-      value = io::Json{{"fixed", found->second.max_likelihood}};
-      fixed_now[name] = found->second.max_likelihood;
-      return;
-    }
-    value = passed_prior(value, found->second, settings.floor_for(name), settings.sigma_multiple);
-  };
+                   const std::function<void(io::Json&, const std::string&)>& rewrite_value) {
   auto rewrite_profile = [&](io::Json& profile, const std::string& prefix) {
     for (auto it = profile.begin(); it != profile.end(); ++it) {
       const std::string key = it.key();
@@ -142,9 +123,40 @@ io::Json pass_priors(const io::Json& model, const std::map<std::string, Posterio
                      const PriorPassingSettings& settings, const std::vector<std::string>& fix,
                      const std::vector<std::string>& fresh) {
   io::Json out = model;
+  // The parameters fixed so far in this rewrite, by name. A value tied to one of them
+  // ({"same_as": name}: the decomposed model's stellar components share one Psi) is fixed to
+  // the same value, since a tie needs a free parameter to follow.
   std::map<std::string, double> fixed_now;
-  if (out.contains("mass")) rewrite_group(out["mass"], "mass", previous, settings, fix, fresh, fixed_now);
-  if (out.contains("source")) rewrite_group(out["source"], "source", previous, settings, fix, fresh, fixed_now);
+  auto rewrite_value = [&](io::Json& value, const std::string& name) {
+    if (value.is_object() && value.contains("same_as") && value["same_as"].is_string()) {
+      auto tied = fixed_now.find(value["same_as"].get<std::string>());
+      if (tied != fixed_now.end()) value = io::Json{{"fixed", tied->second}};
+      return;
+    }
+    if (!value.is_object() || value.contains("fixed")) return;
+    auto found = previous.find(name);
+    if (found == previous.end() || glob_match_any(fresh, name)) return;
+    if (glob_match_any(fix, name)) {
+      value = io::Json{{"fixed", found->second.max_likelihood}};
+      fixed_now[name] = found->second.max_likelihood;
+      return;
+    }
+    value = passed_prior(value, found->second, settings.floor_for(name), settings.sigma_multiple);
+  };
+  if (out.contains("mass")) rewrite_group(out["mass"], "mass", rewrite_value);
+  if (out.contains("source")) rewrite_group(out["source"], "source", rewrite_value);
+  return out;
+}
+
+io::Json recentred_priors(const io::Json& model, const io::Json& point) {
+  io::Json out = model;
+  auto recentre = [&](io::Json& value, const std::string& name) {
+    if (!value.is_object() || !value.contains("gaussian") || !point.contains(name)) return;
+    const auto [lower, upper] = prior_limits(value);
+    value["gaussian"][0] = std::min(std::max(point[name].get<double>(), lower), upper);
+  };
+  if (out.contains("mass")) rewrite_group(out["mass"], "mass", recentre);
+  if (out.contains("source")) rewrite_group(out["source"], "source", recentre);
   return out;
 }
 

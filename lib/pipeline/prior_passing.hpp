@@ -47,4 +47,10 @@ io::Json pass_priors(const io::Json& model, const std::map<std::string, Posterio
                      const PriorPassingSettings& settings, const std::vector<std::string>& fix = {},
                      const std::vector<std::string>& fresh = {});
 
+// The model with every Gaussian prior whose parameter `point` names (name -> value) moved to
+// be centred on that value (clamped to the prior's limits), its sigma and limits kept: the
+// refine's priors "from the grid result" (notes/pyautolens.md §7, subhalo stage [3]) when the
+// grid's cells were maximised and have no posterior to pass.
+io::Json recentred_priors(const io::Json& model, const io::Json& point);
+
 }  // namespace sublens::pipeline

@@ -598,6 +598,25 @@ io::JsonNode refine_start_cell(const io::JsonNode& grid_result, const SubhaloSea
   return cells.at(static_cast<std::size_t>(settings.refine_from_cell));
 }
 
+namespace {
+
+// The refine's start cell's maximum-likelihood point by name (macro model and subhalo): its
+// second start's when the collect kept that (collect_grid), else its own search's, read from
+// cells/<k>.json beside the grid.
+io::Json start_cell_point(const io::JsonNode& grid_result, const io::JsonNode& start, const DatasetRef& dataset) {
+  const auto index = start.has("cell") ? start.at("cell").integer() : start.at("index").integer();
+  const io::JsonNode entry = grid_result.at("cells").at(static_cast<std::size_t>(index));
+  if (entry.has("from_baseline") && entry.at("from_baseline").raw().value("kept", false)) {
+    return entry.at("from_baseline").at("max_likelihood").raw();
+  }
+  const fs::path cell_path = fs::path(grid_result.file()).parent_path() / "cells" / (std::to_string(index) + ".json");
+  return max_likelihood_by_name(read_grid_part(cell_path, kResultSchema, kResultVersion, dataset,
+                                               "the grid's cells beside its grid.json (grid-search --cell " +
+                                                   std::to_string(index) + ")"));
+}
+
+}  // namespace
+
 io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                     const io::JsonNode* truth, const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance) {
@@ -607,8 +626,16 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   const GridSpec grid = GridSpec::from_json(grid_result.at("grid"));
   const std::string name = grid_result.string_or("subhalo_name", "subhalo");
   const double limit = image_half_size(dataset);
-  const io::Json model = with_extra_mass(grid_result.at("macro_model").raw(),
-                                         subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit, name));
+  // The macro model's priors, passed from the smooth fit, are centred on the start cell's
+  // maximum (the paper's software took the refine's priors "from the grid result", notes §7):
+  // a subhalo moves the lens it is fitted with, and priors kept at the smooth fit's medians
+  // would pull the refine back along the lens-subhalo degeneracy (full-size parametric grids:
+  // the best cells' lens and source up to 2.8 prior sd from those medians; pixelised < 0.8).
+  const bool from_cell = settings.refine_macro_priors == "cell";
+  const io::Json macro = from_cell ? recentred_priors(grid_result.at("macro_model").raw(),
+                                                      start_cell_point(grid_result, best, dataset))
+                                   : grid_result.at("macro_model").raw();
+  const io::Json model = with_extra_mass(macro, subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit, name));
   const model::LikelihoodSettings likelihood =
       model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
   const SearchSampling sampling = search_sampling(settings, settings.refine_live_points);
@@ -622,7 +649,8 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   out["dataset"] = {{"path", dataset.label}, {"sha256", dataset.sha256}};
   out["grid"] = grid_result.file();
   out["subhalo_name"] = name;
-  out["start"] = {{"x", x}, {"y", y}, {"sigma", settings.refine_position_sigma}};
+  out["start"] = {{"x", x}, {"y", y}, {"sigma", settings.refine_position_sigma},
+                  {"macro_priors", from_cell ? "centred on the start cell's maximum" : "the smooth fit's"}};
   if (settings.refine_from_cell >= 0) out["start"]["from_cell"] = settings.refine_from_cell;
   out["posterior"] = subhalo_summary(result, name);
   out["log_evidence"] = result["log_evidence"];
@@ -634,7 +662,6 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   // without this that gain reads as the subhalo's (full-size p2/m5e9 eBPL + pixelised: ΔL 40.1
   // against the grid's baseline with the subhalo at its 10^6 Msun prior edge).
   const double grid_base_logl = grid_result.at("baseline").at("max_log_likelihood").number();
-  const io::Json& macro = grid_result.at("macro_model").raw();
   const io::Json refine_point = max_likelihood_by_name(result);
   io::Json from_refine;
   if (settings.polish_calls > 0) {

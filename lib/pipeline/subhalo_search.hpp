@@ -49,6 +49,9 @@ struct SubhaloSearchSettings {
   // decomposed + pixelised: the true subhalo's cell 15.6 below the repolished baseline).
   int repolish_cells_from_baseline_calls = 0;
   double refine_position_sigma = 0.5;  // arcsec (paper)
+  // The refine's macro-model priors: "cell" (the smooth fit's passed priors, recentred on the
+  // start cell's maximum-likelihood macro model) or "smooth" (as passed from the smooth fit).
+  std::string refine_macro_priors = "cell";
   // >= 0: the refine starts from this cell's best subhalo instead of the grid's maximum (a
   // diagnostic: does the likelihood support a subhalo where the grid's cell found none?).
   int refine_from_cell = -1;

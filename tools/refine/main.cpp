@@ -36,6 +36,10 @@ int main(int argc, char** argv) {
                  "start from this cell's best subhalo (index as grid.json's cells) instead of the grid's maximum: "
                  "a diagnostic of a cell the grid found empty (--only-if-above still reads the grid's maximum)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--macro-priors", settings.refine_macro_priors,
+                 "the lens (and parametric source) priors: cell = the smooth fit's passed priors centred on the start "
+                 "cell's maximum (the paper's software: priors from the grid result), smooth = as passed from the smooth fit")
+      ->check(CLI::IsMember({"cell", "smooth"}))->capture_default_str();
   app.add_option("--position-sigma", settings.refine_position_sigma, "Gaussian position prior sigma [arcsec]")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--only-if-above", only_if_above,

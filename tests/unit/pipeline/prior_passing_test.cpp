@@ -42,6 +42,34 @@ TEST(PriorPassing, RewritesMatchingNamesFixesAndKeepsFresh) {
   EXPECT_DOUBLE_EQ(out["mass"][1]["gamma1"]["fixed"].get<double>(), 0.052);         // fixed at max L
 }
 
+TEST(PriorPassing, RecentredPriorsMoveGaussianMeansToThePointAndKeepWidthsAndLimits) {
+  // The refine's macro priors centred on the start cell's maximum (subhalo_search run_refine).
+  const io::Json model = io::Json::parse(R"({
+    "mass": [{"type": "broken_power_law", "name": "lens",
+              "centre": [{"gaussian": [0.01, 0.05], "limits": [-0.5, 0.5]}, {"gaussian": [0.02, 0.05], "limits": [-0.5, 0.5]}],
+              "einstein_radius": {"gaussian": [0.91, 0.1], "limits": [0.5, 2.0]},
+              "inner_slope": {"gaussian": [0.49, 0.006], "limits": [0.0, 0.5]},
+              "outer_slope": {"uniform": [0.5, 1.5]}, "break_radius": 0.3},
+             {"type": "shear", "name": "shear", "gamma1": {"gaussian": [-0.02, 0.05], "limits": [-0.2, 0.2]}}],
+    "source": {"type": "cored_sersic", "name": "source", "radius_break": {"gaussian": [0.01, 0.003], "limits": [0, 0.1]}}})");
+  const io::Json point = io::Json::parse(R"({"lens.centre_x": 0.012, "lens.einstein_radius": 0.905,
+    "lens.inner_slope": 0.53, "lens.outer_slope": 1.2, "lens.break_radius": 0.25, "source.radius_break": 0.015,
+    "subhalo.m200": 1e9})");
+  const io::Json out = recentred_priors(model, point);
+  const io::Json& lens = out["mass"][0];
+  EXPECT_DOUBLE_EQ(lens["centre"][0]["gaussian"][0].get<double>(), 0.012);
+  EXPECT_DOUBLE_EQ(lens["centre"][0]["gaussian"][1].get<double>(), 0.05);  // sigma kept
+  EXPECT_DOUBLE_EQ(lens["centre"][1]["gaussian"][0].get<double>(), 0.02);  // not in the point: unchanged
+  EXPECT_DOUBLE_EQ(lens["einstein_radius"]["gaussian"][0].get<double>(), 0.905);
+  EXPECT_DOUBLE_EQ(lens["einstein_radius"]["limits"][1].get<double>(), 2.0);  // limits kept
+  EXPECT_DOUBLE_EQ(lens["inner_slope"]["gaussian"][0].get<double>(), 0.5);  // clamped to its limit
+  EXPECT_DOUBLE_EQ(lens["inner_slope"]["gaussian"][1].get<double>(), 0.006);
+  EXPECT_EQ(lens["outer_slope"], model["mass"][0]["outer_slope"]);  // a uniform prior is not moved
+  EXPECT_DOUBLE_EQ(lens["break_radius"].get<double>(), 0.3);        // nor a fixed value
+  EXPECT_EQ(out["mass"][1], model["mass"][1]);                        // shear not in the point
+  EXPECT_DOUBLE_EQ(out["source"]["radius_break"]["gaussian"][0].get<double>(), 0.015);
+}
+
 TEST(PriorPassing, ValuesTiedToAFixedParameterAreFixedWithIt) {
   // The decomposed chain's last source refit fixes the mass ("stars*"): stars_1's Psi, tied to
   // stars.mass_to_light, must be fixed to the same value (a tie needs a free target), while a tie
