@@ -598,21 +598,28 @@ io::JsonNode refine_start_cell(const io::JsonNode& grid_result, const SubhaloSea
   return cells.at(static_cast<std::size_t>(settings.refine_from_cell));
 }
 
+std::optional<std::string> refine_cell_input(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings) {
+  if (settings.refine_macro_priors != "cell") return std::nullopt;
+  const io::JsonNode start = refine_start_cell(grid_result, settings);
+  const auto index = start.has("cell") ? start.at("cell").integer() : start.at("index").integer();
+  const io::JsonNode entry = grid_result.at("cells").at(static_cast<std::size_t>(index));
+  if (entry.has("from_baseline") && entry.at("from_baseline").raw().value("kept", false)) return std::nullopt;
+  return (fs::path(grid_result.file()).parent_path() / "cells" / (std::to_string(index) + ".json")).string();
+}
+
 namespace {
 
 // The refine's start cell's maximum-likelihood point by name (macro model and subhalo): its
 // second start's when the collect kept that (collect_grid), else its own search's, read from
-// cells/<k>.json beside the grid.
-io::Json start_cell_point(const io::JsonNode& grid_result, const io::JsonNode& start, const DatasetRef& dataset) {
-  const auto index = start.has("cell") ? start.at("cell").integer() : start.at("index").integer();
-  const io::JsonNode entry = grid_result.at("cells").at(static_cast<std::size_t>(index));
-  if (entry.has("from_baseline") && entry.at("from_baseline").raw().value("kept", false)) {
-    return entry.at("from_baseline").at("max_likelihood").raw();
+// cells/<k>.json beside the grid (refine_cell_input).
+io::Json start_cell_point(const io::JsonNode& grid_result, const io::JsonNode& start,
+                          const SubhaloSearchSettings& settings, const DatasetRef& dataset) {
+  if (const auto cell_path = refine_cell_input(grid_result, settings)) {
+    return max_likelihood_by_name(read_grid_part(*cell_path, kResultSchema, kResultVersion, dataset,
+                                                 "the grid's cells beside its grid.json (grid-search --cell)"));
   }
-  const fs::path cell_path = fs::path(grid_result.file()).parent_path() / "cells" / (std::to_string(index) + ".json");
-  return max_likelihood_by_name(read_grid_part(cell_path, kResultSchema, kResultVersion, dataset,
-                                               "the grid's cells beside its grid.json (grid-search --cell " +
-                                                   std::to_string(index) + ")"));
+  const auto index = start.has("cell") ? start.at("cell").integer() : start.at("index").integer();
+  return grid_result.at("cells").at(static_cast<std::size_t>(index)).at("from_baseline").at("max_likelihood").raw();
 }
 
 }  // namespace
@@ -633,7 +640,7 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   // the best cells' lens and source up to 2.8 prior sd from those medians; pixelised < 0.8).
   const bool from_cell = settings.refine_macro_priors == "cell";
   const io::Json macro = from_cell ? recentred_priors(grid_result.at("macro_model").raw(),
-                                                      start_cell_point(grid_result, best, dataset))
+                                                      start_cell_point(grid_result, best, settings, dataset))
                                    : grid_result.at("macro_model").raw();
   const io::Json model = with_extra_mass(macro, subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit, name));
   const model::LikelihoodSettings likelihood =

@@ -147,6 +147,11 @@ io::Json grid_mesh_noise(const GridBase& base, const SubhaloSearchSettings& sett
 // (InputError naming the grid file when there is no such cell).
 io::JsonNode refine_start_cell(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
 
+// The cell result (cells/<k>.json beside the grid) the refine reads for its start cell's
+// lens when its priors come from the cell (refine_macro_priors "cell") and the collect did
+// not keep the cell's second start; none otherwise. The tool records it as an input.
+std::optional<std::string> refine_cell_input(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
+
 // The refine stage: the macro model + a subhalo with a Gaussian position prior at the best
 // cell's maximum-likelihood position; with `truth`, whether the true subhalo nearest the
 // refined position (any nfw_m200 of the truth model named "subhalo*") lies inside the 68% and

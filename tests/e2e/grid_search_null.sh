@@ -30,21 +30,31 @@ PY
 import json; r = json.load(open("refine/refine.json"))
 assert r["skipped"] and "not above 5" in r["reason"], r' || fail "refine did not record its skip"
 [[ ! -e refine/refine_search.json ]] || fail "a skipped refine ran its search"
+# The refine's lens priors are centred on its start cell's maximum, read from the grid's cells/:
+# a grid.json away from its cells is refused in one line naming the missing file, no output made.
+mkdir -p elsewhere && cp grid/grid.json elsewhere/grid.json
+"$bin/refine" smooth.fits elsewhere/grid.json --live-points 20 -q -o refine_elsewhere 2>err.txt \
+  && fail "a refine without its grid's cells/ ran"
+grep -q "elsewhere/cells/[0-9]*.json: the refine's start cell result is missing" err.txt || fail "unclear error: $(cat err.txt)"
+[[ ! -e refine_elsewhere ]] || fail "a refused refine left its output folder"
 # A refine's Delta L is against the better of the grid's baseline and the baseline polished
 # from the refine's own lens with its subhalo dropped: given a grid whose baseline fell 30 nats
 # short, the refine on data without a subhalo still finds no subhalo worth 5, while against
-# that baseline alone it reads some 30 more.
+# that baseline alone it reads some 30 more. (The altered grid sits beside the grid's cells/,
+# which the refine reads for its start cell's lens.)
 "$py" -c '
 import json; g = json.load(open("grid/grid.json"))
 g["baseline"]["max_log_likelihood"] -= 30
 for c in g["cells"]: c["delta_log_likelihood"] += 30
 g["max"]["delta_log_likelihood"] += 30
-json.dump(g, open("grid_short_baseline.json", "w"))' || fail "grid_short_baseline.json"
-"$bin/refine" smooth.fits grid_short_baseline.json --live-points 20 --slices 3 --sampler-method slice \
+json.dump(g, open("grid/grid_short_baseline.json", "w"))' || fail "grid_short_baseline.json"
+"$bin/refine" smooth.fits grid/grid_short_baseline.json --live-points 20 --slices 3 --sampler-method slice \
   --polish-calls 300 --threads 1 -q -o refine_short || fail "refine on a grid with a short baseline"
 "$py" - <<'PY' || fail "the refine's baseline from its own lens"
 import json
-r, g = json.load(open("refine_short/refine.json")), json.load(open("grid_short_baseline.json"))
+r, g = json.load(open("refine_short/refine.json")), json.load(open("grid/grid_short_baseline.json"))
+assert any("/cells/" in i["path"] for i in r["provenance"]["inputs"]), r["provenance"]["inputs"]  # the start cell read
+assert r["start"]["macro_priors"] == "centred on the start cell's maximum", r["start"]
 b = r["baseline"]
 print("refine Delta L", round(r["delta_log_likelihood"], 2), "against the grid's baseline",
       round(r["delta_log_likelihood_grid_baseline"], 2), "from the refine's lens", b["from_refine"])

@@ -83,6 +83,14 @@ int main(int argc, char** argv) {
       tool.progress("skipped: " + skipped["reason"].get<std::string>());
       return;
     }
+    // A skipped refine reads no cell; one that runs is checked before its output folder is made.
+    if (const auto cell_input = pipeline::refine_cell_input(grid, settings)) {
+      if (!std::filesystem::exists(*cell_input)) {
+        throw core::InputError(core::Location{*cell_input, {}}, "the refine's start cell result is missing", {},
+                               "the grid's cells/ beside its grid.json (or --macro-priors smooth)");
+      }
+      tool.record_input(*cell_input, *cell_input);
+    }
     std::filesystem::create_directories(directory);
     const io::Json result = pipeline::run_refine(grid, settings, ref, truth_node ? &*truth_node : nullptr, options,
                                                  directory, tool.provenance());
