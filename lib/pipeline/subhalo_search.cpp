@@ -598,11 +598,17 @@ io::JsonNode refine_start_cell(const io::JsonNode& grid_result, const SubhaloSea
   return cells.at(static_cast<std::size_t>(settings.refine_from_cell));
 }
 
+namespace {
+// The index of the refine's start cell: grid.json's "max" names it "cell", a cells[] entry "index".
+std::size_t start_cell_index(const io::JsonNode& start) {
+  return static_cast<std::size_t>(start.has("cell") ? start.at("cell").integer() : start.at("index").integer());
+}
+}  // namespace
+
 std::optional<std::string> refine_cell_input(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings) {
   if (settings.refine_macro_priors != "cell") return std::nullopt;
-  const io::JsonNode start = refine_start_cell(grid_result, settings);
-  const auto index = start.has("cell") ? start.at("cell").integer() : start.at("index").integer();
-  const io::JsonNode entry = grid_result.at("cells").at(static_cast<std::size_t>(index));
+  const std::size_t index = start_cell_index(refine_start_cell(grid_result, settings));
+  const io::JsonNode entry = grid_result.at("cells").at(index);
   if (entry.has("from_baseline") && entry.at("from_baseline").raw().value("kept", false)) return std::nullopt;
   return (fs::path(grid_result.file()).parent_path() / "cells" / (std::to_string(index) + ".json")).string();
 }
@@ -618,8 +624,7 @@ io::Json start_cell_point(const io::JsonNode& grid_result, const io::JsonNode& s
     return max_likelihood_by_name(read_grid_part(*cell_path, kResultSchema, kResultVersion, dataset,
                                                  "the grid's cells beside its grid.json (grid-search --cell)"));
   }
-  const auto index = start.has("cell") ? start.at("cell").integer() : start.at("index").integer();
-  return grid_result.at("cells").at(static_cast<std::size_t>(index)).at("from_baseline").at("max_likelihood").raw();
+  return grid_result.at("cells").at(start_cell_index(start)).at("from_baseline").at("max_likelihood").raw();
 }
 
 }  // namespace
