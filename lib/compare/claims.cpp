@@ -30,6 +30,15 @@ std::pair<int, int> truth_cell(int projection, int cells_per_side) {
           std::clamp(static_cast<int>(std::floor((y + 1.0) / size)), 0, cells_per_side - 1)};
 }
 
+// Whether a result's subhalo is the injected one: the refined subhalo within a cell of the
+// truth, or, unrefined, the grid's best cell in the truth's cell or a neighbour.
+bool near_injected(const OurResult& r, int projection) {
+  if (r.truth_distance) return r.found_injected();
+  if (r.cells_per_side <= 0) return true;
+  const auto [tc, tr] = truth_cell(projection, r.cells_per_side);
+  return std::abs(r.column - tc) <= 1 && std::abs(r.row - tr) <= 1;
+}
+
 }  // namespace
 
 std::string dataset_name(const io::Json& subhalo_m200) {
@@ -149,8 +158,14 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     if (ours.present) {
       our["max_dL"] = ours.max_delta_logl;
       our["cell"] = {ours.column, ours.row};
-      // On data with no subhalo a detection is a false positive (the paper's word for it).
-      our["verdict"] = dataset == "smooth" && ours.verdict == "detection" ? std::string("false positive") : ours.verdict;
+      // On data with no subhalo a detection is a false positive (the paper's word for it); so
+      // is one on subhalo data found away from the injected subhalo (the paper's eBPL
+      // parametric p1 5e8, "middle left", §4.1): judged by the refined subhalo when there is
+      // one (within a cell of the truth), else by the grid's best cell (the truth's cell or a
+      // neighbour, as C8 reads the grid).
+      our["verdict"] = ours.verdict;
+      if (ours.verdict == "detection" && (dataset == "smooth" || !near_injected(ours, projection)))
+        our["verdict"] = "false positive";
       if (ours.refine_stale) our["refine_stale"] = true;
       if (ours.meshes > 0) {
         our["max_dL_other_meshes"] = {{"meshes", ours.meshes}, {"mean", ours.mesh_mean}, {"sd", ours.mesh_sd},
@@ -159,7 +174,10 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       if (ours.refined) {
         our["refine_log10_m200"] = {ours.log10_m200_median, ours.log10_m200_hi68 - ours.log10_m200_median,
                                     ours.log10_m200_median - ours.log10_m200_lo68};
-        our["refine_log10_m200_99"] = {ours.log10_m200_lo99, ours.log10_m200_hi99};
+        // [median, +, -] as the paper's "refine_log10_m200_99" (its 99% errors), beside the
+        // 68% ones above.
+        our["refine_log10_m200_99"] = {ours.log10_m200_median, ours.log10_m200_hi99 - ours.log10_m200_median,
+                                       ours.log10_m200_median - ours.log10_m200_lo99};
         if (ours.truth_in_99) our["truth_in_99"] = *ours.truth_in_99;
         if (ours.mass_bias_factor) our["mass_bias_factor"] = *ours.mass_bias_factor;
         if (ours.truth_distance) our["truth_distance"] = *ours.truth_distance;

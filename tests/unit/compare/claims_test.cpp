@@ -131,6 +131,59 @@ TEST(Claims, DecisionsFollowTheStatedRules) {
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not reproduced");
 }
 
+TEST(Claims, ADetectionAwayFromTheInjectedSubhaloIsAFalsePositive) {
+  // The paper calls its eBPL parametric p1 5e8 detection ("middle left", far from the truth
+  // at (0.81", 0.12"), cell (4, 2)) a false positive.
+  testing::ScratchDir dir;
+  const std::string root = dir.path().string();
+  const auto paper = io::read_json(testing::shared_reference("../paper/paper-values.json"));
+  auto row_of = [&](const ClaimsReport& report, const std::string& model, const std::string& source, int projection,
+                    const std::string& dataset) {
+    for (const auto& row : report.rows)
+      if (row["model"] == model && row["source"] == source && row["projection"] == projection &&
+          row["dataset"] == dataset)
+        return row["ours"];
+    ADD_FAILURE() << "no row " << model << " " << source << " p" << projection << " " << dataset;
+    return io::Json();
+  };
+  const std::string folder = root + "/p1/m5e8/ebpl-parametric";
+  std::vector<double> far(25, 1.0), near(25, 1.0), weak(25, 1.0);
+  far[10] = 250;   // column 0, row 2: middle left
+  near[19] = 250;  // column 4, row 3: beside the truth's cell
+  weak[10] = 8;    // plausible only: not a detection to call false
+  write_grid(folder, far);
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
+            "false positive");
+  write_grid(folder, near);
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
+            "detection");
+  write_grid(folder, weak);
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
+            "plausible");
+  // A refine decides it over the grid's cell: near in the grid, refined 2" away.
+  write_grid(folder, near);
+  write_refine(folder, false, 2.0);
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
+            "false positive");
+  write_refine(folder, true, 0.2);
+  const io::Json refined = row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8");
+  EXPECT_EQ(refined["verdict"], "detection");
+  // Both mass intervals are [median, +, -], as the paper's "refine_log10_m200" and
+  // "refine_log10_m200_99" (write_refine: median 9.8, 68% [9.7, 9.9], 99% [9.5, 9.95]).
+  ASSERT_EQ(refined["refine_log10_m200_99"].size(), 3u);
+  EXPECT_DOUBLE_EQ(refined["refine_log10_m200_99"][0].get<double>(), 9.8);
+  EXPECT_NEAR(refined["refine_log10_m200_99"][1].get<double>(), 0.15, 1e-12);
+  EXPECT_NEAR(refined["refine_log10_m200_99"][2].get<double>(), 0.3, 1e-12);
+  EXPECT_NEAR(refined["refine_log10_m200"][1].get<double>(), 0.1, 1e-12);
+  // Projection 2's truth (0.32", -0.71") is in cell (3, 0): the paper's decomposed p2 5e9 cell
+  // (2, 0) is beside it.
+  std::vector<double> p2(25, 1.0);
+  p2[2] = 15.8;
+  write_grid(root + "/p2/m5e9/decomposed-pixelised", p2);
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "decomposed", "pixelised", 2, "m5e9")["verdict"],
+            "detection");
+}
+
 TEST(Claims, APixelisedGridCarriesItsMeshNoise) {
   testing::ScratchDir dir;
   const std::string root = dir.path().string();
