@@ -48,10 +48,23 @@ io::Json LikelihoodSettings::to_json() const {
   return json;
 }
 
+imaging::Mask fit_mask(const imaging::Dataset& dataset, const LikelihoodSettings& settings) {
+  imaging::Mask mask = imaging::circular_mask(dataset.ny(), dataset.nx(), dataset.pixel_scale, settings.mask_radius);
+  if (dataset.mask) mask = mask && *dataset.mask;
+  if (!mask.any()) {
+    throw core::DataError(core::Location{"", "likelihood.mask_radius"}, "the mask leaves no pixels",
+                          "mask radius " + core::to_string_exact(settings.mask_radius) + "\" on " +
+                              std::to_string(dataset.nx()) + " x " + std::to_string(dataset.ny()) + " pixels of " +
+                              core::to_string_exact(dataset.pixel_scale) + "\"" +
+                              (dataset.mask ? " and the dataset's MASK" : ""),
+                          "a mask that covers at least one pixel centre");
+  }
+  return mask;
+}
+
 ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const LikelihoodSettings& settings)
     : settings_(settings), ny_(dataset.ny()), nx_(dataset.nx()), pixel_scale_(dataset.pixel_scale) {
-  mask_ = imaging::circular_mask(ny_, nx_, pixel_scale_, settings.mask_radius);
-  if (dataset.mask) mask_ = mask_ && *dataset.mask;
+  mask_ = fit_mask(dataset, settings);
   // The two 1-D passes for a separable PSF (Table 1's Gaussian): ~4x fewer taps; ln L moves by
   // rounding only.
   convolver_ = std::make_unique<imaging::Convolver>(mask_, dataset.psf, /*separable=*/true);
@@ -59,11 +72,6 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
   mask_grid_ = lensing::ImageGrid::from_pixels(shape, convolver_->mask_pixels(), settings.sub_grid);
   blurring_grid_ = lensing::ImageGrid::from_pixels(
       shape, convolver_->blurring_pixels(), settings.blurring_sub_grid > 0 ? settings.blurring_sub_grid : settings.sub_grid);
-  if (mask_grid_.pixel_count() == 0) {
-    throw core::DataError(core::Location{"", "mask"}, "the mask leaves no pixels",
-                          "mask radius " + core::to_string_exact(settings.mask_radius) + "\"",
-                          "a mask that covers part of the image");
-  }
   ray_x_.assign(mask_grid_.x(), mask_grid_.x() + mask_grid_.ray_count());
   ray_y_.assign(mask_grid_.y(), mask_grid_.y() + mask_grid_.ray_count());
   ray_x_.insert(ray_x_.end(), blurring_grid_.x(), blurring_grid_.x() + blurring_grid_.ray_count());

@@ -44,6 +44,11 @@ struct LikelihoodSettings {
   io::Json to_json() const;
 };
 
+// The pixels a fit uses: the circle of settings.mask_radius about (0, 0) and the dataset's MASK.
+// A mask that leaves none is bad input (DataError naming likelihood.mask_radius), refused before
+// any operator is built on it.
+imaging::Mask fit_mask(const imaging::Dataset& dataset, const LikelihoodSettings& settings);
+
 // Images of one fit on the full image frame (zeros outside the mask).
 struct FitImages {
   io::Image model;

@@ -155,8 +155,7 @@ PixelisedLikelihood::PixelisedLikelihood(const imaging::Dataset& dataset, const 
   }
   source_ = PixelisedSourceSpec::from_json(io::JsonNode(model.source_json(), "", "model.source"));
 
-  imaging::Mask mask = imaging::circular_mask(ny_, nx_, dataset.pixel_scale, settings.mask_radius);
-  if (dataset.mask) mask = mask && *dataset.mask;
+  const imaging::Mask mask = fit_mask(dataset, settings);
   inversion::ImagePlane image;
   image.nx = nx_;
   image.ny = ny_;

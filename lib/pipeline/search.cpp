@@ -803,11 +803,8 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
           {"restarts", polished.restarts}};
 }
 
-io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,
-                      const RunOptions& options, const std::string& directory,
-                      const io::Provenance& provenance) {
-  std::map<std::string, io::Json> finished;
-  io::Json last;
+void check_pipeline_inputs(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,
+                           const RunOptions& options) {
   if (!options.stop_after.empty() &&
       std::none_of(pipeline.searches.begin(), pipeline.searches.end(),
                    [&](const SearchSpec& s) { return s.name == options.stop_after; })) {
@@ -816,7 +813,19 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
     throw core::InputError(core::Location{pipeline.file, "searches"}, "no search to stop after",
                            "\"" + options.stop_after + "\"", "one of " + names);
   }
+  bool wants_external = false;
   for (const auto& search : pipeline.searches) {
+    const model::LikelihoodSettings settings = likelihood_settings(pipeline, search);
+    try {
+      model::fit_mask(*dataset.dataset, settings);
+    } catch (const core::DataError&) {
+      const bool own = search.likelihood.is_object() && search.likelihood.contains("mask_radius");
+      throw core::DataError(core::Location{pipeline.file, (own ? "searches." + search.name + "." : std::string()) +
+                                                              "likelihood.mask_radius"},
+                            "the mask leaves no pixel of " + dataset.label,
+                            core::to_string_exact(settings.mask_radius) + "\"",
+                            "a radius that covers at least one pixel centre");
+    }
     io::Json model = search.model;
     if (has_stellar_placeholder(model)) {
       if (!stellar) {
@@ -825,6 +834,29 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
       }
       model = expand_stellar(model, *stellar);
     }
+    // Its profiles and priors, read as the search will read them (prior passing changes
+    // priors, not names; a source taken from an earlier search is that search's, read there).
+    if (!search.source_from.empty()) model.erase("source");
+    const auto parsed =
+        model::ModelParameterisation::from_json(io::JsonNode(model, pipeline.file, "searches." + search.name + ".model"));
+    for (const auto& parameter : parsed.free_parameters())
+      sampler::parse_prior(io::JsonNode(parameter.prior, parameter.where.file, parameter.where.item));
+    wants_external = wants_external || !search.external_priors.empty();
+  }
+  if (wants_external && !options.external_priors.empty()) {
+    io::require_schema(io::read_json(options.external_priors), kResultSchema, kResultVersion);
+  }
+}
+
+io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,
+                      const RunOptions& options, const std::string& directory,
+                      const io::Provenance& provenance) {
+  std::map<std::string, io::Json> finished;
+  io::Json last;
+  check_pipeline_inputs(pipeline, dataset, stellar, options);
+  for (const auto& search : pipeline.searches) {
+    io::Json model = search.model;
+    if (has_stellar_placeholder(model)) model = expand_stellar(model, *stellar);
     if (!search.priors_from.empty()) {
       const io::Json& previous = finished.at(search.priors_from);
       const auto estimates = posterior_estimates(io::JsonNode(previous, directory + "/" + search.priors_from + ".json"));

@@ -145,6 +145,14 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
                       const RunOptions& options, const std::string& directory,
                       const io::Provenance& provenance);
 
+// What run_pipeline would refuse, found before anything is written (fit-smooth calls it before
+// making its output folder): a search to stop after that the pipeline lacks, a search's
+// likelihood settings or a mask that leaves no pixel of the dataset, a "stellar" placeholder
+// without `stellar`, --external-priors that is not a search result (schema) while a search
+// takes priors from it.
+void check_pipeline_inputs(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,
+                           const RunOptions& options);
+
 // The likelihood settings of a search: the pipeline's, overridden by the search's.
 model::LikelihoodSettings likelihood_settings(const Pipeline& pipeline, const SearchSpec& search);
 

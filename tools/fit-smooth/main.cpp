@@ -61,13 +61,15 @@ int main(int argc, char** argv) {
     std::optional<io::JsonNode> stellar_node;
     if (!stellar_path.empty()) {
       stellar = io::read_json(stellar_path);
+      io::require_schema(*stellar, "sublens/model", 1);  // fit-light's output, checked even where unused
       tool.record_input(stellar_path, stellar_path);
       stellar_node.emplace(*stellar);
     }
     if (!options.external_priors.empty()) tool.record_input(options.external_priors, options.external_priors);
     const std::string directory = tool.common().output;
-    std::filesystem::create_directories(directory);
     pipeline::DatasetRef ref = pipeline::DatasetRef::of(dataset, dataset_path);
+    pipeline::check_pipeline_inputs(pipeline, ref, stellar_node ? &*stellar_node : nullptr, options);
+    std::filesystem::create_directories(directory);
     const io::Json smooth = pipeline::run_pipeline(pipeline, ref, stellar_node ? &*stellar_node : nullptr, options,
                                                    directory, tool.provenance());
     const io::Json& evidence = smooth["log_evidence"];  // null after an optimised search

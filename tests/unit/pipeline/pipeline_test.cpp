@@ -1,5 +1,7 @@
 #include "pipeline/pipeline.hpp"
 
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "model/parameterisation.hpp"
@@ -120,13 +122,22 @@ TEST(Pipeline, ExternalPriorsComeFromTheGivenResultOnlyForTheNamedParameters) {
   const Pipeline pipeline = Pipeline::from_json(io::parse_json(text, "chain.json"));
   ASSERT_EQ(pipeline.searches[0].external_priors, std::vector<std::string>{"shear.*"});
   const std::string external = scratch.file("other-chain.json");
-  io::write_json(external, io::Json::parse(R"({"schema": "sublens/result", "posterior": {
+  io::write_json(external, io::Json::parse(R"({"schema": "sublens/result", "version": 1, "posterior": {
       "shear.gamma1": {"median": 0.03, "interval_68": [0.02, 0.04], "max_likelihood": 0.031},
       "lens.einstein_radius": {"median": 0.9, "interval_68": [0.89, 0.91], "max_likelihood": 0.9}}})"));
   const DatasetRef dataset{&mock.dataset, "mock", "0123"};
   RunOptions options;
   options.quiet = true;
   options.checkpoint_seconds = 1e9;
+
+  // A file of another schema is refused before anything is written.
+  const std::string truth_file = scratch.file("truth.json");
+  io::write_json(truth_file, truth.root);
+  options.external_priors = truth_file;
+  EXPECT_THROW(check_pipeline_inputs(pipeline, dataset, nullptr, options), core::DataError);
+  EXPECT_THROW(run_pipeline(pipeline, dataset, nullptr, options, scratch.file("refused-schema"), io::Provenance{}),
+               core::DataError);
+  EXPECT_FALSE(std::filesystem::exists(scratch.file("refused-schema")));
 
   options.external_priors = external;
   run_pipeline(pipeline, dataset, nullptr, options, scratch.file("with"), io::Provenance{});
@@ -144,7 +155,7 @@ TEST(Pipeline, ExternalPriorsComeFromTheGivenResultOnlyForTheNamedParameters) {
 
   // A result without any of the globbed parameters is refused, naming the file and the search.
   const std::string unrelated = scratch.file("unrelated.json");
-  io::write_json(unrelated, io::Json::parse(R"({"schema": "sublens/result", "posterior": {
+  io::write_json(unrelated, io::Json::parse(R"({"schema": "sublens/result", "version": 1, "posterior": {
       "dark.kappa_s": {"median": 0.1, "interval_68": [0.09, 0.11], "max_likelihood": 0.1}}})"));
   options.external_priors = unrelated;
   try {
