@@ -100,15 +100,15 @@ int main(int argc, char** argv) {
     const std::string& output = tool.common().output;
     if (!report_path.empty()) report = true;
     if (output.empty() && !report) {
-      throw core::InputError(core::Location{"kappa-map", ""}, "nothing to do", "no -o and no --report",
+      throw core::InputError(core::Location{}, "nothing to do", "no -o and no --report",
                              "-o maps.fits and/or --report");
     }
     if (analytic && !particles_path.empty()) {
-      throw core::InputError(core::Location{"kappa-map", ""}, "--analytic takes no particle file",
+      throw core::InputError(core::Location{}, "--analytic takes no particle file",
                              particles_path, "either a particle file or --analytic --model");
     }
     if (!analytic && particles_path.empty()) {
-      throw core::InputError(core::Location{"kappa-map", ""}, "no particles", "",
+      throw core::InputError(core::Location{}, "no particles", "",
                              "a particle table, or --analytic --model galaxy.json");
     }
     if (analytic && model_path.empty()) {
@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
                                                            "--line-of-sight"));
     } else {
       if (projection_names.empty()) {
-        throw core::InputError(core::Location{"kappa-map", ""}, "no line of sight", "",
+        throw core::InputError(core::Location{}, "no line of sight", "",
                                "--projection p1 or --line-of-sight x,y,z");
       }
       io::InputFile projections(projections_path);
