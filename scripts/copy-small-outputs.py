@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""Copies a reproduction's small outputs (JSON, step times, PNG, Markdown, LaTeX) from one
+results folder into another, keeping the layout; never FITS, checkpoints or temporary files.
+
+    scripts/copy-small-outputs.py SOURCE_RESULTS DEST [--newer FILE] [--exclude DIR ...] [-n]
+
+What it is for: committing a long run's outputs as it goes (results/fresh-run/ from a
+from-scratch `make reproduce` in another clone: --newer that clone's make.start keeps the files
+of its checkout out), and adopting a finished run's outputs into results/. A result JSON with its
+step time is all a later run needs to reuse a finished search by content (README), so these
+files restore a run on another machine. Prints one line per folder and a summary; -n lists
+without copying. Files are written to a temporary name and renamed.
+"""
+import argparse
+import os
+import shutil
+import sys
+
+KEPT_SUFFIXES = (".json", ".time", ".png", ".md", ".tex")
+
+
+def small_outputs(source, newer_than, excluded):
+    for folder, subfolders, files in os.walk(source):
+        relative = os.path.relpath(folder, source)
+        subfolders[:] = sorted(d for d in subfolders
+                               if os.path.normpath(os.path.join(relative, d)) not in excluded)
+        for name in sorted(files):
+            if not name.endswith(KEPT_SUFFIXES) or name.startswith(".") or ".tmp" in name:
+                continue
+            path = os.path.join(folder, name)
+            if newer_than is not None and os.path.getmtime(path) <= newer_than:
+                continue
+            yield os.path.normpath(os.path.join(relative, name))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("source")
+    parser.add_argument("dest")
+    parser.add_argument("--newer", help="only files modified after this file")
+    parser.add_argument("--exclude", action="append", default=[],
+                        help="a folder under SOURCE to skip (repeatable)")
+    parser.add_argument("-n", "--dry-run", action="store_true")
+    args = parser.parse_args()
+    if not os.path.isdir(args.source):
+        sys.exit(f"copy-small-outputs: {args.source}: not a folder; expected a results folder")
+    newer_than = None
+    if args.newer:
+        if not os.path.exists(args.newer):
+            sys.exit(f"copy-small-outputs: {args.newer}: no such file; expected the reference file of --newer")
+        newer_than = os.path.getmtime(args.newer)
+    excluded = {os.path.normpath(e) for e in args.exclude}
+    copied = unchanged = 0
+    for relative in small_outputs(args.source, newer_than, excluded):
+        source, target = os.path.join(args.source, relative), os.path.join(args.dest, relative)
+        if os.path.exists(target):
+            with open(source, "rb") as a, open(target, "rb") as b:
+                if a.read() == b.read():
+                    unchanged += 1
+                    continue
+        copied += 1
+        if args.dry_run:
+            print(relative)
+            continue
+        os.makedirs(os.path.dirname(target) or ".", exist_ok=True)
+        temporary = os.path.join(os.path.dirname(target) or ".", "." + os.path.basename(target) + ".copying")
+        shutil.copy2(source, temporary)
+        os.replace(temporary, target)
+    print(f"copy-small-outputs: {copied} {'to copy' if args.dry_run else 'copied'}, {unchanged} already the same"
+          f" ({args.source} -> {args.dest})", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()

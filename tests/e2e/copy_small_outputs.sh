@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# scripts/copy-small-outputs.py copies a results folder's small outputs (JSON, step times, PNG,
+# Markdown, LaTeX) with their layout, never FITS, checkpoints or temporary files; --newer keeps
+# files at or before the reference file's time out, --exclude skips a folder, and a second copy
+# finds everything the same.
+set -uo pipefail
+py="${PYTHON:-/usr/bin/python3}"
+script="$SUBLENS_ROOT/scripts/copy-small-outputs.py"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+mkdir -p src/p1/smooth/fit src/quick src/figures
+for f in p1/smooth/fit/grid.json p1/smooth/fit/grid.json.time figures/fig1.png claims.md claims.tex \
+         quick/claims.json p1/smooth/fit/dataset.fits p1/smooth/fit/cells.checkpoint p1/smooth/fit/.grid.json.tmp \
+         p1/smooth/fit/.grid.json.time.tmp; do
+  echo "$f" > "src/$f"
+done
+touch -d '2026-01-01 00:00' src/claims.md
+touch -d '2026-01-02 00:00' start
+"$py" "$script" src dst --newer start --exclude quick 2> log || { cat log; fail "copy"; }
+got="$(cd dst && find . -type f | sort | tr '\n' ' ')"
+want="./claims.tex ./figures/fig1.png ./p1/smooth/fit/grid.json ./p1/smooth/fit/grid.json.time "
+[[ "$got" == "$want" ]] || fail "copied '$got', expected '$want'"
+cmp -s src/p1/smooth/fit/grid.json dst/p1/smooth/fit/grid.json || fail "content differs"
+grep -q "4 copied, 0 already the same" log || fail "summary: $(cat log)"
+"$py" "$script" src dst --newer start --exclude quick 2> log2 || fail "second copy"
+grep -q "0 copied, 4 already the same" log2 || fail "second summary: $(cat log2)"
+if "$py" "$script" missing dst 2> err; then fail "a missing source was accepted"; fi
+grep -q "missing: not a folder" err || fail "message: $(cat err)"
+echo "copy_small_outputs: ok"
