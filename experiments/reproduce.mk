@@ -420,17 +420,22 @@ report-partial:
 	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
 	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
 	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) \
-	  --partial --claims $(R)/claims-partial.json --timings $(R)/timings-partial.md -o $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL))
+	  $(COVERAGE_OPTION) --partial --claims $(R)/claims-partial.json --timings $(R)/timings-partial.md -o $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL))
 	mv -f $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL)) $(REPORT_PARTIAL)
+
+# The sampler's calibration on injections (make bench's scripts/injection-coverage.sh runs, in the
+# repository's results/bench): the report's "posterior widths" note, when the file is there.
+COVERAGE ?= results/bench/injection-coverage.jsonl
+COVERAGE_OPTION = $(if $(wildcard $(COVERAGE)),--coverage $(COVERAGE))
 
 # The report: every number read from $(R) by tools/report/make_report.py, never typed.
 $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGURES) tools/report/make_report.py \
-    $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
+    $(wildcard $(COVERAGE)) $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
 	@mkdir -p $(@D)
 	$(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
 	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
 	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
-	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) -o $(TMP)
+	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) $(COVERAGE_OPTION) -o $(TMP)
 	mv -f $(TMP) $@
 
 .PHONY: experiments quick reproduce p1 p2 report timings claims figures paper-figures budget report-partial verify status

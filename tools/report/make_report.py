@@ -472,6 +472,52 @@ def mesh_noise_section(args, lines):
               "| --- | --- | ---: | --- | --- | ---: | ---: | --- | ---: |"] + rows + [""]
 
 
+def coverage_summary(rows, case, live_points):
+    """Inside-68% and inside-99% counts over the default sampler's injection draws (one slice per
+    parameter, no ensemble refinement) of one case at one number of live points."""
+    kept = [r for r in rows if r.get("case") == case and r.get("live_points") == live_points
+            and not r.get("ensemble_steps") and "method" not in r and "slices" not in r
+            and r.get("slices_per_dimension", 1.0) == 1.0]
+    checks = sum(r["parameters"] for r in kept)
+    if not checks:
+        return None
+    return {"draws": len(kept), "checks": checks, "inside_68": sum(r["inside_68"] for r in kept),
+            "inside_99": sum(r["inside_99"] for r in kept)}
+
+
+def coverage_bullet(args):
+    """The calibration of the sampler's posteriors at the DAG's live points, from the injection
+    benchmark (scripts/injection-coverage.sh -> results/bench/injection-coverage.jsonl), when given."""
+    if not args.coverage or not os.path.exists(args.coverage):
+        return []
+    with open(args.coverage) as handle:
+        rows = [json.loads(line) for line in handle if line.strip()]
+    parts = []
+    for case, name in (("ebpl", "eBPL"), ("decomposed", "decomposed")):
+        few, many = coverage_summary(rows, case, 50), coverage_summary(rows, case, 400)
+        if not few:
+            continue
+        text = (f"{name} {few['inside_68']}/{few['checks']} = {few['inside_68'] / few['checks']:.2f} inside 68% and "
+                f"{few['inside_99'] / few['checks']:.2f} inside 99% over {few['draws']} draws")
+        if many:
+            text += (f" (at 400 live points {many['inside_68'] / many['checks']:.2f} and "
+                     f"{many['inside_99'] / many['checks']:.2f} over {many['draws']})")
+        parts.append(text)
+    if not parts:
+        return []
+    walk = [r for r in rows if r.get("method") == "walk" and r.get("live_points") == 50]
+    walk_checks = sum(r["parameters"] for r in walk)
+    walk_text = (f"; the paper's software's proposal (dynesty's random walk of {walk[0].get('slices')} steps) "
+                 f"held {sum(r['inside_68'] for r in walk) / walk_checks:.2f} inside 68% and "
+                 f"{sum(r['inside_99'] for r in walk) / walk_checks:.2f} inside 99% on {len(walk)} of the same "
+                 "eBPL draws" if walk_checks else "")
+    return ["- **Posterior widths.** On injections with known truths (the smooth models on a small mock; "
+            f"`{args.coverage}`), the sampler at the paper's 50 live points gives intervals that hold the truth "
+            "less often than stated: " + "; ".join(parts) + ". The refine uses the same sampler at the same "
+            "setting, so a true mass 'outside the 99% region' (C3) is partly the sampler's narrow posterior, "
+            "not the lens model's bias alone" + walk_text + "."]
+
+
 def differences_section(args, paper, lines):
     simulation = get(paper, args.paper_values, ["simulation"])
     settings = dict(profile_settings(args.profile_file))
@@ -519,7 +565,7 @@ def differences_section(args, paper, lines):
               else []) + [
               "- **Central image.** The paper down-weights the central image without giving the rule; we multiply the "
               "noise by a factor inside a fraction of the Einstein radius (the simulate settings' `central_image`).",
-              ""]
+              ] + coverage_bullet(args) + [""]
     if args.profile != "full":
         lines += [f"This is the **{args.profile}** profile, a reduced run on the same code paths; its reductions "
                   "are the profile file's settings below. The paper's numbers are only to be compared with "
@@ -549,6 +595,7 @@ def main():
                         help="a reproduction made in parts: runs without a grid are 'not run', missing figures noted")
     parser.add_argument("--claims", help="the claims JSON (default RESULTS/claims.json)")
     parser.add_argument("--timings", help="the timings Markdown (default RESULTS/timings.md)")
+    parser.add_argument("--coverage", help="the injection benchmark's JSON lines (results/bench/injection-coverage.jsonl)")
     parser.add_argument("-o", "--output", required=True)
     args = parser.parse_args()
     global PARTIAL
