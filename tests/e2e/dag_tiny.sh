@@ -274,6 +274,21 @@ grep -q "timed.sh [^ ]*ebpl-parametric[^ ]* bin/grid-search .*--surrogate" <<<"$
 grep -q "timed.sh [^ ]*ebpl-parametric/cells/4.json bin/grid-search" <<<"$plan" ||
   fail "the parametric grid is not planned: $(grep -m2 'grid-search' <<<"$plan")"
 
+# LAUNCH (e.g. 'srun -n1 -c4') prefixes every tool step of the DAG: planned in an empty folder,
+# each scripts/timed.sh call follows it; run for real, a logging launcher sees the galaxy step.
+printf '#!/usr/bin/env bash\necho "$*" >> "$(dirname "$0")/launched.log"\nexec "$@"\n' > "$work/launch.sh"
+chmod +x "$work/launch.sh"
+plan="$(dag -n RESULTS="$work/launched" LAUNCH="$work/launch.sh" experiments 2>&1)" || fail "no plan with LAUNCH"
+timed_calls=$(grep -o '[^ ]* scripts/timed.sh' <<<"$plan" | wc -l)
+launched_calls=$(grep -o "$work/launch.sh scripts/timed.sh" <<<"$plan" | wc -l)
+((timed_calls > 50 && launched_calls == timed_calls)) ||
+  fail "LAUNCH prefixes $launched_calls of the $timed_calls tool steps planned"
+dag RESULTS="$work/launched" LAUNCH="$work/launch.sh" "$work/launched/galaxy/particles.fits" >"$work/launch.out" 2>&1 ||
+  { tail -5 "$work/launch.out"; fail "the galaxy step through LAUNCH"; }
+grep -q "^scripts/timed.sh $work/launched/galaxy/particles.fits bin/galaxy " "$work/launched.log" ||
+  fail "the launcher did not run the galaxy step: $(cat "$work/launched.log" 2>/dev/null)"
+[[ -f "$work/launched/galaxy/particles.fits.time" ]] || fail "the launched step recorded no time"
+
 # The comparison is not blind: a seed change of one cell's sampler moves its result outside
 # the tolerances, and so does a perturbed number in the reference.
 cell="p1/m5e9/ebpl-parametric/cells/4.json"
