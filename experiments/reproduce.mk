@@ -416,29 +416,41 @@ report-partial:
 	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(R)/.tmp.timings-partial.md
 	mv -f $(R)/.tmp.timings-partial.md $(R)/timings-partial.md
 	@mkdir -p $(dir $(REPORT_PARTIAL))
-	$(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
-	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
-	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
-	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) \
-	  $(COVERAGE_OPTION) --partial --claims $(R)/claims-partial.json --timings $(R)/timings-partial.md -o $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL))
+	$(MAKE_REPORT) --partial --claims $(R)/claims-partial.json --timings $(R)/timings-partial.md \
+	  -o $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL))
 	mv -f $(dir $(REPORT_PARTIAL)).tmp.$(notdir $(REPORT_PARTIAL)) $(REPORT_PARTIAL)
+
+# The claims, timings and report made again from what RESULTS holds, running nothing else (after
+# a change to compare or tools/report, or on results copied from a finished run elsewhere, whose
+# datasets and samples are not here): make PROFILE=full report-again -> RESULTS/claims.*,
+# timings.md, REPORT. The figures must be there already.
+report-again:
+	$(LAUNCH) bin/compare --claims $(R) $(PAPER_VALUES) -q -o $(R)/.tmp.claims
+	for e in md tex json; do mv -f $(R)/.tmp.claims.$$e $(R)/claims.$$e; done
+	$(PYTHON) tools/report/timings.py $(R) --profile $(PROFILE) $(TIMINGS_OPTIONS) -o $(R)/.tmp.timings.md
+	mv -f $(R)/.tmp.timings.md $(R)/timings.md
+	@mkdir -p $(dir $(REPORT))
+	$(MAKE_REPORT) -o $(dir $(REPORT)).tmp.$(notdir $(REPORT))
+	mv -f $(dir $(REPORT)).tmp.$(notdir $(REPORT)) $(REPORT)
 
 # The sampler's calibration on injections (make bench's scripts/injection-coverage.sh runs, in the
 # repository's results/bench): the report's "posterior widths" note, when the file is there.
 COVERAGE ?= results/bench/injection-coverage.jsonl
 COVERAGE_OPTION = $(if $(wildcard $(COVERAGE)),--coverage $(COVERAGE))
+# tools/report/make_report.py on RESULTS with every run, figure and setting of PROFILE.
+MAKE_REPORT = $(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
+  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
+  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
+  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) $(COVERAGE_OPTION)
 
 # The report: every number read from $(R) by tools/report/make_report.py, never typed.
 $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGURES) tools/report/make_report.py \
     $(wildcard $(COVERAGE)) $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
 	@mkdir -p $(@D)
-	$(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
-	  --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
-	  $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
-	  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) $(COVERAGE_OPTION) -o $(TMP)
+	$(MAKE_REPORT) -o $(TMP)
 	mv -f $(TMP) $@
 
-.PHONY: experiments quick reproduce p1 p2 report timings claims figures paper-figures budget report-partial verify status
+.PHONY: experiments quick reproduce p1 p2 report timings claims figures paper-figures budget report-partial report-again verify status
 # Everything of PROFILE.
 experiments: $(REPORT)
 claims: $(R)/claims.json

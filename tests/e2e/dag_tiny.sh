@@ -174,6 +174,15 @@ grep -q "^\*\*Partial report\*\*" "$results/report-partial.md" || fail "report-p
 grep -q "| not run | | |" "$results/report-partial.md" && fail "report-partial.md has a run not run after a complete DAG"
 cmp -s "$results/claims.json" "$results/claims-partial.json" || "$bin/compare" "$results/claims-partial.json" \
   "$results/claims.json" --tolerances "$ref/tolerances.json" -q || fail "the partial claims differ from make's"
+# make report-again remakes the claims, timings and report from the results alone, as make made them.
+cp "$results/report.md" "$work/report-make.md"
+dag report-again >"$work/again.log" 2>&1 || { tail -5 "$work/again.log"; fail "make report-again failed"; }
+grep -q 'timed.sh\|bin/\(fit-smooth\|grid-search\|refine\|simulate\)' "$work/again.log" && fail "report-again ran a DAG step"
+# (Its timings count the steps this test ran since, e.g. the extra residual figure above.)
+before_timings() { sed '/^## 6. Timings/q' "$1"; }
+cmp -s <(before_timings "$results/report.md") <(before_timings "$work/report-make.md") ||
+  { diff <(before_timings "$work/report-make.md") <(before_timings "$results/report.md") | head -10
+    fail "report-again's report differs from make's"; }
 # A refine rerun on a re-collected grid reuses its finished search in a fraction of a second;
 # the timings count the search's wall time (refine.json's wall_s), not the re-read's.
 "$PYTHON" - "$root/tools/report" "$results/p1/m5e9/ebpl-parametric/refine.json" <<'PY' \
