@@ -389,6 +389,9 @@ void add_curvature(const InversionProblem& problem, InversionWorkspace::Impl& w)
   // patterns instead of its scan (bit for bit the same ln Z): the factorisation went
   // 2.78-2.86 -> 2.62-2.73 ms and clearing the flagged tiles took 0.06-0.12 ms, but the
   // per-row tile pass cost 0.85 ms (0.48 branch-free), so the call went 12.8-13.2 -> 13.6-14.2.
+  // Nor (2026-12-24, bench likelihood, eBPL, 2 interleaved rounds): the masked pixels in Morton
+  // (Z-curve) order rather than raster order, so that consecutive rows of B touch nearby
+  // columns of F: curvature 1.94-2.06 ms against 1.92-1.93, mapping and blurring no faster.
   w.curvature.resize(s_count, s_count);
   for (int c = 0; c < s_count; ++c)
     std::fill(w.curvature.data() + static_cast<std::size_t>(c) * s_count + c,
