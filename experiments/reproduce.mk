@@ -435,17 +435,17 @@ report-again:
 
 # The sampler's calibration on injections (make bench's scripts/injection-coverage.sh runs, in the
 # repository's results/bench): the report's "posterior widths" note, when the file is there.
-COVERAGE ?= results/bench/injection-coverage.jsonl
-COVERAGE_OPTION = $(if $(wildcard $(COVERAGE)),--coverage $(COVERAGE))
+INJECTION_COVERAGE ?= results/bench/injection-coverage.jsonl
+INJECTION_COVERAGE_OPTION = $(if $(wildcard $(INJECTION_COVERAGE)),--coverage $(INJECTION_COVERAGE))
 # tools/report/make_report.py on RESULTS with every run, figure and setting of PROFILE.
 MAKE_REPORT = $(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
   --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
   $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
-  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) $(COVERAGE_OPTION)
+  $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) $(INJECTION_COVERAGE_OPTION)
 
 # The report: every number read from $(R) by tools/report/make_report.py, never typed.
 $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGURES) tools/report/make_report.py \
-    $(wildcard $(COVERAGE)) $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
+    $(wildcard $(INJECTION_COVERAGE)) $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
 	@mkdir -p $(@D)
 	$(MAKE_REPORT) -o $(TMP)
 	mv -f $(TMP) $@

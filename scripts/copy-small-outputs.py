@@ -44,6 +44,9 @@ def main():
     args = parser.parse_args()
     if not os.path.isdir(args.source):
         sys.exit(f"copy-small-outputs: {args.source}: not a folder; expected a results folder")
+    source_real, dest_real = os.path.realpath(args.source), os.path.realpath(args.dest)
+    if dest_real == source_real or dest_real.startswith(source_real + os.sep):
+        sys.exit(f"copy-small-outputs: {args.dest}: inside {args.source}; expected a folder outside the one copied")
     newer_than = None
     if args.newer:
         if not os.path.exists(args.newer):

@@ -22,20 +22,25 @@ std::string fmt(double value, int digits = 1) {
   return out.str();
 }
 
-// The cell holding the paper's injected subhalo (experiments/datasets.json; 5 x 5 over +-1").
-std::pair<int, int> truth_cell(int projection, int cells_per_side) {
+// The cell holding the paper's injected subhalo (experiments/datasets.json) on a grid of
+// cells_per_side cells over +-half_extent (5 x 5 over +-1" in the paper).
+std::pair<int, int> truth_cell(int projection, int cells_per_side, double half_extent) {
   const double x = projection == 1 ? 0.81 : 0.32, y = projection == 1 ? 0.12 : -0.71;
-  const double size = 2.0 / cells_per_side;
-  return {std::clamp(static_cast<int>(std::floor((x + 1.0) / size)), 0, cells_per_side - 1),
-          std::clamp(static_cast<int>(std::floor((y + 1.0) / size)), 0, cells_per_side - 1)};
+  const double size = 2.0 * half_extent / cells_per_side;
+  return {std::clamp(static_cast<int>(std::floor((x + half_extent) / size)), 0, cells_per_side - 1),
+          std::clamp(static_cast<int>(std::floor((y + half_extent) / size)), 0, cells_per_side - 1)};
 }
 
-// Whether a result's subhalo is the injected one: the refined subhalo within a cell of the
-// truth, or, unrefined, the grid's best cell in the truth's cell or a neighbour.
+// Whether a result's subhalo is the injected one. Refined, its position is known: within a
+// cell size of the truth (found_injected, as C3, C4 and C6 test it). Unrefined, only the
+// grid's best cell is: the truth's cell or a neighbour (as C8 reads the grid), since a cell
+// beside the truth's holds the subhalo's signal too (the paper's p1 detections are in (4, 3),
+// the truth in (4, 2)). A neighbour's centre can lie up to ~1.5 cells from the truth, so the
+// unrefined test is the looser one: a refine can turn a grid "detection" into a false positive.
 bool near_injected(const OurResult& r, int projection) {
   if (r.truth_distance) return r.found_injected();
   if (r.cells_per_side <= 0) return true;
-  const auto [tc, tr] = truth_cell(projection, r.cells_per_side);
+  const auto [tc, tr] = truth_cell(projection, r.cells_per_side, r.cell_size * r.cells_per_side / 2);
   return std::abs(r.column - tc) <= 1 && std::abs(r.row - tr) <= 1;
 }
 
@@ -332,7 +337,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
         holds = false;
         continue;
       }
-      const auto [tc, tr] = truth_cell(projection, r.cells_per_side);
+      const auto [tc, tr] = truth_cell(projection, r.cells_per_side, r.cell_size * r.cells_per_side / 2);
       double offset_max = -1e300, truth_max = -1e300;
       for (std::size_t k = 0; k < r.cell_delta_logl.size(); ++k) {
         const int c = static_cast<int>(k) % r.cells_per_side, w = static_cast<int>(k) / r.cells_per_side;

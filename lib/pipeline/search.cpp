@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/glob.hpp"
+#include "imaging/mask.hpp"
 #include "inversion/pixelisation.hpp"
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
@@ -813,18 +814,24 @@ void check_pipeline_inputs(const Pipeline& pipeline, const DatasetRef& dataset, 
     throw core::InputError(core::Location{pipeline.file, "searches"}, "no search to stop after",
                            "\"" + options.stop_after + "\"", "one of " + names);
   }
-  bool wants_external = false;
   for (const auto& search : pipeline.searches) {
     const model::LikelihoodSettings settings = likelihood_settings(pipeline, search);
     try {
       model::fit_mask(*dataset.dataset, settings);
     } catch (const core::DataError&) {
       const bool own = search.likelihood.is_object() && search.likelihood.contains("mask_radius");
-      throw core::DataError(core::Location{pipeline.file, (own ? "searches." + search.name + "." : std::string()) +
-                                                              "likelihood.mask_radius"},
-                            "the mask leaves no pixel of " + dataset.label,
-                            core::to_string_exact(settings.mask_radius) + "\"",
-                            "a radius that covers at least one pixel centre");
+      const core::Location radius{pipeline.file, (own ? "searches." + search.name + "." : std::string()) +
+                                                     "likelihood.mask_radius"};
+      const imaging::Dataset& data = *dataset.dataset;
+      if (!imaging::circular_mask(data.ny(), data.nx(), data.pixel_scale, settings.mask_radius).any()) {
+        throw core::DataError(radius, "the mask leaves no pixel of " + dataset.label,
+                              core::to_string_exact(settings.mask_radius) + "\"",
+                              "a radius that covers at least one pixel centre");
+      }
+      throw core::DataError(core::Location{dataset.label, "MASK"},
+                            "the dataset's MASK shares no pixel with the circle of " + radius.file + "[" +
+                                radius.item + "]",
+                            core::to_string_exact(settings.mask_radius) + "\"", "a MASK that uses pixels inside it");
     }
     io::Json model = search.model;
     if (has_stellar_placeholder(model)) {
@@ -841,9 +848,9 @@ void check_pipeline_inputs(const Pipeline& pipeline, const DatasetRef& dataset, 
         model::ModelParameterisation::from_json(io::JsonNode(model, pipeline.file, "searches." + search.name + ".model"));
     for (const auto& parameter : parsed.free_parameters())
       sampler::parse_prior(io::JsonNode(parameter.prior, parameter.where.file, parameter.where.item));
-    wants_external = wants_external || !search.external_priors.empty();
+    if (search.name == options.stop_after) break;  // later searches do not run
   }
-  if (wants_external && !options.external_priors.empty()) {
+  if (!options.external_priors.empty()) {
     io::require_schema(io::read_json(options.external_priors), kResultSchema, kResultVersion);
   }
 }

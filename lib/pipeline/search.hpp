@@ -146,10 +146,12 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
                       const io::Provenance& provenance);
 
 // What run_pipeline would refuse, found before anything is written (fit-smooth calls it before
-// making its output folder): a search to stop after that the pipeline lacks, a search's
-// likelihood settings or a mask that leaves no pixel of the dataset, a "stellar" placeholder
-// without `stellar`, --external-priors that is not a search result (schema) while a search
-// takes priors from it.
+// making its output folder), for the searches up to options.stop_after: a search to stop after
+// that the pipeline lacks; a search's likelihood settings, or a mask that leaves no pixel of the
+// dataset (named as the pipeline's mask_radius or the dataset's MASK); a "stellar" placeholder
+// without `stellar`; an unknown profile or a bad prior of the model's mass and parametric source
+// (a pixelised source's regularisation priors are read when its search starts);
+// --external-priors that is not a search result (schema).
 void check_pipeline_inputs(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,
                            const RunOptions& options);
 

@@ -11,13 +11,17 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 mkdir -p src/p1/smooth/fit src/quick src/figures
 for f in p1/smooth/fit/grid.json p1/smooth/fit/grid.json.time figures/fig1.png claims.md claims.tex \
          quick/claims.json p1/smooth/fit/dataset.fits p1/smooth/fit/cells.checkpoint p1/smooth/fit/.grid.json.tmp \
-         p1/smooth/fit/.grid.json.time.tmp; do
+         p1/smooth/fit/.grid.json.time.tmp .tmp.claims.json; do
   echo "$f" > "src/$f"
 done
-touch -d '2026-01-01 00:00' src/claims.md
-touch -d '2026-01-02 00:00' start
+touch -d '2 days ago' src/claims.md
+touch -d '1 day ago' start
+"$py" "$script" src dst --newer start --exclude quick -n > listed.txt 2> log || { cat log; fail "copy -n"; }
+[[ ! -e dst ]] || fail "-n wrote files"
+grep -q "4 to copy" log || fail "-n summary: $(cat log)"
+[[ $(wc -l < listed.txt) == 4 ]] || fail "-n listed $(cat listed.txt)"
 "$py" "$script" src dst --newer start --exclude quick 2> log || { cat log; fail "copy"; }
-got="$(cd dst && find . -type f | sort | tr '\n' ' ')"
+got="$(cd dst && find . -type f | LC_ALL=C sort | tr '\n' ' ')"
 want="./claims.tex ./figures/fig1.png ./p1/smooth/fit/grid.json ./p1/smooth/fit/grid.json.time "
 [[ "$got" == "$want" ]] || fail "copied '$got', expected '$want'"
 cmp -s src/p1/smooth/fit/grid.json dst/p1/smooth/fit/grid.json || fail "content differs"
@@ -26,4 +30,6 @@ grep -q "4 copied, 0 already the same" log || fail "summary: $(cat log)"
 grep -q "0 copied, 4 already the same" log2 || fail "second summary: $(cat log2)"
 if "$py" "$script" missing dst 2> err; then fail "a missing source was accepted"; fi
 grep -q "missing: not a folder" err || fail "message: $(cat err)"
+if "$py" "$script" src src/inside 2> err; then fail "a destination inside the source was accepted"; fi
+grep -q "src/inside: inside src" err || fail "message: $(cat err)"
 echo "copy_small_outputs: ok"

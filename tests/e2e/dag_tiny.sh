@@ -176,8 +176,10 @@ cmp -s "$results/claims.json" "$results/claims-partial.json" || "$bin/compare" "
   "$results/claims.json" --tolerances "$ref/tolerances.json" -q || fail "the partial claims differ from make's"
 # make report-again remakes the claims, timings and report from the results alone, as make made them.
 cp "$results/report.md" "$work/report-make.md"
+touch "$work/before-again"
 dag report-again >"$work/again.log" 2>&1 || { tail -5 "$work/again.log"; fail "make report-again failed"; }
-grep -q 'timed.sh\|bin/\(fit-smooth\|grid-search\|refine\|simulate\)' "$work/again.log" && fail "report-again ran a DAG step"
+[[ -z "$(find "$results" -name '*.time' -newer "$work/before-again" | head -1)" ]] ||
+  fail "report-again ran a DAG step: $(find "$results" -name '*.time' -newer "$work/before-again" | head -3)"
 # (Its timings count the steps this test ran since, e.g. the extra residual figure above.)
 before_timings() { sed '/^## 6. Timings/q' "$1"; }
 cmp -s <(before_timings "$results/report.md") <(before_timings "$work/report-make.md") ||
@@ -288,7 +290,7 @@ grep -q "timed.sh [^ ]*ebpl-parametric/cells/4.json bin/grid-search" <<<"$plan" 
 printf '#!/usr/bin/env bash\necho "$*" >> "$(dirname "$0")/launched.log"\nexec "$@"\n' > "$work/launch.sh"
 chmod +x "$work/launch.sh"
 plan="$(dag -n RESULTS="$work/launched" LAUNCH="$work/launch.sh" experiments 2>&1)" || fail "no plan with LAUNCH"
-timed_calls=$(grep -o '[^ ]* scripts/timed.sh' <<<"$plan" | wc -l)
+timed_calls=$(grep -o 'scripts/timed.sh' <<<"$plan" | wc -l)
 launched_calls=$(grep -o "$work/launch.sh scripts/timed.sh" <<<"$plan" | wc -l)
 ((timed_calls > 50 && launched_calls == timed_calls)) ||
   fail "LAUNCH prefixes $launched_calls of the $timed_calls tool steps planned"

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # fit-smooth refuses bad input (issue 6, "Bad input") before it writes anything: a missing or
 # non-FITS dataset, a dataset without its NOISE HDU, a noise map with a zero or a NaN, a mask
-# that leaves no pixels, a pipeline with an unknown profile name or a prior with lower >= upper,
-# a --stellar file that is not fit-light's model (even for eBPL, which does not use it), and
+# radius that leaves no pixels, a dataset MASK outside the mask circle, a pipeline with an
+# unknown profile name or a prior with lower >= upper, a --stellar file that is not fit-light's model (even for eBPL, which does not use it), and
 # --external-priors of another schema. Each: one error line naming the file and field or option
 # and what was expected, a non-zero exit, no output folder.
 set -uo pipefail
@@ -71,4 +71,18 @@ expect_error stellar-schema 'truth.json\[schema\].*sublens/model' data.fits --pi
   --stellar truth.json
 echo 'garbage{' > garbage.json
 expect_error stellar-json 'garbage.json: not valid JSON' data.fits --pipeline "$ref/pipeline.json" --stellar garbage.json
+expect_error external-schema 'truth.json\[schema\].*sublens/result' data.fits --pipeline "$ref/pipeline.json" \
+  --external-priors truth.json
+# A mask radius that covers pixels, but none of the dataset's MASK: the MASK is named.
+"$py" - <<'PY' || fail "masked dataset"
+from astropy.io import fits
+import numpy as np
+hdus = fits.open("data.fits")
+mask = np.zeros(hdus["DATA"].data.shape, dtype=np.int16)
+mask[0, 0] = 1  # a corner pixel, outside every mask circle the pipeline draws
+hdus.append(fits.ImageHDU(mask, name="MASK"))
+hdus.writeto("corner-mask.fits")
+PY
+expect_error corner-mask "corner-mask.fits\[MASK\]: the dataset's MASK shares no pixel with the circle of .*pipeline.json\[likelihood.mask_radius\]" \
+  corner-mask.fits --pipeline "$ref/pipeline.json"
 exit 0

@@ -505,7 +505,14 @@ def coverage_bullet(args):
         parts.append(text)
     if not parts:
         return []
-    walk = [r for r in rows if r.get("method") == "walk" and r.get("live_points") == 50]
+    refine_options = dict(profile_settings(args.profile_file)).get("REFINE_OPTIONS", "")
+    live = re.search(r"--live-points\s+(\d+)", refine_options)
+    refine_text = (("This profile's refines sample at the same 50 live points, so" if live and live.group(1) == "50"
+                    else f"This profile's refines sample at {live.group(1) if live else 'their default'} live points "
+                         "(`REFINE_OPTIONS`); at the full profile's 50,")
+                   + " a true mass 'outside the 99% region' (C3) is partly the sampler's narrow posterior, not the "
+                     "lens model's bias alone")
+    walk = [r for r in rows if r.get("method") == "walk" and r.get("live_points") == 50 and r.get("case") == "ebpl"]
     walk_checks = sum(r["parameters"] for r in walk)
     walk_text = (f"; the paper's software's proposal (dynesty's random walk of {walk[0].get('slices')} steps) "
                  f"held {sum(r['inside_68'] for r in walk) / walk_checks:.2f} inside 68% and "
@@ -513,9 +520,7 @@ def coverage_bullet(args):
                  "eBPL draws" if walk_checks else "")
     return ["- **Posterior widths.** On injections with known truths (the smooth models on a small mock; "
             f"`{args.coverage}`), the sampler at the paper's 50 live points gives intervals that hold the truth "
-            "less often than stated: " + "; ".join(parts) + ". The refine uses the same sampler at the same "
-            "setting, so a true mass 'outside the 99% region' (C3) is partly the sampler's narrow posterior, "
-            "not the lens model's bias alone" + walk_text + "."]
+            "less often than stated: " + "; ".join(parts) + ". " + refine_text + walk_text + "."]
 
 
 def differences_section(args, paper, lines):

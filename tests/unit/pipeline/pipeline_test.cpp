@@ -53,6 +53,57 @@ TEST(Pipeline, RejectsForwardPriorReferencesAndDuplicates) {
   EXPECT_EQ(ok.searches[0].sampling.ensemble_steps, 300);
 }
 
+TEST(Pipeline, InputsAreCheckedUpToTheSearchToStopAfter) {
+  // A decomposed chain stopped before its stellar search runs without --stellar; run whole it
+  // is refused before anything is written, naming the search.
+  const imaging::Dataset dataset = [] {
+    imaging::SimulationSettings settings;
+    settings.size = 20;
+    settings.pixel_scale = 0.1;
+    const auto truth = io::parse_json(R"({"schema": "sublens/model", "version": 1,
+      "redshifts": {"lens": 0.2, "source": 2.5},
+      "mass": [{"type": "sie", "centre": [0.0, 0.0], "q": 0.8, "phi": 30, "einstein_radius": 0.6}],
+      "source": {"type": "sersic", "centre": [0.0, 0.0], "q": 0.7, "phi": 0, "intensity": 1.0,
+                 "effective_radius": 0.2, "sersic_index": 1.0}})", "truth.json");
+    return imaging::simulate(lensing::LensModel::from_json(io::JsonNode(truth)), settings, 1).dataset;
+  }();
+  const std::string text = R"({"schema": "sublens/pipeline", "version": 1, "likelihood": {"mask_radius": 0.9},
+    "searches": [
+      {"name": "first", "sampler": {"live_points": 10},
+       "model": {"schema": "sublens/model", "version": 1,
+         "mass": [{"type": "sie", "name": "lens", "centre": [0.0, 0.0], "q": 0.8, "phi": 30,
+                   "einstein_radius": {"uniform": [0.4, 0.8]}}],
+         "source": {"type": "sersic", "name": "source", "centre": [0.0, 0.0], "q": 0.7, "phi": 0, "intensity": 1.0,
+                    "effective_radius": 0.2, "sersic_index": 1.0}}},
+      {"name": "stars", "sampler": {"live_points": 10},
+       "model": {"schema": "sublens/model", "version": 1,
+         "mass": [{"type": "stellar", "name": "stars", "mass_to_light": {"uniform": [0.8, 1.2]}}],
+         "source": {"type": "sersic", "name": "source", "centre": [0.0, 0.0], "q": 0.7, "phi": 0, "intensity": 1.0,
+                    "effective_radius": 0.2, "sersic_index": 1.0}}}]})";
+  const Pipeline pipeline = Pipeline::from_json(io::parse_json(text, "chain.json"));
+  const DatasetRef ref{&dataset, "mock", "0123"};
+  RunOptions options;
+  options.stop_after = "first";
+  EXPECT_NO_THROW(check_pipeline_inputs(pipeline, ref, nullptr, options));
+  options.stop_after.clear();
+  try {
+    check_pipeline_inputs(pipeline, ref, nullptr, options);
+    FAIL() << "a stellar search without --stellar was accepted";
+  } catch (const core::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("chain.json[searches.stars]"), std::string::npos) << error.what();
+  }
+  // A mask radius inside the first pixel centre: named in the pipeline.
+  const Pipeline tiny = Pipeline::from_json(io::parse_json(
+      std::string(text).replace(text.find("0.9"), 3, "0.01"), "tiny.json"));
+  options.stop_after = "first";
+  try {
+    check_pipeline_inputs(tiny, ref, nullptr, options);
+    FAIL() << "a mask without pixels was accepted";
+  } catch (const core::DataError& error) {
+    EXPECT_NE(std::string(error.what()).find("tiny.json[likelihood.mask_radius]"), std::string::npos) << error.what();
+  }
+}
+
 TEST(Pipeline, StellarPlaceholderBecomesSharedMassToLight) {
   const io::Json model = io::Json::parse(R"({"mass": [
       {"type": "stellar", "name": "stars", "mass_to_light": {"uniform": [0.8, 1.2]}},
