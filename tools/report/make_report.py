@@ -523,6 +523,46 @@ def coverage_bullet(args):
             "less often than stated: " + "; ".join(parts) + ". " + refine_text + walk_text + "."]
 
 
+# The paper's software's live points (PyAutoFit's 2021 SLaM runners: notes/pyautolens.md §7): the
+# parametric source search, the mass search, the subhalo baseline, each grid cell, the refine.
+SLAM_LIVE_POINTS = {"source parametric": 200, "mass": 100, "baseline": 100, "grid cell": 50, "refine": 100}
+
+
+def live_points_text(args, settings):
+    """Our live points per kind of search, read from the pipelines the run used and the profile's
+    options, beside the paper's software's."""
+    def option(text, name):
+        found = re.search(r"--" + name + r"\s+(\d+)", text or "")
+        return int(found.group(1)) if found else None
+    ours = {}
+    for fit in args.fits:
+        model, source = fit.split("-")
+        path = os.path.join(args.pipelines, f"{source}-{model}.json")
+        if not os.path.exists(path):
+            continue
+        for search in load_json(path).get("searches", []):
+            live = search.get("sampler", {}).get("live_points")
+            if live is None:
+                continue
+            kind = ("source parametric" if search["name"] == "source_parametric" else
+                    "mass" if search["name"].startswith("mass") and "source_refit" not in search["name"] else None)
+            if kind:
+                ours.setdefault(kind, set()).add(live)
+    grid = settings.get("GRID_OPTIONS", "")
+    for kind, value in (("baseline", option(grid, "baseline-live-points")), ("grid cell", option(grid, "live-points")),
+                        ("refine", option(settings.get("REFINE_OPTIONS"), "live-points"))):
+        if value is not None:
+            ours.setdefault(kind, set()).add(value)
+    if not ours:
+        return ""
+    parts = [f"{kind} {'/'.join(str(v) for v in sorted(ours[kind]))} (paper's software {SLAM_LIVE_POINTS[kind]})"
+             for kind in SLAM_LIVE_POINTS if kind in ours]
+    cells_optimised = "--cell-search optimise" in grid
+    return ("Live points, ours against the paper's software's (PyAutoFit's SLaM runners, notes/pyautolens.md §7): "
+            + ", ".join(parts) + (" (with `--cell-search optimise` our baseline and cells are maximised, not sampled)" if cells_optimised else "")
+            + ". Fewer live points make the posteriors narrower (the note below).")
+
+
 def differences_section(args, paper, lines):
     simulation = get(paper, args.paper_values, ["simulation"])
     settings = dict(profile_settings(args.profile_file))
@@ -558,7 +598,7 @@ def differences_section(args, paper, lines):
               "- **Sampling.** Our own static nested sampler replaces dynesty/PyAutoFit; the live points per search "
               f"and the grid's are the profile's (`FIT_OPTIONS = {settings.get('FIT_OPTIONS') or '(none)'}`, "
               f"`GRID_OPTIONS = {settings.get('GRID_OPTIONS', '')}`, {settings.get('GRID_CELLS_PER_SIDE', '?')} × "
-              f"{settings.get('GRID_CELLS_PER_SIDE', '?')} cells).",
+              f"{settings.get('GRID_CELLS_PER_SIDE', '?')} cells). " + live_points_text(args, settings),
               ] + ([
               "- **The decomposed pixelised mass search** takes Ψ's, the NFW's and the shear's priors from the "
               "parametric-source decomposed fit of the same dataset (`fit-smooth --external-priors`; the pipeline's "
