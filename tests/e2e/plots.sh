@@ -98,6 +98,18 @@ check_png fig6.png
 "$PY" "$plot/fig6_delta_l_map.py" --grid p1=grid.json --grid p1-again=grid.json --quantity logz -o fig6z.png \
   || fail "fig6 two panels, logz"
 check_png fig6z.png
+# Each figure records its provenance in its PNG text chunks (tools/plot/provenance.py): the
+# script, the commit, the command line and the sha256 of every input named on it.
+"$PY" - fig6z.png <<'PYEOF' || fail "fig6z.png lacks its provenance"
+import hashlib, sys
+from PIL import Image
+info = Image.open(sys.argv[1]).info
+assert info.get("Software") == "sublens fig6_delta_l_map.py", info
+assert "--grid p1=grid.json --grid p1-again=grid.json --quantity logz -o fig6z.png" in info.get("Description", ""), info
+assert info.get("Source"), info
+digest = hashlib.sha256(open("grid.json", "rb").read()).hexdigest()
+assert info.get("Comment") == f"grid.json sha256 {digest}", info  # one file, named twice
+PYEOF
 "$PY" "$plot/fig7_subhalo_corner.py" --samples 5e9=a.samples.fits --samples other=b.samples.fits \
   --truth truth.json -o fig7.png || fail "fig7"
 check_png fig7.png
@@ -166,8 +178,9 @@ echo "plots: fig5 (2 variants), fig6 (3 variants), fig7 (3 variants) and 8 error
 # The credible levels against the analytic 2-d Gaussian: the super-level set at level(p) holds mass p, and
 # its radius is sqrt(-2 ln(1 - p)) sigma.
 PLOT_DIR="$plot" "$PY" - <<'PYEOF' || fail "credible levels"
-import importlib.util, os
+import importlib.util, os, sys
 import numpy as np
+sys.path.insert(0, os.environ["PLOT_DIR"])  # its helper module, as when run as a script
 spec = importlib.util.spec_from_file_location("corner", os.path.join(os.environ["PLOT_DIR"], "fig7_subhalo_corner.py"))
 corner = importlib.util.module_from_spec(spec); spec.loader.exec_module(corner)
 edges = np.linspace(-6, 6, 401); c = 0.5 * (edges[1:] + edges[:-1]); x, y = np.meshgrid(c, c)

@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from astropy.io import fits
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 COLOURS = {"KAPPA_STARS": "#e6b800", "KAPPA_DARK": "#1f5fbf", "KAPPA_TOTAL": "#d62728"}
 LABELS = {"KAPPA_STARS": "stars", "KAPPA_DARK": "dark matter", "KAPPA_TOTAL": "total"}
@@ -72,7 +73,7 @@ def main():
     top.set_xlabel("R [kpc]")
     ax.legend(fontsize=7, ncol=2, frameon=False)
     fig.tight_layout()
-    fig.savefig(args.output, dpi=110)
+    fig.savefig(args.output, dpi=110, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

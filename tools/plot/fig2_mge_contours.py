@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from astropy.io import fits
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 
 def read_map(path, hdu):
@@ -95,7 +96,7 @@ def main():
         suptitle = f"{args.label}: {suptitle}"
     fig.suptitle(suptitle, fontsize=10)
     fig.tight_layout()
-    fig.savefig(args.output, dpi=110)
+    fig.savefig(args.output, dpi=110, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

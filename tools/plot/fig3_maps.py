@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from astropy.io import fits
 from matplotlib.colors import LogNorm
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 
 def parse(pairs):
@@ -89,7 +90,7 @@ def main():
             else:
                 ax.axis("off")
     fig.tight_layout()
-    fig.savefig(args.output, dpi=75)
+    fig.savefig(args.output, dpi=75, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import FancyBboxPatch  # noqa: E402
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 
 def describe_model(model):
@@ -72,7 +73,7 @@ def main():
                 ax.annotate("", xy=(column + 0.5, y + 0.42), xytext=(column + 0.5, y + 0.58),
                             arrowprops=dict(arrowstyle="->", color="#33507a"))
     fig.tight_layout()
-    fig.savefig(args.output, dpi=110)
+    fig.savefig(args.output, dpi=110, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

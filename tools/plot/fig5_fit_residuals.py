@@ -20,6 +20,7 @@ import json
 import sys
 
 import numpy as np
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 
 def fail(message):
@@ -179,7 +180,7 @@ def main():
         fig.text(0.01, 0.005, "cyan outline: central-image region (noise inflated); grey: masked pixels",
                  fontsize=7)
     fig.tight_layout()
-    fig.savefig(args.output, dpi=80)
+    fig.savefig(args.output, dpi=80, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

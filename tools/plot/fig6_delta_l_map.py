@@ -21,6 +21,7 @@ import json
 import sys
 
 import numpy as np
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 THRESHOLD_TENTATIVE = 5.0  # He et al. 2022 sec. 3.4: Delta ln L > 5 worth refining
 THRESHOLD_DETECTION = 10.0  # Delta ln L > 10 a detection
@@ -229,7 +230,7 @@ def main():
     if args.title:
         fig.suptitle(args.title, fontsize=11)
     fig.tight_layout(rect=(0, 0.03 / rows, 1, 1))
-    fig.savefig(args.output, dpi=80)
+    fig.savefig(args.output, dpi=80, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ import json
 import sys
 
 import numpy as np
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 PARAMETERS = ("subhalo.centre_x", "subhalo.centre_y", "subhalo.m200")
 LABELS = (r"$x$ [arcsec]", r"$y$ [arcsec]", r"$\log_{10} m_{200}/M_\odot$")
@@ -191,7 +192,7 @@ def main():
                 + ", ".join(not_refined), ha="center", va="center", fontsize=10)
         if args.title:
             fig.suptitle(args.title, fontsize=11)
-        fig.savefig(args.output, dpi=80)
+        fig.savefig(args.output, dpi=80, metadata=provenance.png_metadata())
         return
 
     # Common axis ranges: every run's 0.1-99.9% weighted range, widened to include the truth.
@@ -274,7 +275,7 @@ def main():
     if args.title:
         fig.text(0.97, 0.70, args.title, ha="right", va="top", fontsize=10)
     fig.subplots_adjust(left=0.12, right=0.97, bottom=0.1, top=0.97, wspace=0.08, hspace=0.08)
-    fig.savefig(args.output, dpi=80)
+    fig.savefig(args.output, dpi=80, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from astropy.io import fits
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 
 def main():
@@ -56,7 +57,7 @@ def main():
     if args.label:
         fig.suptitle(args.label, fontsize=10)
     fig.tight_layout()
-    fig.savefig(args.output, dpi=90)
+    fig.savefig(args.output, dpi=90, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ import json
 import sys
 
 import numpy as np
+import provenance  # tools/plot/provenance.py: the figure's tool, commit, command line and inputs
 
 MAPPINGS = (("nearest_cell", "Voronoi (nearest cell)", "tab:red"), ("delaunay", "Delaunay (barycentric)", "tab:blue"))
 
@@ -85,7 +86,7 @@ def main():
         ax.set_ylabel("ln Z - max ln Z (Delaunay)")
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(args.output, dpi=80)
+    fig.savefig(args.output, dpi=80, metadata=provenance.png_metadata())
 
 
 if __name__ == "__main__":

@@ -13,6 +13,8 @@ import json
 import os
 import re
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plot"))
+import provenance  # noqa: E402  (tools/plot/provenance.py)
 
 
 def fail(message):
@@ -47,7 +49,7 @@ def main():
     import matplotlib.pyplot as plt
     figure = plt.figure(figsize=(5, 2.2))
     figure.text(0.5, 0.5, "\n".join(lines), ha="center", va="center", wrap=True, fontsize=10)
-    figure.savefig(args.output, dpi=80, format="png")
+    figure.savefig(args.output, dpi=80, format="png", metadata=provenance.png_metadata())
     if not os.path.exists(args.output):
         fail(f"{args.output}: not written")
 
