@@ -49,6 +49,13 @@ def sha256_of(path):
     return digest.hexdigest()
 
 
+def command_line(argv=None):
+    """The script's name and its arguments, shell-quoted."""
+    argv = list(sys.argv if argv is None else argv)
+    script = os.path.basename(argv[0]) if argv else "python"
+    return " ".join(shlex.quote(a) for a in [script] + argv[1:])
+
+
 def png_metadata(argv=None):
     argv = list(sys.argv if argv is None else argv)
     script = os.path.abspath(argv[0]) if argv else "python"
@@ -56,6 +63,6 @@ def png_metadata(argv=None):
     return {
         "Software": "sublens " + os.path.basename(script),
         "Source": git_commit(os.path.dirname(script)),
-        "Description": " ".join(shlex.quote(a) for a in [os.path.basename(script)] + argv[1:]),
+        "Description": command_line(argv),
         "Comment": "; ".join(f"{path} sha256 {sha256_of(path)}" for path in inputs) or "no input files",
     }

@@ -25,6 +25,10 @@ import os
 import re
 import sys
 
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "plot"))
+import provenance  # noqa: E402  (tools/plot/provenance.py)
+
 
 def fail(message):
     print(f"make_report: {message}", file=sys.stderr)
@@ -681,6 +685,9 @@ def main():
     timings = read_text(args.timings or os.path.join(args.results, "timings.md")).splitlines()
     lines += [line if not line.startswith("# ") else "" for line in timings]
     lines.append("")
+    # Provenance, as every output of the suite records it (tools/plot/provenance.py).
+    lines += ["---", "", f"Made by `tools/report/make_report.py` at commit `{provenance.git_commit(HERE)}`: "
+              f"`{provenance.command_line()}`", ""]
     with open(args.output, "w") as handle:
         handle.write("\n".join(lines))
 
