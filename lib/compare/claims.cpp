@@ -128,6 +128,10 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
 }
 
 ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode& paper) {
+  if (!fs::is_directory(results_dir)) {
+    throw core::InputError(core::Location{results_dir, ""}, "no such results folder", {},
+                           "the folder holding p1/, p2/ (a reproduction's RESULTS)");
+  }
   ClaimsReport report;
   const io::JsonNode results = paper.at("results");
   auto ours_for = [&](const std::string& model, const std::string& source, int projection,

@@ -184,6 +184,11 @@ TEST(Claims, ADetectionAwayFromTheInjectedSubhaloIsAFalsePositive) {
             "detection");
 }
 
+TEST(Claims, AMissingResultsFolderIsAnError) {
+  const auto paper = io::read_json(testing::shared_reference("../paper/paper-values.json"));
+  EXPECT_THROW(evaluate_claims("/nonexistent/results", io::JsonNode(paper)), core::InputError);
+}
+
 TEST(Claims, APixelisedGridCarriesItsMeshNoise) {
   testing::ScratchDir dir;
   const std::string root = dir.path().string();
