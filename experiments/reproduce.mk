@@ -382,13 +382,15 @@ TIMINGS_EXCLUDE ?= comparison bench quick tiny fresh-run
 TIMINGS_OPTIONS = $(addprefix --exclude ,$(TIMINGS_EXCLUDE))
 
 # How far a run of PROFILE is (any time, also beside the running make): the tool steps done
-# (their TARGET.time files, outside TIMINGS_EXCLUDE), the steps make would still run, and the
-# steps running now (their temporary outputs). make PROFILE=full status
+# (their TARGET.time files, outside TIMINGS_EXCLUDE) and the CPU they took, the steps make would
+# still run, and the steps running now (their temporary outputs). make PROFILE=full status
 status:
 	@done=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '*.time' -print | wc -l); \
 	  left=$$($(MAKE) -n --no-print-directory PROFILE=$(PROFILE) experiments 2>/dev/null | grep -c 'scripts/timed.sh' || true); \
 	  running=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '.*.time.tmp' -print | wc -l); \
-	  echo "$(PROFILE) ($(R)): $$done tool steps done, $$left to run ($$running running now)"
+	  cpu=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '*.time' -exec cat {} + 2>/dev/null | \
+	    awk '{ for (i = 1; i <= NF; ++i) if ($$i ~ /^cpu_(user|sys)_s=/) { split($$i, kv, "="); s += kv[2] } } END { printf "%.1f", s / 3600 }'); \
+	  echo "$(PROFILE) ($(R)): $$done tool steps done ($$cpu CPU h), $$left to run ($$running running now)"
 
 # The whole DAG's CPU projected from the steps measured so far (any time, on partial results):
 # make PROFILE=full budget -> results/budget.md.

@@ -243,7 +243,7 @@ fi
 # make status counts the finished run: every step done, none left, none running.
 steps_done=$(find "$results" -name '*.time' | wc -l)
 status_line="$(dag -s status 2>&1)"
-[[ "$status_line" == *": $steps_done tool steps done, 0 to run (0 running now)" ]] \
+[[ "$status_line" =~ ": $steps_done tool steps done ("[0-9]+\.[0-9]" CPU h), 0 to run (0 running now)"$ ]] \
   || fail "make status of the finished run: '$status_line' (expected $steps_done done, 0 to run)"
 
 # A changed settings file reruns its downstream steps and nothing upstream: touching the
