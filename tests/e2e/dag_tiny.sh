@@ -40,6 +40,12 @@ echo "dag_tiny: ${#files[@]} outputs match the reference"
 for file in report.md claims.md timings.md figures/fig1_kappa_profiles.png figures/fig4_flowchart.png; do
   [[ -s "$results/$file" ]] || fail "missing $file"
 done
+# The report and the timings end with their provenance (the commit and command line), the
+# report's once (the timings' line is not copied into it).
+grep -q '^Made by `tools/report/timings.py` at commit `[0-9a-f]\{12\}\(-dirty\)\?`: `timings.py ' "$results/timings.md" ||
+  fail "timings.md lacks its provenance line"
+[[ $(grep -c '^Made by `tools/report/' "$results/report.md") == 1 ]] &&
+  grep -q '^Made by `tools/report/make_report.py` at commit ' "$results/report.md" || fail "report.md's provenance line"
 # The paper's multi-panel figures of the profile's fits (both parametric: Figs A1-A4), in the report.
 for file in figA1_delta_l_ebpl-parametric figA2_corner_ebpl-parametric figA3_delta_l_decomposed-parametric \
     figA4_corner_decomposed-parametric; do

@@ -683,7 +683,8 @@ def main():
     differences_section(args, paper, lines)
     lines += ["## 6. Timings", ""]
     timings = read_text(args.timings or os.path.join(args.results, "timings.md")).splitlines()
-    lines += [line if not line.startswith("# ") else "" for line in timings]
+    lines += [line if not line.startswith("# ") else "" for line in timings
+              if not line.startswith("Made by `tools/report/timings.py`")]  # the report's own line follows
     lines.append("")
     # Provenance, as every output of the suite records it (tools/plot/provenance.py).
     lines += ["---", "", f"Made by `tools/report/make_report.py` at commit `{provenance.git_commit(HERE)}`: "

@@ -14,6 +14,9 @@ import json
 import os
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plot"))
+import provenance  # noqa: E402  (tools/plot/provenance.py)
+
 
 def fail(message):
     print(f"timings: {message}", file=sys.stderr)
@@ -358,6 +361,9 @@ def main():
         costs = search_cost_markdown(args.results, projections.split())
         if costs:
             text += "\n" + costs
+    # Provenance, as every output of the suite records it (tools/plot/provenance.py).
+    text += (f"\nMade by `tools/report/timings.py` at commit "
+             f"`{provenance.git_commit(os.path.dirname(os.path.abspath(__file__)))}`: `{provenance.command_line()}`\n")
     with open(args.output, "w") as handle:
         handle.write(text)
     if args.json:
