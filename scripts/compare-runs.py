@@ -14,6 +14,10 @@ import json
 import os
 import sys
 
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tools", "plot"))
+import provenance  # noqa: E402  (tools/plot/provenance.py)
+
 
 def fail(message):
     print(f"compare-runs: {message}", file=sys.stderr)
@@ -106,7 +110,8 @@ def main():
         if a is not None and b is not None:
             both += 1
             same += a["verdict"] == b["verdict"]
-    lines += ["", f"{both} fits in both; the verdicts agree on {same} of them."]
+    lines += ["", f"{both} fits in both; the verdicts agree on {same} of them.", "",
+              f"Made by `scripts/compare-runs.py` at commit `{provenance.git_commit(HERE)}`: `{provenance.command_line()}`"]
     text = "\n".join(lines) + "\n"
     if args.output == "-":
         sys.stdout.write(text)

@@ -23,6 +23,7 @@
 # table to REPORT (default: stdout only); exits 1 unless every target is the same, 2 on bad
 # arguments or a target without provenance.
 set -uo pipefail
+invocation="$(printf '%q ' "$(basename "$0")" "$@")"  # for the report's provenance line
 root="$(cd "$(dirname "$0")/.." && pwd)"
 work="" jobs=2 report="" profile=full
 while getopts "r:p:w:j:o:" flag; do
@@ -143,6 +144,8 @@ if [[ -n "$report" ]]; then
     echo "| result | verdict | detail |"
     echo "| --- | --- | --- |"
     printf '%s\n' "$lines" | awk -F'\t' '{printf "| `%s` | %s | %s |\n", $2, $1, $3}'
+    echo
+    echo "Made by \`scripts/verify-results.sh\` at commit \`$(git -C "$root" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)\`: \`${invocation% }\`"
   } > "$report.tmp" && mv "$report.tmp" "$report"
 fi
 ! grep -qv "^same" <<<"$lines"
