@@ -31,6 +31,10 @@ void Provenance::add_input(const std::string& given_path, const std::string& sha
   inputs.push_back({given_path, sha256});
 }
 
+std::string Provenance::text_line() const {
+  return "Made by `" + tool + "` " + version + " at commit `" + git_commit + "`: `" + command_line + "`";
+}
+
 Json Provenance::to_json() const {
   Json out = Json::object();
   out["tool"] = tool;

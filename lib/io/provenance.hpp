@@ -29,6 +29,8 @@ struct Provenance {
   void add_input(const std::string& given_path, const std::string& sha256);
   Json to_json() const;
   static Provenance from_json(const JsonNode& node);
+  // One line for a text output (Markdown): "Made by `tool` VERSION at commit `C`: `COMMAND`".
+  std::string text_line() const;
 };
 
 }  // namespace sublens::io

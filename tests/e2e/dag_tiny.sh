@@ -40,10 +40,12 @@ echo "dag_tiny: ${#files[@]} outputs match the reference"
 for file in report.md claims.md timings.md figures/fig1_kappa_profiles.png figures/fig4_flowchart.png; do
   [[ -s "$results/$file" ]] || fail "missing $file"
 done
-# The report and the timings end with their provenance (the commit and command line), the
-# report's once (the timings' line is not copied into it).
+# The report, the timings and the claims tables end with their provenance (the commit and
+# command line), the report's once (the timings' line is not copied into it).
 grep -q '^Made by `tools/report/timings.py` at commit `[0-9a-f]\{12\}\(-dirty\)\?`: `timings.py ' "$results/timings.md" ||
   fail "timings.md lacks its provenance line"
+grep -q '^Made by `compare` [0-9.]* at commit `[0-9a-f]\{12\}\(-dirty\)\?`: `bin/compare --claims ' "$results/claims.md" &&
+  grep -q '^% Made by `compare` ' "$results/claims.tex" || fail "claims.md or claims.tex lacks its provenance line"
 [[ $(grep -c '^Made by `tools/report/' "$results/report.md") == 1 ]] &&
   grep -q '^Made by `tools/report/make_report.py` at commit ' "$results/report.md" || fail "report.md's provenance line"
 # The paper's multi-panel figures of the profile's fits (both parametric: Figs A1-A4), in the report.

@@ -35,8 +35,9 @@ int main(int argc, char** argv) {
       std::cout << markdown;
       if (!tool.common().output.empty() && tool.common().output != "-") {
         const std::string prefix = tool.common().output;
-        io::write_text_atomic(prefix + ".md", markdown);
-        io::write_text_atomic(prefix + ".tex", report.latex());
+        const std::string made_by = tool.provenance().text_line();
+        io::write_text_atomic(prefix + ".md", markdown + "\n" + made_by + "\n");
+        io::write_text_atomic(prefix + ".tex", report.latex() + "% " + made_by + "\n");
         io::Json json = report.to_json();
         json["provenance"] = tool.provenance().to_json();
         io::write_json(prefix + ".json", json);
