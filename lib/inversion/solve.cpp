@@ -402,11 +402,44 @@ void add_curvature(const InversionProblem& problem, InversionWorkspace::Impl& w)
     const int begin = b.start[i], end = b.start[i + 1];
     const double wi = inverse_variance[i];
     const double wd = wi * data[i];
-    // Row entries are sorted, so q >= p gives rows >= jp in column jp. Two columns per pass
-    // share the loads of (index, value) and halve the loop exits (mispredicted, as the trip
-    // count shrinks by one each time); each F entry still sums the same products in the
-    // same order of i.
+    // Row entries are sorted, so q >= p gives rows >= jp in column jp. Four columns per pass
+    // (then two, then one) share the loads of (index, value) and quarter the loop exits
+    // (mispredicted, as the trip count shrinks each time); each F entry still gets one product
+    // per row, in the same order of i, so F is the same bit for bit. Bench likelihood (eBPL,
+    // 3 interleaved rounds, 2026-12-24): curvature 1.50-1.51 ms against 1.73-1.74 for two
+    // columns a pass; eight a pass was slower (2.16-2.19: the eight columns' pointers spill).
     int p = begin;
+    for (; p + 3 < end; p += 4) {
+      const int j0 = b.index[p], j1 = b.index[p + 1], j2 = b.index[p + 2], j3 = b.index[p + 3];
+      const double b0 = b.value[p], b1 = b.value[p + 1], b2 = b.value[p + 2], b3 = b.value[p + 3];
+      w.data_vector[j0] += wd * b0;
+      w.data_vector[j1] += wd * b1;
+      w.data_vector[j2] += wd * b2;
+      w.data_vector[j3] += wd * b3;
+      const double w0 = wi * b0, w1 = wi * b1, w2 = wi * b2, w3 = wi * b3;
+      double* c0 = f + static_cast<std::size_t>(j0) * s_count;
+      double* c1 = f + static_cast<std::size_t>(j1) * s_count;
+      double* c2 = f + static_cast<std::size_t>(j2) * s_count;
+      double* c3 = f + static_cast<std::size_t>(j3) * s_count;
+      c0[j0] += w0 * b0;
+      c0[j1] += w0 * b1;
+      c1[j1] += w1 * b1;
+      c0[j2] += w0 * b2;
+      c1[j2] += w1 * b2;
+      c2[j2] += w2 * b2;
+      c0[j3] += w0 * b3;
+      c1[j3] += w1 * b3;
+      c2[j3] += w2 * b3;
+      c3[j3] += w3 * b3;
+      for (int q = p + 4; q < end; ++q) {
+        const int jq = b.index[q];
+        const double bq = b.value[q];
+        c0[jq] += w0 * bq;
+        c1[jq] += w1 * bq;
+        c2[jq] += w2 * bq;
+        c3[jq] += w3 * bq;
+      }
+    }
     for (; p + 1 < end; p += 2) {
       const int ja = b.index[p], jb = b.index[p + 1];
       const double ba = b.value[p], bb = b.value[p + 1];
