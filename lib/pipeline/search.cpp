@@ -804,6 +804,23 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
           {"restarts", polished.restarts}};
 }
 
+void require_fit_mask(const DatasetRef& dataset, const model::LikelihoodSettings& settings,
+                      const core::Location& radius) {
+  try {
+    model::fit_mask(*dataset.dataset, settings);
+  } catch (const core::DataError&) {
+    const imaging::Dataset& data = *dataset.dataset;
+    if (!imaging::circular_mask(data.ny(), data.nx(), data.pixel_scale, settings.mask_radius).any()) {
+      throw core::DataError(radius, "the mask leaves no pixel of " + dataset.label,
+                            core::to_string_exact(settings.mask_radius) + "\"",
+                            "a radius that covers at least one pixel centre");
+    }
+    throw core::DataError(core::Location{dataset.label, "MASK"},
+                          "the dataset's MASK shares no pixel with the circle of " + radius.str(),
+                          core::to_string_exact(settings.mask_radius) + "\"", "a MASK that uses pixels inside it");
+  }
+}
+
 void check_pipeline_inputs(const Pipeline& pipeline, const DatasetRef& dataset, const io::JsonNode* stellar,
                            const RunOptions& options) {
   if (!options.stop_after.empty() &&
@@ -816,23 +833,10 @@ void check_pipeline_inputs(const Pipeline& pipeline, const DatasetRef& dataset, 
   }
   for (const auto& search : pipeline.searches) {
     const model::LikelihoodSettings settings = likelihood_settings(pipeline, search);
-    try {
-      model::fit_mask(*dataset.dataset, settings);
-    } catch (const core::DataError&) {
-      const bool own = search.likelihood.is_object() && search.likelihood.contains("mask_radius");
-      const core::Location radius{pipeline.file, (own ? "searches." + search.name + "." : std::string()) +
-                                                     "likelihood.mask_radius"};
-      const imaging::Dataset& data = *dataset.dataset;
-      if (!imaging::circular_mask(data.ny(), data.nx(), data.pixel_scale, settings.mask_radius).any()) {
-        throw core::DataError(radius, "the mask leaves no pixel of " + dataset.label,
-                              core::to_string_exact(settings.mask_radius) + "\"",
-                              "a radius that covers at least one pixel centre");
-      }
-      throw core::DataError(core::Location{dataset.label, "MASK"},
-                            "the dataset's MASK shares no pixel with the circle of " + radius.file + "[" +
-                                radius.item + "]",
-                            core::to_string_exact(settings.mask_radius) + "\"", "a MASK that uses pixels inside it");
-    }
+    const bool own = search.likelihood.is_object() && search.likelihood.contains("mask_radius");
+    require_fit_mask(dataset, settings,
+                     core::Location{pipeline.file, (own ? "searches." + search.name + "." : std::string()) +
+                                                       "likelihood.mask_radius"});
     io::Json model = search.model;
     if (has_stellar_placeholder(model)) {
       if (!stellar) {

@@ -145,6 +145,12 @@ io::Json run_pipeline(const Pipeline& pipeline, const DatasetRef& dataset, const
                       const RunOptions& options, const std::string& directory,
                       const io::Provenance& provenance);
 
+// The fit's mask (model::fit_mask) of `settings` on the dataset, or a DataError naming `radius`
+// (where the mask radius was set) when the circle leaves no pixel, or the dataset's MASK when
+// it shares none with the circle.
+void require_fit_mask(const DatasetRef& dataset, const model::LikelihoodSettings& settings,
+                      const core::Location& radius);
+
 // What run_pipeline would refuse, found before anything is written (fit-smooth calls it before
 // making its output folder), for the searches up to options.stop_after: a search to stop after
 // that the pipeline lacks; a search's likelihood settings, or a mask that leaves no pixel of the

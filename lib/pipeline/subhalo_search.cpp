@@ -85,6 +85,7 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
   base.smooth_file = smooth.file();
   base.prior_passing = smooth.has("prior_passing") ? smooth.at("prior_passing").raw() : io::Json::object();
   base.likelihood = smooth_likelihood(smooth, settings.likelihood);
+  require_fit_mask(dataset, base.likelihood, core::Location{smooth.file(), "likelihood.mask_radius"});
   if (first_subhalo) {
     base.model = model_with_first_subhalo(*first_subhalo, passing, dataset);
     base.start = start_of(first_subhalo->at("search").raw());

@@ -2,8 +2,8 @@
 # grid-search and refine refuse bad input before writing anything: a smooth result of another
 # schema or from another dataset (sha256), cells outside the image, a grid with no cells, a
 # cell index out of range, a --with-subhalo file that is not a refine result or a skipped
-# refine, a grid.json from another dataset. Each: one error line naming the file or option
-# and what was expected, a non-zero exit, no output folder.
+# refine, a grid.json from another dataset, a mask radius that leaves no pixel. Each: one error
+# line naming the file or option and what was expected, a non-zero exit, no output folder.
 set -uo pipefail
 bin="$SUBLENS_BIN"
 ref="$SUBLENS_ROOT/tests/reference/grid"
@@ -50,4 +50,19 @@ json.dump({"schema": "sublens/grid", "version": 1, "dataset": smooth["dataset"],
           open("four-cells.json", "w"))' || fail "four-cells.json"
 expect_error refine-from-cell 'four-cells.json\[cells\].*no such cell.*got 4.*below 4' refine data.fits four-cells.json --from-cell 4
 expect_error refine-schema 'fit/smooth.json\[schema\].*sublens/grid' refine data.fits fit/smooth.json
+# A mask radius that leaves no pixel, in the smooth result grid-search reads or the grid.json
+# refine reads: named there, before any output.
+"${PYTHON:-/usr/bin/python3}" -c '
+import json
+smooth = json.load(open("fit/smooth.json"))
+smooth["likelihood"]["mask_radius"] = 0.001
+json.dump(smooth, open("tiny-mask-smooth.json", "w"))
+grid = json.load(open("four-cells.json"))
+grid["likelihood"] = {"mask_radius": 0.001, "sub_grid": 1}
+grid["max"]["index"] = 0
+json.dump(grid, open("tiny-mask-grid.json", "w"))' || fail "tiny-mask inputs"
+expect_error mask 'tiny-mask-smooth.json\[likelihood.mask_radius\]: the mask leaves no pixel of data.fits' \
+  grid-search data.fits tiny-mask-smooth.json "${cells[@]}"
+expect_error refine-mask 'tiny-mask-grid.json\[likelihood.mask_radius\]: the mask leaves no pixel of data.fits' \
+  refine data.fits tiny-mask-grid.json --macro-priors smooth
 exit 0

@@ -91,6 +91,8 @@ int main(int argc, char** argv) {
       }
       tool.record_input(*cell_input, *cell_input);
     }
+    pipeline::require_fit_mask(ref, model::LikelihoodSettings::from_json(grid.at("likelihood")),
+                               core::Location{grid_path, "likelihood.mask_radius"});
     std::filesystem::create_directories(directory);
     const io::Json result = pipeline::run_refine(grid, settings, ref, truth_node ? &*truth_node : nullptr, options,
                                                  directory, tool.provenance());
