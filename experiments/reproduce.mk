@@ -384,9 +384,11 @@ TIMINGS_OPTIONS = $(addprefix --exclude ,$(TIMINGS_EXCLUDE))
 # How far a run of PROFILE is (any time, also beside the running make): the tool steps done
 # (their TARGET.time files, outside TIMINGS_EXCLUDE) and the CPU they took, the steps make would
 # still run, and the steps running now (their temporary outputs). make PROFILE=full status
+# The steps left are planned with the tools order-only: a dry run cannot see that the always-run
+# git-commit header stays the same, so it would plan every tool relinked and every step again.
 status:
 	@done=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '*.time' -print | wc -l); \
-	  left=$$($(MAKE) -n --no-print-directory PROFILE=$(PROFILE) experiments 2>/dev/null | grep -c 'scripts/timed.sh' || true); \
+	  left=$$($(MAKE) -n --no-print-directory PROFILE=$(PROFILE) TOOL_DEPENDENCY=order-only experiments 2>/dev/null | grep -c 'scripts/timed.sh' || true); \
 	  running=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '.*.time.tmp' -print | wc -l); \
 	  cpu=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '*.time' -exec cat {} + 2>/dev/null | \
 	    awk '{ for (i = 1; i <= NF; ++i) if ($$i ~ /^cpu_(user|sys)_s=/) { split($$i, kv, "="); s += kv[2] } } END { printf "%.1f", s / 3600 }'); \
