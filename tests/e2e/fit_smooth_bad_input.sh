@@ -14,16 +14,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$bin/simulate" --lens "$ref/lens.json" --settings "$ref/settings.json" --seed 5 -q -o data.fits --truth truth.json \
   || fail "simulate"
 
-# expect_error NAME PATTERN ARGS... : fit-smooth fails, stderr is one line matching PATTERN,
-# and the output folder out-NAME does not exist.
-expect_error() {
-  local name="$1" pattern="$2"; shift 2
-  if "$bin/fit-smooth" "$@" -q -o "out-$name" 2> "err-$name.txt"; then fail "$name: accepted"; fi
-  [[ $(wc -l < "err-$name.txt") -eq 1 ]] || fail "$name: not one error line: $(cat "err-$name.txt")"
-  grep -q -- "$pattern" "err-$name.txt" || fail "$name: message '$(cat "err-$name.txt")' lacks '$pattern'"
-  [[ ! -e "out-$name" ]] || fail "$name: wrote output"
-  echo "$name: $(cat "err-$name.txt")"
-}
+source "$SUBLENS_ROOT/tests/e2e/helpers/expect_tool_error.sh"
+expect_error() { local name="$1" pattern="$2"; shift 2; expect_tool_error "$name" "$pattern" fit-smooth "$@"; }
 
 # Datasets with one thing wrong, made from the good one.
 "$py" - <<'PY' || fail "bad datasets"

@@ -16,16 +16,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$bin/fit-smooth" data.fits --pipeline "$ref/pipeline.json" --live-points-scale 0.4 --threads 1 -q -o fit \
   || fail "fit-smooth"
 
-# expect_error NAME PATTERN TOOL ARGS... : the tool fails, stderr is one line matching
-# PATTERN, and the output folder out-NAME does not exist.
-expect_error() {
-  local name="$1" pattern="$2" tool="$3"; shift 3
-  if "$bin/$tool" "$@" -q -o "out-$name" 2> "err-$name.txt"; then fail "$name: accepted"; fi
-  [[ $(wc -l < "err-$name.txt") -eq 1 ]] || fail "$name: not one error line: $(cat "err-$name.txt")"
-  grep -q -- "$pattern" "err-$name.txt" || fail "$name: message '$(cat "err-$name.txt")' lacks '$pattern'"
-  [[ ! -e "out-$name" ]] || fail "$name: wrote output"
-  echo "$name: $(cat "err-$name.txt")"
-}
+source "$SUBLENS_ROOT/tests/e2e/helpers/expect_tool_error.sh"
+expect_error() { expect_tool_error "$@"; }  # NAME PATTERN TOOL ARGS...
 cells=(--cells-per-side 2 --half-extent 1.0 --live-points 4 --baseline-live-points 4)
 expect_error schema 'truth.json\[schema\].*sublens/result' grid-search data.fits truth.json "${cells[@]}"
 expect_error dataset 'fit/smooth.json\[dataset.sha256\].*another dataset' grid-search other.fits fit/smooth.json "${cells[@]}"
