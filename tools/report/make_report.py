@@ -476,6 +476,12 @@ def mesh_noise_section(args, lines):
               "| --- | --- | ---: | --- | --- | ---: | ---: | --- | ---: |"] + rows + [""]
 
 
+def option_value(options, name):
+    """The integer after --NAME in a profile's option string, or None."""
+    found = re.search(r"--" + name + r"\s+(\d+)", options or "")
+    return int(found.group(1)) if found else None
+
+
 def coverage_summary(rows, case, live_points):
     """Inside-68% and inside-99% counts over the default sampler's injection draws (one slice per
     parameter, no ensemble refinement) of one case at one number of live points."""
@@ -509,10 +515,9 @@ def coverage_bullet(args):
         parts.append(text)
     if not parts:
         return []
-    refine_options = dict(profile_settings(args.profile_file)).get("REFINE_OPTIONS", "")
-    live = re.search(r"--live-points\s+(\d+)", refine_options)
-    refine_text = (("This profile's refines sample at the same 50 live points, so" if live and live.group(1) == "50"
-                    else f"This profile's refines sample at {live.group(1) if live else 'their default'} live points "
+    live = option_value(dict(profile_settings(args.profile_file)).get("REFINE_OPTIONS"), "live-points")
+    refine_text = (("This profile's refines sample at the same 50 live points, so" if live == 50
+                    else f"This profile's refines sample at {live if live is not None else 'their default'} live points "
                          "(`REFINE_OPTIONS`); at the full profile's 50,")
                    + " a true mass 'outside the 99% region' (C3) is partly the sampler's narrow posterior, not the "
                      "lens model's bias alone")
@@ -535,9 +540,6 @@ SLAM_LIVE_POINTS = {"source parametric": 200, "mass": 100, "baseline": 100, "gri
 def live_points_text(args, settings):
     """Our live points per kind of search, read from the pipelines the run used and the profile's
     options, beside the paper's software's."""
-    def option(text, name):
-        found = re.search(r"--" + name + r"\s+(\d+)", text or "")
-        return int(found.group(1)) if found else None
     ours = {}
     for fit in args.fits:
         model, source = fit.split("-")
@@ -553,8 +555,9 @@ def live_points_text(args, settings):
             if kind:
                 ours.setdefault(kind, set()).add(live)
     grid = settings.get("GRID_OPTIONS", "")
-    for kind, value in (("baseline", option(grid, "baseline-live-points")), ("grid cell", option(grid, "live-points")),
-                        ("refine", option(settings.get("REFINE_OPTIONS"), "live-points"))):
+    for kind, value in (("baseline", option_value(grid, "baseline-live-points")),
+                        ("grid cell", option_value(grid, "live-points")),
+                        ("refine", option_value(settings.get("REFINE_OPTIONS"), "live-points"))):
         if value is not None:
             ours.setdefault(kind, set()).add(value)
     if not ours:

@@ -26,12 +26,15 @@ Usage: truth_gap.py RESULTS [--run p1/smooth/ebpl-parametric ...] -o OUT.md (als
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
 from astropy.io import fits
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "plot"))
+import provenance  # noqa: E402  (tools/plot/provenance.py)
 
 
 def fail(message):
@@ -102,11 +105,7 @@ def fmt(value, digits=1):
 
 
 def git_commit():
-    try:
-        return subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+    return provenance.git_commit(HERE)  # tools/plot/provenance.py, as every figure's and report's
 
 
 def main():
