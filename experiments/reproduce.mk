@@ -39,6 +39,12 @@ THREADS ?= 1
 PIPELINES ?= experiments/pipelines
 SIMULATE_SETTINGS ?= experiments/simulate/table1.json
 GALAXY_MODEL ?= experiments/galaxy.json
+# Your own galaxy (DESIGN.md §1.3): PARTICLES=FILE, a PARTICLES table (X, Y, Z [kpc], MASS [Msun],
+# TYPE 0 dark matter / 4 stars; tools/convert-eagle makes one from an EAGLE-style snapshot), is
+# projected instead of the built-in galaxy, which is then not drawn. Give it its own RESULTS, its
+# lines of sight (PROJECTIONS_FILE) and subhalo positions on its arcs (DATASETS_FILE).
+PARTICLES ?=
+PARTICLES_FILE = $(if $(PARTICLES),$(PARTICLES),$(R)/galaxy/particles.fits)
 PROJECTIONS_FILE ?= experiments/projections.json
 DATASETS_FILE ?= experiments/datasets.json
 PAPER_VALUES ?= $(abspath ../shared/paper/paper-values.json)
@@ -91,6 +97,8 @@ stamp = $(R)/.settings/$(1)$(shell mkdir -p $(R)/.settings && f=$(R)/.settings/$
   elif cmp -s $$t $$f; then rm -f $$t; else mv -f $$t $$f; fi)
 STAMP_GALAXY := $(call stamp,galaxy,GALAXY_OPTIONS SEED)
 STAMP_KAPPA := $(call stamp,kappa,KAPPA_OPTIONS SEED)
+# Another PARTICLES file (an older one too) remakes the maps; the built-in galaxy's stamps stay as they were.
+STAMP_PARTICLES := $(if $(PARTICLES),$(call stamp,particles,PARTICLES))
 STAMP_MGE_STARS := $(call stamp,mge-stars,MGE_STARS_OPTIONS SEED)
 STAMP_MGE_DARK := $(call stamp,mge-dark,MGE_DARK_OPTIONS SEED)
 STAMP_LIGHT := $(call stamp,light,LIGHT_OPTIONS SEED)
@@ -127,7 +135,7 @@ $(R)/galaxy/particles.fits: $(GALAXY_MODEL) $(STAMP_GALAXY) $(call T,galaxy)
 	mv -f $(TMP) $@
 
 # kappa.fits and report.json (the measured lens targets) come from one run.
-$(R)/%/kappa.fits $(R)/%/report.json &: $(R)/galaxy/particles.fits $(PROJECTIONS_FILE) $(STAMP_KAPPA) $(call T,kappa-map)
+$(R)/%/kappa.fits $(R)/%/report.json &: $(PARTICLES_FILE) $(PROJECTIONS_FILE) $(STAMP_KAPPA) $(STAMP_PARTICLES) $(call T,kappa-map)
 	@mkdir -p $(R)/$*
 	$(LAUNCH) scripts/timed.sh $(R)/$*/kappa.fits bin/kappa-map $< --projections $(PROJECTIONS_FILE) --projection $* \
 	  $(KAPPA_OPTIONS) $(COMMON) --report-file $(R)/$*/.tmp.report.json -o $(R)/$*/.tmp.kappa.fits
@@ -444,12 +452,13 @@ INJECTION_COVERAGE_OPTION = $(if $(wildcard $(INJECTION_COVERAGE)),--coverage $(
 # tools/report/make_report.py on RESULTS with every run, figure and setting of PROFILE.
 MAKE_REPORT = $(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
   --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
+  --projections-file $(PROJECTIONS_FILE) --datasets-file $(DATASETS_FILE) $(if $(PARTICLES),--particles $(PARTICLES)) \
   $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
   $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) $(INJECTION_COVERAGE_OPTION)
 
 # The report: every number read from $(R) by tools/report/make_report.py, never typed.
 $(REPORT): $(R)/claims.json $(R)/timings.md $(FIT_FIGURES) $(GALAXY_FIGURES) $(PAPER_FIGURES) tools/report/make_report.py \
-    $(wildcard $(INJECTION_COVERAGE)) $(PROFILE_FILE) $(PAPER_VALUES) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
+    $(wildcard $(INJECTION_COVERAGE)) $(PROFILE_FILE) $(PAPER_VALUES) $(DATASETS_FILE) $(foreach f,$(ALL_FITS),$(PIPELINES)/$(word 2,$(subst -, ,$(f)))-$(word 1,$(subst -, ,$(f))).json)
 	@mkdir -p $(@D)
 	$(MAKE_REPORT) -o $(TMP)
 	mv -f $(TMP) $@

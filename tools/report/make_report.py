@@ -21,6 +21,7 @@ timings files.
 import argparse
 import hashlib
 import json
+import math
 import os
 import re
 import sys
@@ -109,15 +110,20 @@ def galaxy_section(args, paper, lines):
     simulation = get(paper, args.paper_values, ["simulation"])
     lines += ["## 2. The simulated lens galaxy", ""]
     particles = None
-    particles_time = os.path.join(args.results, "galaxy", "particles.fits.time")
-    lines.append("The lens is the suite's own 3-D multi-Gaussian galaxy (experiments/galaxy.json), drawn as star and "
-                 "dark-matter particles by `galaxy` and projected by `kappa-map` along the paper's two lines of sight "
-                 "(experiments/projections.json). The targets measured on our maps, beside the paper's:")
+    if args.particles:
+        lines.append(f"The lens is the particle table `{args.particles}` (sha256 `{file_sha256(args.particles)[:16]}…`), "
+                     f"given as PARTICLES instead of the suite's built-in galaxy, projected by `kappa-map` along the "
+                     f"lines of sight of `{args.projections_file}`. The targets measured on its maps, beside the paper's:")
+    else:
+        lines.append("The lens is the suite's own 3-D multi-Gaussian galaxy (experiments/galaxy.json), drawn as star and "
+                     "dark-matter particles by `galaxy` and projected by `kappa-map` along the paper's two lines of sight "
+                     f"(`{args.projections_file}`). The targets measured on our maps, beside the paper's:")
     lines.append("")
-    lines.append("| projection | Einstein radius [\"] | stellar fraction inside 0.7\" | central κ*/κ_DM "
+    lines.append("| projection | Einstein radius [\"] | subhalo's distance from the centre [\"] | stellar fraction inside 0.7\" | central κ*/κ_DM "
                  f"(paper ≈ {fmt(simulation.get('stellar_to_dm_central_kappa_ratio'), 0)}) | core radius of κ [\"] "
                  f"(paper ≈ {fmt(simulation.get('core_size_arcsec'))}) | particles |")
-    lines.append("| --- | ---: | ---: | ---: | ---: | ---: |")
+    lines.append("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    datasets = load_json(args.datasets_file)
     for projection in args.map_projections:
         path = os.path.join(args.results, projection, "report.json")
         report = load_json(path)
@@ -126,7 +132,10 @@ def galaxy_section(args, paper, lines):
         if isinstance(count, dict):
             count = sum(v for v in count.values() if isinstance(v, (int, float))) or None
         particles = count
+        # The subhalo should sit on the projection's arcs, near its Einstein radius (paper §2.3).
+        centre = get(datasets, args.datasets_file, ["projections", projection, "subhalo_centre"])
         lines.append(f"| {projection} | {fmt(get(entry, path, ['einstein_radius_arcsec']), 3)} | "
+                     f"{fmt(math.hypot(*centre))} | "
                      f"{fmt(get(entry, path, ['stellar_mass_fraction_inside', 'fraction']))} | "
                      f"{fmt(get(entry, path, ['central_kappa', 'ratio_stars_dark']))} | "
                      f"{fmt(get(entry, path, ['core_radius_arcsec', 'total']))} | {fmt(particles, 0)} |")
@@ -150,7 +159,6 @@ def galaxy_section(args, paper, lines):
                           ("fig3_maps.png", "Fig. 3: convergence maps and mock images"),
                           ("fig9_light_fits.png", "Fig. 9: light fits of the decomposed model")):
         lines += [f"{caption}", "", image(args.report_dir, os.path.join(figures, name), caption), ""]
-    del particles_time
 
 
 def mge_components(model, path):
@@ -171,7 +179,7 @@ def data_section(args, paper, lines):
     lines += ["## 3. Mock data and lens models", "",
               f"### 3.1 Mock data (paper Table 1)", "",
               f"Each dataset is `simulate` of the projection's MGE lens (stars + dark matter) with the settings of "
-              f"`{args.simulate_settings}` and the subhaloes of experiments/datasets.json "
+              f"`{args.simulate_settings}` and the subhaloes of `{args.datasets_file}` "
               f"(paper: pixel {mock.get('pixel_scale_arcsec')}\", PSF σ {mock.get('psf_sigma_arcsec')}\", "
               f"peak S/N {mock.get('max_pixel_snr')}, exposure {mock.get('exposure_s')} s). "
               f"For {link(args.report_dir, truth_path, first + '/' + args.datasets[-1])}: Einstein radius "
@@ -200,6 +208,14 @@ def paper_dl(row):
     return "–"
 
 
+def file_sha256(path):
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
 def refine_of_another_grid(refine, grid_path):
     """Whether refine.json was made from another version of grid_path (its provenance records the
     grid file's sha256; lib/compare/claims.cpp read_our_result decides the same)."""
@@ -207,8 +223,7 @@ def refine_of_another_grid(refine, grid_path):
     recorded = [i.get("sha256") for i in inputs if i.get("path") == refine.get("grid")]
     if not recorded or not os.path.exists(grid_path):
         return False
-    with open(grid_path, "rb") as f:
-        return recorded[0] != hashlib.sha256(f.read()).hexdigest()
+    return recorded[0] != file_sha256(grid_path)
 
 
 def refine_columns(refine, refine_path, dl, grid_path):
@@ -575,15 +590,19 @@ def differences_section(args, paper, lines):
     settings = dict(profile_settings(args.profile_file))
     lines += ["## 5. What differs from the paper, and why", "",
               f"- **The galaxy.** The paper's lens is an EAGLE-like hydrodynamical galaxy (dark-matter particle mass "
-              f"{simulation.get('dm_particle_mass'):.3g} M☉, m200 10^{simulation.get('halo_m200_log10')} M☉). We have "
+              f"{simulation.get('dm_particle_mass'):.3g} M☉, m200 10^{simulation.get('halo_m200_log10')} M☉). " + (
+              f"This run's lens is the particle table `{args.particles}` (§2), not the paper's galaxy: where its "
+              "verdicts differ from the paper's, the galaxy is the first suspect." if args.particles else
+              "We have "
               "no access to the paper's particles, so `galaxy` draws particles from our own 3-D multi-Gaussian model "
               "built to meet the paper's measured targets (Einstein radius, stellar fraction, central κ ratio, core, "
               "isophote twist; §2 above gives our numbers). Its substructure and the exact shape of its mass profile "
               "are therefore not the paper's, and false positives that depend on details of that profile need not "
-              "repeat.",
+              "repeat."),
+              ] + ([] if args.particles else [
               f"- **Particle count.** This run used `GALAXY_OPTIONS = {settings.get('GALAXY_OPTIONS') or '(the model particle masses)'}`"
               " (profile file `" + args.profile_file + "`); fewer particles add shot noise to the κ maps, "
-              "and so to the MGE lens of the mock data.",
+              "and so to the MGE lens of the mock data."]) + [
               "- **The pixelised source chain** follows paper §3.2: SIE + shear with a Sérsic source → magnification "
               "mesh with constant regularisation (mass fixed) → mass refit → brightness mesh with adaptive "
               "regularisation from the previous model image (mass fixed) → mass refit → mesh/regularisation refit → "
@@ -638,6 +657,9 @@ def main():
     parser.add_argument("--paper-values", required=True)
     parser.add_argument("--pipelines", default="experiments/pipelines")
     parser.add_argument("--simulate-settings", default="experiments/simulate/table1.json")
+    parser.add_argument("--projections-file", default="experiments/projections.json")
+    parser.add_argument("--datasets-file", default="experiments/datasets.json")
+    parser.add_argument("--particles", help="the user's particle table, when it replaced the built-in galaxy")
     parser.add_argument("--run", dest="runs", action="append", required=True,
                         help="<projection>/<dataset>/<model>-<source>, a fit folder under --results")
     parser.add_argument("--map-projection", dest="map_projections", action="append")
