@@ -4,7 +4,7 @@
 For every <projection>/<dataset>/<fit> that both results folders hold: the smooth fit's max
 ln L, the grid's max Delta L with its cell and verdict, the best cell's subhalo mass, and the
 refine's Delta L and log10 m200 median with its 99% interval (or "skipped"). Then how many
-verdicts agree. Reads only smooth.json, grid.json and refine.json, so a folder of JSONs from
+verdicts agree (and how far the smooth fits' max ln L are apart). Reads only smooth.json, grid.json and refine.json, so a folder of JSONs from
 git (no FITS) will do, and a fit one folder lacks is listed as missing there.
 
 usage: compare-runs.py LABEL_A RESULTS_A LABEL_B RESULTS_B [-o OUT.md]
@@ -45,7 +45,7 @@ def fits_of(results):
             if not os.path.isdir(folder):
                 continue
             for fit in sorted(os.listdir(folder)):
-                if os.path.exists(os.path.join(folder, fit, "grid.json")):
+                if any(os.path.exists(os.path.join(folder, fit, name)) for name in ("smooth.json", "grid.json")):
                     found.add((projection, dataset, fit))
     return found
 
@@ -54,7 +54,8 @@ def summary(results, key):
     folder = os.path.join(results, *key)
     smooth, grid, refine = (load(os.path.join(folder, name)) for name in ("smooth.json", "grid.json", "refine.json"))
     if grid is None:
-        return None
+        # A run in progress: the smooth fit is done, its grid not yet.
+        return None if smooth is None else {"smooth": smooth.get("max_log_likelihood"), "dl": None, "verdict": None}
     where = os.path.join(folder, "grid.json")
     try:
         best = grid["max"]
@@ -79,6 +80,8 @@ def summary(results, key):
 def cell_text(row):
     if row is None:
         return "missing", "", ""
+    if row["dl"] is None:
+        return "no grid yet", "", ""
     mass = "" if row["mass"] is None else f"{row['mass']:.2f}"
     return f"{row['dl']:.1f} ({row['cell']}, {row['verdict']})", mass, row["refine"]
 
@@ -96,21 +99,28 @@ def main():
             fail(f"{folder}: not a folder")
     keys = sorted(fits_of(args.results_a) | fits_of(args.results_b))
     if not keys:
-        fail(f"{args.results_a}, {args.results_b}: no <projection>/<dataset>/<fit>/grid.json in either")
+        fail(f"{args.results_a}, {args.results_b}: no <projection>/<dataset>/<fit>/smooth.json or grid.json in either")
     a_name, b_name = args.label_a, args.label_b
     lines = [f"| fit | smooth max ln L, {a_name} / {b_name} | max ΔL (cell, verdict), {a_name} | {b_name} | "
              f"best cell log10 m, {a_name} | {b_name} | refine ΔL; log10 m [99%], {a_name} | {b_name} |",
              "| --- | --- | --- | --- | ---: | ---: | --- | --- |"]
-    same = both = 0
+    same = both = smooth_both = 0
+    smooth_gaps = []
     for key in keys:
         a, b = summary(args.results_a, key), summary(args.results_b, key)
         smooth = " / ".join("-" if r is None or r["smooth"] is None else f"{r['smooth']:.1f}" for r in (a, b))
         (dl_a, m_a, r_a), (dl_b, m_b, r_b) = cell_text(a), cell_text(b)
         lines.append(f"| {'/'.join(key)} | {smooth} | {dl_a} | {dl_b} | {m_a} | {m_b} | {r_a} | {r_b} |")
-        if a is not None and b is not None:
+        if a is not None and b is not None and a["smooth"] is not None and b["smooth"] is not None:
+            smooth_both += 1
+            smooth_gaps.append(abs(a["smooth"] - b["smooth"]))
+        if a is not None and b is not None and a["verdict"] is not None and b["verdict"] is not None:
             both += 1
             same += a["verdict"] == b["verdict"]
-    lines += ["", f"{both} fits in both; the verdicts agree on {same} of them.", "",
+    smooth_note = (f" The smooth fits' max ln L differ by {min(smooth_gaps):.1f} to {max(smooth_gaps):.1f} "
+                   f"(median {sorted(smooth_gaps)[len(smooth_gaps) // 2]:.1f}) over the {smooth_both} in both."
+                   if smooth_gaps else "")
+    lines += ["", f"{both} fits with a grid in both; the verdicts agree on {same} of them.{smooth_note}", "",
               f"Made by `scripts/compare-runs.py` at commit `{provenance.git_commit(HERE)}`: `{provenance.command_line()}`"]
     text = "\n".join(lines) + "\n"
     if args.output == "-":
