@@ -44,7 +44,12 @@ GALAXY_MODEL ?= experiments/galaxy.json
 # projected instead of the built-in galaxy, which is then not drawn. Give it its own RESULTS, its
 # lines of sight (PROJECTIONS_FILE) and subhalo positions on its arcs (DATASETS_FILE).
 PARTICLES ?=
-PARTICLES_FILE = $(if $(PARTICLES),$(PARTICLES),$(R)/galaxy/particles.fits)
+ifneq ($(PARTICLES),)
+ifeq ($(wildcard $(PARTICLES)),)
+$(error PARTICLES=$(PARTICLES): no such file (a path relative to $(CURDIR)); expected a FITS particle table)
+endif
+endif
+PARTICLES_FILE = $(if $(PARTICLES),$(abspath $(PARTICLES)),$(R)/galaxy/particles.fits)
 PROJECTIONS_FILE ?= experiments/projections.json
 DATASETS_FILE ?= experiments/datasets.json
 PAPER_VALUES ?= $(abspath ../shared/paper/paper-values.json)
@@ -97,8 +102,18 @@ stamp = $(R)/.settings/$(1)$(shell mkdir -p $(R)/.settings && f=$(R)/.settings/$
   elif cmp -s $$t $$f; then rm -f $$t; else mv -f $$t $$f; fi)
 STAMP_GALAXY := $(call stamp,galaxy,GALAXY_OPTIONS SEED)
 STAMP_KAPPA := $(call stamp,kappa,KAPPA_OPTIONS SEED)
-# Another PARTICLES file (an older one too) remakes the maps; the built-in galaxy's stamps stay as they were.
-STAMP_PARTICLES := $(if $(PARTICLES),$(call stamp,particles,PARTICLES))
+# The particles a RESULTS folder's maps were made from. With PARTICLES the stamp holds the file's
+# absolute path and is dated when it is first made or changes (unlike the settings stamps), so a
+# folder that held the built-in galaxy's maps, or another file's, remakes them even from an
+# older file. Without PARTICLES, a folder with that stamp holds a run on a user's particles: make
+# stops rather than label its maps the built-in galaxy's (or redraw it under them).
+PARTICLES_STAMP_FILE = $(R)/.settings/particles
+ifneq ($(PARTICLES),)
+STAMP_PARTICLES := $(PARTICLES_STAMP_FILE)$(shell mkdir -p $(R)/.settings && f=$(PARTICLES_STAMP_FILE) && t=$$f.new.$$$$ && \
+  printf '%s\n' 'PARTICLES=$(abspath $(PARTICLES))' > $$t && if cmp -s $$t $$f; then rm -f $$t; else mv -f $$t $$f; fi)
+else ifneq ($(wildcard $(PARTICLES_STAMP_FILE)),)
+$(error $(R) holds a run on your own particles ($(shell cat $(PARTICLES_STAMP_FILE))): give PARTICLES= again, or another RESULTS for the built-in galaxy)
+endif
 STAMP_MGE_STARS := $(call stamp,mge-stars,MGE_STARS_OPTIONS SEED)
 STAMP_MGE_DARK := $(call stamp,mge-dark,MGE_DARK_OPTIONS SEED)
 STAMP_LIGHT := $(call stamp,light,LIGHT_OPTIONS SEED)
@@ -452,7 +467,7 @@ INJECTION_COVERAGE_OPTION = $(if $(wildcard $(INJECTION_COVERAGE)),--coverage $(
 # tools/report/make_report.py on RESULTS with every run, figure and setting of PROFILE.
 MAKE_REPORT = $(PYTHON) tools/report/make_report.py --results $(R) --profile $(PROFILE) --profile-file $(PROFILE_FILE) \
   --paper-values $(PAPER_VALUES) --pipelines $(PIPELINES) --simulate-settings $(SIMULATE_SETTINGS) \
-  --projections-file $(PROJECTIONS_FILE) --datasets-file $(DATASETS_FILE) $(if $(PARTICLES),--particles $(PARTICLES)) \
+  --projections-file $(PROJECTIONS_FILE) --datasets-file $(DATASETS_FILE) $(if $(PARTICLES),--particles $(abspath $(PARTICLES))) \
   $(foreach f,$(FIT_FOLDERS),--run $(patsubst $(R)/%,%,$(f))) $(foreach p,$(MAP_PROJECTIONS),--map-projection $(p)) \
   $(foreach f,$(PAPER_FIGURES),--paper-figure $(patsubst $(R)/%,%,$(f))) $(INJECTION_COVERAGE_OPTION)
 

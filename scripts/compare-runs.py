@@ -12,6 +12,7 @@ usage: compare-runs.py LABEL_A RESULTS_A LABEL_B RESULTS_B [-o OUT.md]
 import argparse
 import json
 import os
+import statistics
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -118,7 +119,7 @@ def main():
             both += 1
             same += a["verdict"] == b["verdict"]
     smooth_note = (f" The smooth fits' max ln L differ by {min(smooth_gaps):.1f} to {max(smooth_gaps):.1f} "
-                   f"(median {sorted(smooth_gaps)[len(smooth_gaps) // 2]:.1f}) over the {smooth_both} in both."
+                   f"(median {statistics.median(smooth_gaps):.1f}) over the {smooth_both} in both."
                    if smooth_gaps else "")
     lines += ["", f"{both} fits with a grid in both; the verdicts agree on {same} of them.{smooth_note}", "",
               f"Made by `scripts/compare-runs.py` at commit `{provenance.git_commit(HERE)}`: `{provenance.command_line()}`"]

@@ -208,6 +208,15 @@ bool FitsReader::has_hdu(const std::string& extname) const {
   return status == 0;
 }
 
+std::string FitsReader::describe_extensions() const {
+  const std::vector<std::string> names = hdu_names();
+  if (names.empty()) return "only the primary HDU";
+  std::string text = "extensions ";
+  for (std::size_t i = 0; i < names.size(); ++i)
+    text += (i ? ", " : "") + (names[i].empty() ? std::string("(unnamed)") : names[i]);
+  return text;
+}
+
 std::vector<std::string> FitsReader::hdu_names() const {
   std::vector<std::string> names;
   int count = 0, status = 0;
@@ -235,10 +244,7 @@ void FitsReader::move_to(const std::string& extname) const {
   fits_movnam_hdu(as_fits(file_), ANY_HDU, const_cast<char*>(extname.c_str()), 0, &status);
   if (status) {
     fits_clear_errmsg();
-    std::string have;
-    for (const auto& name : hdu_names()) have += (have.empty() ? "" : ", ") + name;
-    throw DataError(Location{label_, extname}, "no such HDU",
-                    have.empty() ? std::string("no extensions") : "extensions " + have);
+    throw DataError(Location{label_, extname}, "no such HDU", describe_extensions());
   }
 }
 

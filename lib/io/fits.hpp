@@ -73,6 +73,9 @@ class FitsReader {
 
   bool has_hdu(const std::string& extname) const;
   std::vector<std::string> hdu_names() const;
+  // What an error message says the file holds: "only the primary HDU" or "extensions A,
+  // (unnamed), B" (an extension without EXTNAME is "(unnamed)").
+  std::string describe_extensions() const;
   Image read_image(const std::string& extname) const;
   // Reads the named columns (all columns when empty); DataError when one is missing.
   Table read_table(const std::string& extname, const std::vector<std::string>& required = {}) const;

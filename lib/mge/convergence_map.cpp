@@ -35,9 +35,7 @@ ConvergenceMap read_convergence_map(const std::string& local_path, const std::st
                                     const std::string& hdu) {
   io::FitsReader reader(local_path, given);
   if (!reader.has_hdu(hdu)) {
-    std::string names;
-    for (const auto& name : reader.hdu_names()) names += (names.empty() ? "" : ", ") + name;
-    throw DataError(Location{given, hdu}, "no such image extension", "extensions " + names,
+    throw DataError(Location{given, hdu}, "no such image extension", reader.describe_extensions(),
                     "an image HDU named " + hdu);
   }
   ConvergenceMap map;

@@ -90,10 +90,7 @@ void write_particles(const std::string& path, const Particles& p,
 Particles read_particles(const std::string& local_path, const std::string& label) {
   const io::FitsReader reader(local_path, label);
   if (!reader.has_hdu(kParticlesExtension)) {
-    std::string have;
-    for (const auto& name : reader.hdu_names()) have += (have.empty() ? "" : ", ") + name;
-    throw core::DataError(core::Location{label, ""}, "no PARTICLES table",
-                          have.empty() ? "only the primary HDU" : "extensions " + have,
+    throw core::DataError(core::Location{label, ""}, "no PARTICLES table", reader.describe_extensions(),
                           "a binary table PARTICLES (X, Y, Z, MASS, TYPE[, H])");
   }
   io::Table table = reader.read_table(kParticlesExtension, {"X", "Y", "Z", "MASS", "TYPE"});

@@ -34,6 +34,7 @@ columns = [fits.Column(name="TYPE", format="I", array=t["TYPE"].astype(np.int16)
 fits.HDUList([fits.PrimaryHDU(), fits.ImageHDU(np.zeros((4, 4)), name="NOTES"),
               fits.BinTableHDU.from_columns(columns, name="PARTICLES")]).writeto("mine.fits")
 fits.HDUList([fits.PrimaryHDU(np.zeros((4, 4)))]).writeto("not-particles.fits")
+fits.HDUList([fits.PrimaryHDU(), fits.BinTableHDU.from_columns(columns)]).writeto("unnamed.fits")
 json.dump({"schema": "sublens.projections", "version": 1, "projections": {
     "p1": {"theta_deg": 30.0, "phi_deg": 45.0, "roll_deg": 0.0, "description": "the user's line of sight"}}},
     open("projections.json", "w"))
@@ -45,7 +46,7 @@ results="$work/own"
 dag RESULTS="$results" PARTICLES="$work/mine.fits" "$results/p1/m5e9/dataset.fits" "$results/p1/light.json" \
   >make.log 2>&1 || { tail -20 make.log; fail "the DAG on the user's particles failed"; }
 [[ ! -e "$results/galaxy" ]] || fail "the built-in galaxy was drawn although PARTICLES was given"
-grep -q "bin/kappa-map $work/mine.fits " make.log || fail "kappa-map did not read the user's particles"
+grep -qF "bin/kappa-map $work/mine.fits " make.log || fail "kappa-map did not read the user's particles"
 "$PY" - "$results" <<'PYEOF' || fail "the maps or the dataset are not the user's"
 import hashlib, json, sys
 from astropy.io import fits
@@ -61,24 +62,42 @@ truth = json.load(open(f"{results}/p1/m5e9/truth.json"))
 subhalo = [m for m in truth["model"]["mass"] if m["type"] == "nfw_m200"]
 assert len(subhalo) == 1 and subhalo[0]["centre"] == [0.5, -0.6], subhalo
 PYEOF
-if dag -n RESULTS="$results" PARTICLES="$work/mine.fits" "$results/p1/m5e9/dataset.fits" 2>/dev/null |
-    grep -q 'scripts/timed.sh'; then
-  fail "a second make would rerun steps"
-fi
+# (Plans are captured, then searched: grep -q would end make's pipe early under pipefail.)
+plan=$(dag -n RESULTS="$results" PARTICLES="$work/mine.fits" "$results/p1/m5e9/dataset.fits" 2>&1) ||
+  fail "make -n failed: $plan"
+if grep -q 'scripts/timed.sh' <<<"$plan"; then fail "a second make would rerun steps"; fi
 # The report names the particles, and the subhalo column reads the user's datasets file.
-dag -n RESULTS="$results" PARTICLES="$work/mine.fits" "$results/report.md" 2>/dev/null |
-  grep -q -- "make_report.py .*--datasets-file $work/datasets.json --particles $work/mine.fits " ||
+plan=$(dag -n RESULTS="$results" PARTICLES="$work/mine.fits" "$results/report.md" 2>&1) || fail "make -n report failed: $plan"
+grep -qF -- "--datasets-file $work/datasets.json --particles $work/mine.fits " <<<"$plan" ||
   fail "the report is not told of the user's particles"
+# Without PARTICLES, the folder of the user's run is refused, not taken for the built-in galaxy's.
+if plan=$(dag -n RESULTS="$results" "$results/report.md" 2>&1); then fail "the built-in galaxy was planned over the user's run"; fi
+grep -qF "$results holds a run on your own particles (PARTICLES=$work/mine.fits)" <<<"$plan" || fail "unclear refusal: $plan"
 
-# Another particle file, even an older one, remakes the maps.
+# Another particle file, even an older one, remakes the maps; so does the built-in galaxy's
+# folder given PARTICLES (here the tiny reference run's layout: its maps made first).
 cp mine.fits mine2.fits && touch -d @1000000000 mine2.fits
-dag -n RESULTS="$results" PARTICLES="$work/mine2.fits" "$results/p1/kappa.fits" 2>/dev/null |
-  grep -q "bin/kappa-map $work/mine2.fits " || fail "another PARTICLES file does not remake the maps"
+plan=$(dag -n RESULTS="$results" PARTICLES="$work/mine2.fits" "$results/p1/kappa.fits" 2>&1) || fail "make -n failed: $plan"
+grep -qF "bin/kappa-map $work/mine2.fits " <<<"$plan" || fail "another PARTICLES file does not remake the maps"
+builtin="$work/builtin"
+dag RESULTS="$builtin" "$builtin/p1/kappa.fits" >builtin.log 2>&1 || { tail -5 builtin.log; fail "the built-in maps failed"; }
+plan=$(dag -n RESULTS="$builtin" PARTICLES="$work/mine2.fits" "$builtin/p1/kappa.fits" 2>&1) || fail "make -n failed: $plan"
+grep -qF "bin/kappa-map $work/mine2.fits " <<<"$plan" || fail "the built-in galaxy's maps are kept for PARTICLES"
+
+# A PARTICLES file that does not exist is named before anything runs.
+if plan=$(dag -n RESULTS="$work/none" PARTICLES=nowhere.fits "$work/none/p1/kappa.fits" 2>&1); then fail "a missing PARTICLES file was accepted"; fi
+grep -qF "PARTICLES=nowhere.fits: no such file" <<<"$plan" || fail "unclear error for a missing PARTICLES file: $plan"
 
 # Not a particle table: make stops with the file and the table named, and no map is left.
 if dag RESULTS="$work/bad" PARTICLES="$work/not-particles.fits" "$work/bad/p1/kappa.fits" >bad.log 2>&1; then
   fail "make accepted a file without a PARTICLES table"
 fi
-grep -q "not-particles.fits: no PARTICLES table; got only the primary HDU" bad.log || { cat bad.log; fail "the error names neither the file nor the table"; }
-[[ ! -e "$work/bad/p1/kappa.fits" ]] || fail "a map was left from the bad particle file"
+grep -qF "not-particles.fits: no PARTICLES table; got only the primary HDU" bad.log || { cat bad.log; fail "the error names neither the file nor the table"; }
+[[ -z $(find "$work/bad/p1" -name '*kappa*') ]] || fail "a map was left from the bad particle file"
+# The table without its EXTNAME is said to be there, unnamed.
+if "$bin/kappa-map" unnamed.fits --line-of-sight 0,0,1 --size 20 --pixel-scale 0.2 -q -o u.fits 2>unnamed.err; then
+  fail "kappa-map accepted a table without the name PARTICLES"
+fi
+grep -qF "unnamed.fits: no PARTICLES table; got extensions (unnamed); expected a binary table PARTICLES" unnamed.err ||
+  fail "unclear error for an unnamed table: $(cat unnamed.err)"
 echo "dag_own_particles: ok"

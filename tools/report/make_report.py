@@ -108,7 +108,7 @@ def fmt(value, digits=2):
 
 def galaxy_section(args, paper, lines):
     simulation = get(paper, args.paper_values, ["simulation"])
-    lines += ["## 2. The simulated lens galaxy", ""]
+    lines += ["## 2. The lens galaxy" if args.particles else "## 2. The simulated lens galaxy", ""]
     particles = None
     if args.particles:
         lines.append(f"The lens is the particle table `{args.particles}` (sha256 `{file_sha256(args.particles)[:16]}…`), "
@@ -696,7 +696,7 @@ def main():
              "## 1. Introduction", "",
              "He et al. 2022 ask whether a smooth lens model that is too simple produces false-positive subhalo "
              "detections, and whether a real subhalo's mass is recovered. We rerun their experiment end to end: "
-             "a simulated galaxy, its two projections, mock images with and without an NFW subhalo, smooth fits with "
+             + ("the lens galaxy given as particles" if args.particles else "a simulated galaxy") + ", its two projections, mock images with and without an NFW subhalo, smooth fits with "
              "the elliptical broken power law (eBPL) and the decomposed (stars + dark matter) model with parametric "
              "and pixelised sources, the subhalo grid search and its refinement.", ""]
     galaxy_section(args, paper, lines)
