@@ -64,9 +64,10 @@ MAP_PROJECTIONS ?= $(RUN_PROJECTIONS)
 
 R := $(RESULTS)
 # A rule's tool binary: a normal prerequisite (a rebuilt tool reruns its steps), or with
-# TOOL_DEPENDENCY=order-only only required to exist. Every commit relinks the tools (the git
-# commit is baked into them), so order-only keeps finished results across commits that
-# change no science; the provenance in each output still names the commit that made it.
+# TOOL_DEPENDENCY=order-only an order-only one: make still brings the tool up to date (it
+# relinks it after a commit: the git commit is baked in), but a relinked tool does not rerun
+# finished steps. So order-only keeps finished results across commits that change no science;
+# the provenance in each output still names the commit that made it.
 TOOL_DEPENDENCY ?= normal
 T = $(if $(filter order-only,$(TOOL_DEPENDENCY)),| bin/$(1),bin/$(1))
 # The prefix of every tool call: the launcher, then the timing wrapper writing $@.time.

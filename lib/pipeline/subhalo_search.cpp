@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <optional>
 
@@ -356,6 +357,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   int best = -1;
   double best_dl = -std::numeric_limits<double>::infinity();
   double wall = 0;
+  std::vector<int> stalled;
   for (int k = 0; k < grid.cell_count(); ++k) {
     const io::Json& cell = cell_results[k];
     const CellBounds b = cell_bounds(grid, k);
@@ -383,6 +385,12 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
       entry["delta_log_likelihood_macro"] = macro_logl[k] - base_logl;
     }
     if (!from_baseline[k].is_null()) entry["from_baseline"] = from_baseline[k];
+    // A nested cell that ended stalled (sampler Settings::max_calls_per_new_point) has a
+    // maximum that is only a lower bound and a posterior from a stuck live set.
+    if (cell.value("termination", std::string()) == "stalled") {
+      entry["stalled"] = true;
+      stalled.push_back(k);
+    }
     wall += cell.value("wall_s", 0.0);
     cells.push_back(entry);
     delta_logl(b.row, b.column) = dl;
@@ -394,6 +402,13 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
     }
   }
   out["cells"] = cells;
+  if (!stalled.empty()) {
+    out["stalled_cells"] = stalled;
+    std::string list;
+    for (int k : stalled) list += (list.empty() ? "" : ", ") + std::to_string(k);
+    std::cerr << "grid-search: warning: the search of cell" << (stalled.size() > 1 ? "s " : " ") << list
+              << " stalled (its sampler found no new point); its Delta lnL is a lower bound\n";
+  }
   out["max"] = {{"delta_log_likelihood", best_dl},
                 {"cell", best},
                 {"column", cells[best]["column"]},

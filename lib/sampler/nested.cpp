@@ -642,6 +642,8 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
     return state.wall_before + std::chrono::duration<double>(Clock::now() - session_start).count();
   };
   std::string termination;
+  std::int64_t failed_in_a_row = 0;  // chains since the last new live point that found none
+  std::int64_t calls_at_new_point = state.calls;
   const std::int64_t initial_calls = resumed ? 0 : state.calls;
   (void)initial_calls;
 
@@ -771,6 +773,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       state.calls += result.calls;
       if (!result.moved) {
         ++state.failed_chains;
+        ++failed_in_a_row;
         continue;
       }
       if (stopped) continue;
@@ -784,6 +787,8 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
         continue;
       }
       if (state.bounded && state.use_uniform) ++state.uniform_points;
+      failed_in_a_row = 0;
+      calls_at_new_point = state.calls;
       const std::size_t slot = kill_worst();
       state.live_unit[slot] = result.unit;
       state.live_log_likelihood[slot] = result.log_likelihood;
@@ -793,6 +798,16 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       if (clustering) state.live_cluster[slot] = chain_cluster[c];
     }
     if (stopped) break;
+    if (settings.max_calls_per_new_point > 0 && state.calls - calls_at_new_point >= settings.max_calls_per_new_point) {
+      termination = "stalled";
+      std::cerr << settings.label << ": warning: stalled at iteration " << state.iterations << ": "
+                << state.calls - calls_at_new_point << " calls since the last new live point ("
+                << failed_in_a_row << " chains in a row found no point above ln L = "
+                << state.live_log_likelihood[worst_index()]
+                << ": the constrained region is thinner than the chains resolve); the run ends "
+                   "here, its evidence and posterior from what it has\n";
+      break;
+    }
 
     // ---- checkpoint and progress between batches
     const auto now = Clock::now();

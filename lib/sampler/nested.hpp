@@ -100,6 +100,14 @@ struct Settings {
   // Optional limits (0 = none); the result's termination says which one stopped the run.
   std::int64_t max_calls = 0;
   std::int64_t max_iterations = 0;
+  // A run that made this many likelihood calls since its last new live point ends with
+  // termination "stalled" (a warning on stderr, quiet or not) instead of trying for ever: the
+  // constrained region has become thinner than its chains resolve (a needle-like posterior,
+  // or too few live points for the bound; a user's galaxy on the tiny pipelines made 31 M
+  // calls at one iteration). A healthy run makes ~3 calls per slice, ~50 per new point at
+  // 18 parameters, so the default is ~2000 times that. 0 = no limit. Runs that never reach it
+  // are unchanged.
+  std::int64_t max_calls_per_new_point = 100000;
   // Checkpoint (empty = none): written atomically every checkpoint_seconds of wall time or
   // every checkpoint_iterations iterations (0 = by time only). An existing file from the
   // same configuration is resumed; it is deleted when the run finishes unless kept.
@@ -156,7 +164,7 @@ struct Result {
   int clusters = 1;                    // clusters at the end (clustering), else 1
   int max_clusters = 1;                // the most clusters at any time
   double wall_seconds = 0.0;           // including time before a resume
-  std::string termination;             // "dlogz", "max_calls", "max_iterations", "plateau"
+  std::string termination;             // "dlogz", "max_calls", "max_iterations", "plateau", "stalled"
   int live_points = 0;
   int threads = 1;
   std::string method;

@@ -52,6 +52,18 @@ recollect() {
   "$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
     --repolish-above "$2" -o "$1"
 }
+# A cell whose sampler stalled (termination "stalled": sampler max_calls_per_new_point) is
+# flagged in grid.json and named on stderr; the others are not.
+cp -r grid grid_stalled
+"$py" -c 'import json, sys; p = sys.argv[1]; c = json.load(open(p)); c["termination"] = "stalled"; json.dump(c, open(p, "w"))' \
+  grid_stalled/cells/1.json
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect -q -o grid_stalled 2> stalled.err ||
+  fail "grid-search --collect with a stalled cell"
+grep -qF "grid-search: warning: the search of cell 1 stalled" stalled.err || fail "no warning of the stalled cell: $(cat stalled.err)"
+"$py" -c 'import json, sys; g = json.load(open(sys.argv[1])); assert g["stalled_cells"] == [1], g.get("stalled_cells"); \
+assert [k for k, c in enumerate(g["cells"]) if c.get("stalled")] == [1]' grid_stalled/grid.json || fail "grid.json does not flag the stalled cell"
+"$py" -c 'import json, sys; g = json.load(open(sys.argv[1])); assert "stalled_cells" not in g' grid/grid.json ||
+  fail "a grid without a stalled cell has stalled_cells"
 cp -r grid grid_repolish
 recollect grid_repolish 0 || fail "grid-search --collect with the baseline repolish"
 "$py" - <<'PY' || fail "grid.json: the repolished baseline"

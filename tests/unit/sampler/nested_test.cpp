@@ -97,6 +97,34 @@ TEST(SamplerNested, SliceMethodGetsCorrelatedGaussianAndNeverReturnsUnmovedPoint
   EXPECT_EQ(r.method, "slice");
 }
 
+TEST(SamplerNested, ARunWhoseChainsFindNoPointEndsStalledInsteadOfTryingForEver) {
+  // After 3000 calls the constrained region becomes unreachable (every new point -inf): the
+  // run must end "stalled" once max_calls_per_new_point calls found no new point, with what it had.
+  const std::vector<double> mu = {0.0, 0.0, 0.0}, sigma = {1.0, 1.0, 1.0};
+  const std::vector<Prior> priors(3, Prior::uniform(-5, 5));
+  std::atomic<long> calls{0};
+  auto log_l = [&](const std::vector<double>& t) -> double {
+    if (++calls > 3000) return -std::numeric_limits<double>::infinity();
+    return gaussian_log_l(t, mu, sigma);
+  };
+  Settings s = quick_settings(50, Method::kSlice);
+  s.max_calls_per_new_point = 20000;
+  const Result r = run_nested(priors, log_l, s);
+  EXPECT_EQ(r.termination, "stalled");
+  EXPECT_GE(r.failed_chains, 1);
+  // It stops within one batch (one chain here) of the limit.
+  EXPECT_GE(r.calls, 3000 + 20000);
+  EXPECT_LT(r.calls, 3000 + 20000 + 10000);
+  EXPECT_TRUE(std::isfinite(r.log_z));
+  EXPECT_GE(r.samples.size(), 50u);
+  // The default limit ends it too; a healthy run of the same problem never reaches it.
+  calls = 0;
+  s.max_calls_per_new_point = Settings{}.max_calls_per_new_point;
+  EXPECT_EQ(run_nested(priors, log_l, s).termination, "stalled");
+  auto healthy = [&](const std::vector<double>& t) { return gaussian_log_l(t, mu, sigma); };
+  EXPECT_EQ(run_nested(priors, healthy, s).termination, "dlogz");
+}
+
 TEST(SamplerNested, RejectedPointsAndThrownNumericalErrorsCountAsZeroLikelihood) {
   // Half the box rejected (throws), half -inf... the rest a Gaussian: ln Z drops by ln 4.
   const std::vector<double> mu = {0.0, 0.0}, sigma = {1.0, 1.0};
