@@ -245,7 +245,7 @@ io::Json to_json(const ProjectionTargets& t, const TargetSettings& s) {
   return j;
 }
 
-Overdensity m200_of_particles(const Particles& p, double rho_crit) {
+std::optional<Overdensity> m200_of_particles(const Particles& p, double rho_crit) {
   std::vector<std::pair<double, double>> shells(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
     shells[i] = {std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i] + p.z[i] * p.z[i]), p.mass[i]};
@@ -258,12 +258,9 @@ Overdensity m200_of_particles(const Particles& p, double rho_crit) {
     const double r = shells[i].first;
     // Mean density drops below 200 rho_crit for the last time: take the first particle
     // beyond which it stays below (scan from the centre; the central region is far denser).
-    if (i > 64 && mass < target * r * r * r) return {mass - shells[i].second, r};
+    if (i > 64 && mass < target * r * r * r) return Overdensity{mass - shells[i].second, r};
   }
-  throw core::DataError(core::Location{"particles", ""},
-                        "the mean density never falls below 200 rho_crit",
-                        "total mass " + core::to_string_exact(mass) + " Msun",
-                        "a halo that ends inside the particle set");
+  return std::nullopt;
 }
 
 }  // namespace sublens::particles

@@ -76,8 +76,9 @@ ProjectionTargets measure_projection(const KappaField& field, const TargetSettin
 io::Json to_json(const ProjectionTargets& targets, const TargetSettings& settings);
 
 // Host m200 and r200 from particles: the sorted cumulative mass of all species about the
-// origin against 200 rho_crit (4/3) pi r^3.
-Overdensity m200_of_particles(const Particles& particles, double rho_crit_msun_per_kpc3);
+// origin against 200 rho_crit (4/3) pi r^3. Empty when the particles end inside r200 (a
+// galaxy cut to its inner 100 kpc): the mean density never falls below 200 rho_crit.
+std::optional<Overdensity> m200_of_particles(const Particles& particles, double rho_crit_msun_per_kpc3);
 
 // One isophote (exposed for tests).
 std::optional<Isophote> isophote_at(const std::function<double(double, double)>& kappa,

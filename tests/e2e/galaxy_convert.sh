@@ -39,5 +39,29 @@ print("ok")
 PYEOF
 "$B/kappa-map" particles.fits --line-of-sight 0,0,1 --size 20 --pixel-scale 0.2 -o k.fits -q
 test -s k.fits
+# --centre is in the units of the files' Coordinates: here physical kpc by their attributes.
+"$PY" - <<'PYEOF'
+import h5py, numpy as np
+rng = np.random.default_rng(4)
+with h5py.File("kpc.hdf5", "w") as f:
+    hd = f.create_group("Header")
+    hd.attrs["HubbleParam"] = 0.6777; hd.attrs["Time"] = 0.8
+    hd.attrs["MassTable"] = np.zeros(6)
+    g = f.create_group("PartType4")
+    c = g.create_dataset("Coordinates", data=np.array([500.0, 600.0, 700.0]) + rng.normal(size=(2000, 3)) * 3.0)
+    c.attrs["CGSConversionFactor"] = 3.0856775814913673e21; c.attrs["h-scale-exponent"] = 0.0; c.attrs["aexp-scale-exponent"] = 0.0
+    g.create_dataset("GroupNumber", data=np.ones(2000, int)); g.create_dataset("SubGroupNumber", data=np.zeros(2000, int))
+    m = g.create_dataset("Masses", data=np.full(2000, 1e5))
+    m.attrs["CGSConversionFactor"] = 1.988409870698051e33; m.attrs["h-scale-exponent"] = 0.0; m.attrs["aexp-scale-exponent"] = 0.0
+PYEOF
+"$PY" "$R/tools/convert-eagle/convert_eagle.py" kpc.hdf5 --group 1 --centre 500,600,700 -o kpc.fits 2>/dev/null
+"$PY" -c '
+import numpy as np
+from astropy.io import fits
+t = fits.open("kpc.fits")["PARTICLES"].data
+for axis in "XYZ":
+    assert abs(np.mean(t[axis])) < 0.3 and abs(np.std(t[axis]) - 3.0) < 0.3, (axis, np.mean(t[axis]))
+assert np.allclose(t["MASS"], 1e5)
+'
 if "$PY" "$R/tools/convert-eagle/convert_eagle.py" snap.hdf5 --group 999 -o none.fits 2>/dev/null; then exit 1; fi
 test ! -e none.fits

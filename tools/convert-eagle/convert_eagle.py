@@ -34,14 +34,22 @@ def fail(message):
     sys.exit(1)
 
 
-def physical(dataset, header, cgs_per_unit, default_cgs, default_h_exp, default_a_exp):
-    """Dataset values in the requested physical unit (cgs_per_unit: cm per kpc or g per Msun)."""
+def unit_factor(dataset, header, cgs_per_unit, default_cgs, default_h_exp, default_a_exp):
+    """What multiplies the dataset's values to give the requested physical unit (cgs_per_unit:
+    cm per kpc or g per Msun), from its attributes (EAGLE's defaults without them)."""
     attrs = dataset.attrs
     h, a = float(header.attrs["HubbleParam"]), float(header.attrs["Time"])
     cgs = float(attrs.get("CGSConversionFactor", default_cgs))
     h_exp = float(attrs.get("h-scale-exponent", default_h_exp))
     a_exp = float(attrs.get("aexp-scale-exponent", default_a_exp))
-    return np.asarray(dataset[...], dtype=np.float64) * (cgs * h**h_exp * a**a_exp / cgs_per_unit)
+    return cgs * h**h_exp * a**a_exp / cgs_per_unit
+
+
+def physical(dataset, header, *unit):
+    return np.asarray(dataset[...], dtype=np.float64) * unit_factor(dataset, header, *unit)
+
+
+COORDINATES_UNIT = (CM_PER_KPC, 3.085678e24, -1.0, 1.0)  # kpc; default comoving Mpc/h
 
 
 def read_type(files, part_type, group, subgroup):
@@ -58,7 +66,7 @@ def read_type(files, part_type, group, subgroup):
         chosen = (block["GroupNumber"][...] == group) & (block["SubGroupNumber"][...] == subgroup)
         if not chosen.any():
             continue
-        xyz = physical(block["Coordinates"], header, CM_PER_KPC, 3.085678e24, -1.0, 1.0)[chosen]
+        xyz = physical(block["Coordinates"], header, *COORDINATES_UNIT)[chosen]
         if "Masses" in block:
             m = physical(block["Masses"], header, GRAM_PER_MSUN, 1.989e43, -1.0, 0.0)[chosen]
         else:
@@ -114,13 +122,16 @@ def main():
     if len(stars_m) + len(dark_m) == 0:
         fail(f"group {args.group} subgroup {args.subgroup}: no PartType1 or PartType4 particles selected")
     if args.centre:
-        header = files[0]["Header"]
-        h, a = float(header.attrs["HubbleParam"]), float(header.attrs["Time"])
-        given = np.array([float(v) for v in args.centre.split(",")])
+        try:
+            given = np.array([float(v) for v in args.centre.split(",")])
+        except ValueError:
+            given = np.zeros(0)
         if given.size != 3:
             fail(f"--centre: got {args.centre!r}; expected x,y,z")
-        # Same convention as Coordinates: comoving Mpc/h unless the attributes say otherwise.
-        centre = given * 1e3 * a / h
+        # In the units of the files' Coordinates (their attributes; comoving Mpc/h without them).
+        coordinates = next((f[f"PartType{t}"]["Coordinates"] for f in files for t in (4, 1)
+                            if f"PartType{t}" in f and "Coordinates" in f[f"PartType{t}"]), None)
+        centre = given * unit_factor(coordinates, files[0]["Header"], *COORDINATES_UNIT)
     else:
         reference_xyz, reference_m = (stars_xyz, stars_m) if len(stars_m) else (dark_xyz, dark_m)
         centre = shrinking_sphere(reference_xyz, reference_m, start_radius=np.ptp(reference_xyz, axis=0).max())

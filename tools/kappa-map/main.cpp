@@ -196,12 +196,23 @@ int main(int argc, char** argv) {
                             {"sigma_crit_msun_per_kpc2", units.sigma_crit_msun_per_kpc2},
                             {"rho_crit_z0_msun_per_kpc3", rho_crit0}};
     if (report) {
-      const particles::Overdensity host = analytic ? particles::m200_of_model(*model, rho_crit0)
-                                                   : particles::m200_of_particles(parts, rho_crit0);
-      report_json["host"] = {{"m200_msun", host.m200_msun},
-                             {"log10_m200", std::log10(host.m200_msun)},
-                             {"r200_kpc", host.r200_kpc},
-                             {"definition", "200 rho_crit(z=0), sphere about the origin"}};
+      // m200 is a diagnostic of the host (paper §2.1); the lensing needs only the maps.
+      const std::optional<particles::Overdensity> host =
+          analytic ? std::optional(particles::m200_of_model(*model, rho_crit0))
+                   : particles::m200_of_particles(parts, rho_crit0);
+      if (host) {
+        report_json["host"] = {{"m200_msun", host->m200_msun},
+                               {"log10_m200", std::log10(host->m200_msun)},
+                               {"r200_kpc", host->r200_kpc},
+                               {"definition", "200 rho_crit(z=0), sphere about the origin"}};
+      } else {
+        report_json["host"] = {{"m200_msun", nullptr}, {"log10_m200", nullptr}, {"r200_kpc", nullptr},
+                               {"definition", "200 rho_crit(z=0), sphere about the origin"},
+                               {"note", "the particles end inside r200: their mean density never falls "
+                                        "below 200 rho_crit"}};
+        std::cerr << "kappa-map: warning: " << particles_path << ": no m200 (the particles end inside r200, "
+                  << "their mean density never falls below 200 rho_crit); the maps do not need it\n";
+      }
       if (!analytic) {
         report_json["particles"] = {
             {"stars", parts.indices_of(particles::Species::kStars).size()},

@@ -128,9 +128,10 @@ def galaxy_section(args, paper, lines):
         path = os.path.join(args.results, projection, "report.json")
         report = load_json(path)
         entry = get(report, path, ["projections", projection])
+        # kappa-map's report: particles = {stars, dark, kernel, pixel_scale_arcsec, size_pixels}.
         count = report.get("particles", {})
         if isinstance(count, dict):
-            count = sum(v for v in count.values() if isinstance(v, (int, float))) or None
+            count = sum(count[k] for k in ("stars", "dark") if isinstance(count.get(k), (int, float))) or None
         particles = count
         # The subhalo should sit on the projection's arcs, near its Einstein radius (paper §2.3).
         centre = get(datasets, args.datasets_file, ["projections", projection, "subhalo_centre"])
@@ -175,17 +176,18 @@ def data_section(args, paper, lines):
     first = args.projections[0]
     path = os.path.join(args.results, first, args.datasets[-1], "dataset.fits")
     truth_path = os.path.join(args.results, first, args.datasets[-1], "truth.json")
-    truth = load_json(truth_path)
+    truth = load_json(truth_path) if not PARTIAL or os.path.exists(truth_path) else {}
     lines += ["## 3. Mock data and lens models", "",
               f"### 3.1 Mock data (paper Table 1)", "",
               f"Each dataset is `simulate` of the projection's MGE lens (stars + dark matter) with the settings of "
               f"`{args.simulate_settings}` and the subhaloes of `{args.datasets_file}` "
               f"(paper: pixel {mock.get('pixel_scale_arcsec')}\", PSF σ {mock.get('psf_sigma_arcsec')}\", "
-              f"peak S/N {mock.get('max_pixel_snr')}, exposure {mock.get('exposure_s')} s). "
+              f"peak S/N {mock.get('max_pixel_snr')}, exposure {mock.get('exposure_s')} s). " + (
               f"For {link(args.report_dir, truth_path, first + '/' + args.datasets[-1])}: Einstein radius "
               f"{fmt(get(truth, truth_path, ['einstein_radius', 'value']), 3)}\" "
               f"({fmt(get(truth, truth_path, ['einstein_radius', 'value_without_subhalo']), 3)}\" without the subhalo), "
-              f"the source rescaled by {fmt(truth.get('source_scale_factor'), 3)} to reach the peak S/N.", ""]
+              f"the source rescaled by {fmt(truth.get('source_scale_factor'), 3)} to reach the peak S/N."
+              if truth else f"{first}/{args.datasets[-1]} is not made yet."), ""]
     lines += ["### 3.2 Lens models", "",
               "| fit | pipeline | searches | live points (first search) |", "| --- | --- | --- | ---: |"]
     for fit in args.fits:
@@ -270,7 +272,10 @@ def results_section(args, paper, lines):
                 folder = os.path.join(args.results, projection, dataset, fit)
                 grid_path = os.path.join(folder, "grid.json")
                 if PARTIAL and not os.path.exists(grid_path):
-                    lines.append(f"| {projection} | {dataset} | {fit} | not run | | | | | |")
+                    smooth_path = os.path.join(folder, "smooth.json")
+                    smooth = load_json(smooth_path) if os.path.exists(smooth_path) else None
+                    done = fmt(smooth.get("max_log_likelihood"), 1) if smooth else "not run"
+                    lines.append(f"| {projection} | {dataset} | {fit} | {done} | not run | | | | |")
                     continue
                 smooth = load_json(os.path.join(folder, "smooth.json"))
                 grid = load_json(grid_path)
@@ -645,6 +650,10 @@ def differences_section(args, paper, lines):
                   "models.", ""]
     lines += ["| setting | value |", "| --- | --- |"]
     for name, value in profile_settings(args.profile_file):
+        if name == "RESULTS":  # the folder this report was made from (a command-line RESULTS wins)
+            value = args.results
+        if name == "REPORT":
+            continue
         lines.append(f"| `{name}` | `{value}` |")
     lines.append("")
 

@@ -175,10 +175,22 @@ TEST(ParticlesModel, M200FromParticlesMatchesTheModel) {
   halo.euler_zxz_deg = Eigen::Vector3d(10.0, 20.0, 30.0);
   model.components.push_back(halo);
   const Overdensity exact = m200_of_model(model, 127.35);
-  const Overdensity sampled = m200_of_particles(draw_particles(model, {200000}, 4, 2), 127.35);
+  const Particles drawn = draw_particles(model, {200000}, 4, 2);
+  const std::optional<Overdensity> sampled = m200_of_particles(drawn, 127.35);
+  ASSERT_TRUE(sampled.has_value());
   // Poisson scatter of the enclosed count (~1e5 particles) is ~0.3%; r200 moves a third of that.
-  EXPECT_TRUE(IsClose(sampled.m200_msun, exact.m200_msun, 0.015));
-  EXPECT_TRUE(IsClose(sampled.r200_kpc, exact.r200_kpc, 0.005));
+  EXPECT_TRUE(IsClose(sampled->m200_msun, exact.m200_msun, 0.015));
+  EXPECT_TRUE(IsClose(sampled->r200_kpc, exact.r200_kpc, 0.005));
+  // Cut at a third of r200 (a galaxy's inner region alone), the mean density stays above
+  // 200 rho_crit to the last particle: no m200, rather than a wrong one.
+  Particles inner;
+  for (std::size_t i = 0; i < drawn.size(); ++i) {
+    if (std::hypot(drawn.x[i], drawn.y[i], drawn.z[i]) > exact.r200_kpc / 3) continue;
+    inner.x.push_back(drawn.x[i]), inner.y.push_back(drawn.y[i]), inner.z.push_back(drawn.z[i]);
+    inner.mass.push_back(drawn.mass[i]), inner.type.push_back(drawn.type[i]);
+  }
+  ASSERT_GT(inner.size(), 1000u);
+  EXPECT_FALSE(m200_of_particles(inner, 127.35).has_value());
 }
 
 TEST(ParticlesKernel, ProjectedBSplineIsNormalisedAndMatchesReferenceTables) {
