@@ -40,6 +40,15 @@ JsonDocument read_json(const std::string& path) {
   return parse_json(text, path);
 }
 
+namespace {
+// The galaxy and projections files were named "sublens.X", every other "sublens/X": both
+// spellings are one schema, so a file copied from either convention is read.
+std::string canonical_schema(std::string schema) {
+  if (schema.rfind("sublens.", 0) == 0) schema[7] = '/';
+  return schema;
+}
+}  // namespace
+
 void require_schema(const JsonDocument& document, const std::string& schema, int version) {
   const JsonNode root(document);
   if (!root.is_object()) {
@@ -48,7 +57,7 @@ void require_schema(const JsonDocument& document, const std::string& schema, int
   }
   const std::string found_schema = root.at("schema").string();
   const std::int64_t found_version = root.at("version").integer();
-  if (found_schema != schema || found_version != version) {
+  if (canonical_schema(found_schema) != canonical_schema(schema) || found_version != version) {
     throw DataError(Location{document.file, "schema"}, "wrong schema or version",
                     "\"" + found_schema + "\" version " + std::to_string(found_version),
                     "\"" + schema + "\" version " + std::to_string(version));

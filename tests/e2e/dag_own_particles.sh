@@ -35,7 +35,7 @@ fits.HDUList([fits.PrimaryHDU(), fits.ImageHDU(np.zeros((4, 4)), name="NOTES"),
               fits.BinTableHDU.from_columns(columns, name="PARTICLES")]).writeto("mine.fits")
 fits.HDUList([fits.PrimaryHDU(np.zeros((4, 4)))]).writeto("not-particles.fits")
 fits.HDUList([fits.PrimaryHDU(), fits.BinTableHDU.from_columns(columns)]).writeto("unnamed.fits")
-json.dump({"schema": "sublens.projections", "version": 1, "projections": {
+json.dump({"schema": "sublens/projections", "version": 1, "projections": {
     "p1": {"theta_deg": 30.0, "phi_deg": 45.0, "roll_deg": 0.0, "description": "the user's line of sight"}}},
     open("projections.json", "w"))
 json.dump({"schema": "sublens/datasets", "version": 1, "projections": {"p1": {"subhalo_centre": [0.5, -0.6]}},

@@ -28,6 +28,11 @@ TEST(Json, SchemaMismatchNamesBoth) {
   }
   EXPECT_THROW(require_schema(document, "sublens/result", 2), core::DataError);
   EXPECT_NO_THROW(require_schema(document, "sublens/model", 2));
+  // "sublens.X" (the galaxy and projections files) and "sublens/X" are one schema.
+  EXPECT_NO_THROW(require_schema(document, "sublens.model", 2));
+  write(dir.file("p.json"), R"({"schema": "sublens/projections", "version": 1})");
+  EXPECT_NO_THROW(require_schema(read_json(dir.file("p.json")), "sublens.projections", 1));
+  EXPECT_THROW(require_schema(read_json(dir.file("p.json")), "sublens.galaxy", 1), core::DataError);
 }
 
 TEST(Json, TruncatedFileIsDataError) {
