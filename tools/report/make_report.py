@@ -19,7 +19,6 @@ opens by saying it is partial; --claims and --timings then name the partial clai
 timings files.
 """
 import argparse
-import hashlib
 import json
 import math
 import os
@@ -111,7 +110,7 @@ def galaxy_section(args, paper, lines):
     lines += ["## 2. The lens galaxy" if args.particles else "## 2. The simulated lens galaxy", ""]
     particles = None
     if args.particles:
-        lines.append(f"The lens is the particle table `{args.particles}` (sha256 `{file_sha256(args.particles)[:16]}…`), "
+        lines.append(f"The lens is the particle table `{args.particles}` (sha256 `{provenance.sha256_of(args.particles)[:16]}…`), "
                      f"given as PARTICLES instead of the suite's built-in galaxy, projected by `kappa-map` along the "
                      f"lines of sight of `{args.projections_file}`. The targets measured on its maps, beside the paper's:")
     else:
@@ -210,14 +209,6 @@ def paper_dl(row):
     return "–"
 
 
-def file_sha256(path):
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def refine_of_another_grid(refine, grid_path):
     """Whether refine.json was made from another version of grid_path (its provenance records the
     grid file's sha256; lib/compare/claims.cpp read_our_result decides the same)."""
@@ -225,7 +216,7 @@ def refine_of_another_grid(refine, grid_path):
     recorded = [i.get("sha256") for i in inputs if i.get("path") == refine.get("grid")]
     if not recorded or not os.path.exists(grid_path):
         return False
-    return recorded[0] != file_sha256(grid_path)
+    return recorded[0] != provenance.sha256_of(grid_path)
 
 
 def refine_columns(refine, refine_path, dl, grid_path):
