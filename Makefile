@@ -58,6 +58,7 @@ help:
 	@echo "make paper-figures   the paper's multi-panel figures (Figs 5-8, 10-13, A1-A4) of PROFILE's run"
 	@echo "make report-again    the claims, timings and report again from PROFILE's results alone (runs nothing else)"
 	@echo "LAUNCH='srun -n1 -c4'  runs every DAG step on a Slurm node; THREADS=4 gives each tool 4 threads"
+	@echo "PARTICLES=mine.fits RESULTS=DIR  the DAG on your own galaxy's particles (README: Your own galaxy)"
 
 deps:
 	@scripts/deps.sh deps.txt
