@@ -41,6 +41,17 @@ Method parse_method(const std::string& name) {
                          "\"" + name + "\"", "auto, uniform, slice or walk");
 }
 
+SliceBracket parse_slice_bracket(const std::string& name) {
+  if (name == "chord") return SliceBracket::kChord;
+  if (name == "stepping-out") return SliceBracket::kSteppingOut;
+  throw core::InputError(core::Location{"", "slice_bracket"}, "unknown slice bracket", "\"" + name + "\"",
+                         "chord or stepping-out");
+}
+
+std::string slice_bracket_name(SliceBracket bracket) {
+  return bracket == SliceBracket::kSteppingOut ? "stepping-out" : "chord";
+}
+
 // Twice the dimension (at least 5): on 10-D Rosenbrock pairs with 400 live points, d slices
 // left a -2 nat bias while 2d gave -0.42, -0.49, -0.02 over three seeds
 // (results/bench/sampler-table.md); PolyChord recommends 2-5 d for evidences.

@@ -36,6 +36,8 @@ namespace sublens::sampler {
 enum class Method { kAuto, kUniform, kSlice, kWalk };
 std::string method_name(Method method);
 Method parse_method(const std::string& name);  // "auto", "uniform", "slice", "walk"
+SliceBracket parse_slice_bracket(const std::string& name);  // "chord", "stepping-out"
+std::string slice_bracket_name(SliceBracket bracket);
 
 // A checkpoint written by another configuration (Settings::replace_stale_checkpoint).
 class StaleCheckpoint : public core::DataError {

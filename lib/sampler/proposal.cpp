@@ -108,19 +108,35 @@ ChainResult propose_slice(const Bound& bound, const Vector& start, double start_
     // line inside the bracket would build the same bracket, so moves between them are
     // reversible. A point outside it (it stepped out of the bound earlier) cannot use this
     // line and stays put for this slice, which keeps the kernel reversible too.
-    double lower = 0.0, upper = 0.0;
-    if (!ellipsoid.chord(current, direction, 1.0, lower, upper)) continue;
-    const double width = upper - lower;
-    if (!(width > 0.0)) continue;
-    for (int step = 0; step < settings.max_step_out; ++step) {
-      if (!(evaluate(current + lower * direction) > threshold)) break;
-      lower -= width;
+    double lower = 0.0, upper = 0.0, width = 0.0;
+    if (settings.bracket == SliceBracket::kSteppingOut) {
+      // The ellipsoid's diameter along the direction (its chord through the centre), so w
+      // depends on the direction alone; then Neal's randomly placed interval and limit split.
+      double through_lower = 0.0, through_upper = 0.0;
+      if (!ellipsoid.chord(ellipsoid.centre(), direction, 1.0, through_lower, through_upper)) continue;
+      width = through_upper - through_lower;
+      if (!(width > 0.0)) continue;
+      lower = -width * random.uniform();
+      upper = lower + width;
+      const int limit = 2 * settings.max_step_out;
+      int left = static_cast<int>(std::floor(limit * random.uniform()));
+      int right = limit - 1 - left;
+      while (left-- > 0 && evaluate(current + lower * direction) > threshold) lower -= width;
+      while (right-- > 0 && evaluate(current + upper * direction) > threshold) upper += width;
+    } else {
+      if (!ellipsoid.chord(current, direction, 1.0, lower, upper)) continue;
+      width = upper - lower;
+      if (!(width > 0.0)) continue;
+      for (int step = 0; step < settings.max_step_out; ++step) {
+        if (!(evaluate(current + lower * direction) > threshold)) break;
+        lower -= width;
+      }
+      for (int step = 0; step < settings.max_step_out; ++step) {
+        if (!(evaluate(current + upper * direction) > threshold)) break;
+        upper += width;
+      }
+      if (!(lower < 0.0 && upper > 0.0)) continue;
     }
-    for (int step = 0; step < settings.max_step_out; ++step) {
-      if (!(evaluate(current + upper * direction) > threshold)) break;
-      upper += width;
-    }
-    if (!(lower < 0.0 && upper > 0.0)) continue;
     // Shrink toward the current point until a draw is inside.
     for (int draw = 0; draw < settings.max_shrink; ++draw) {
       const double t = lower + random.uniform() * (upper - lower);

@@ -49,7 +49,17 @@ struct WalkSettings {
   int max_steps_factor = 50;  // give up after walks * this steps without an acceptance
 };
 
+// How a slice's first bracket is made along its line through the current point x.
+//  kChord: the chord of the enlarged ellipsoid, a function of the line alone (every point of
+//    the line builds the same one); a point the chain took outside the ellipsoid has lines
+//    that mostly miss it, and those slices leave it where it is.
+//  kSteppingOut: Neal (2003) §4 (Fig. 3): an interval of the ellipsoid's diameter along the
+//    direction, placed at random about x, stepped out by that width with the limit split at
+//    random between the ends (reversible from any x, inside the ellipsoid or not).
+enum class SliceBracket { kChord, kSteppingOut };
+
 struct SliceSettings {
+  SliceBracket bracket = SliceBracket::kChord;
   int slices = 0;                 // slice moves per new point (> 0)
   int max_step_out = 100;         // step-outs per end before giving up extending
   int max_shrink = 200;           // shrinkage draws per slice before the slice fails

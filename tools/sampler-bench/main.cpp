@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   int ensemble_steps = 0;
   std::string checkpoint;
   bool clustering = false;
+  std::string slice_bracket = "chord";
   auto& app = tool.app();
   app.add_option("--problem", problem_name, "correlated-gaussian, shells, eggbox, rosenbrock-pairs, twisted-gaussian or gaussian-pair")
       ->required()
@@ -55,6 +56,10 @@ int main(int argc, char** argv) {
                  "refine the posterior by an affine-invariant ensemble of this many steps (0 = none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--slice-bracket", slice_bracket,
+                 "a slice's first bracket: the ellipsoid's chord, or Neal's stepping out (SliceBracket)")
+      ->check(CLI::IsMember({"chord", "stepping-out"}))
+      ->capture_default_str();
   app.add_flag("--clustering", clustering, "per-cluster volumes for separated modes (Settings::clustering)");
   app.add_option("--checkpoint", checkpoint, "checkpoint file (resumed when it exists)");
   return tool.run([&] {
@@ -69,6 +74,7 @@ int main(int argc, char** argv) {
     settings.slices_per_dimension = slices_per_dimension;
     settings.checkpoint_path = checkpoint;
     settings.clustering = clustering;
+    settings.slice.bracket = sampler::parse_slice_bracket(slice_bracket);
     settings.ensemble.steps = ensemble_steps;
     settings.quiet = tool.common().quiet;
     settings.label = "sampler-bench " + problem_name + " " + std::to_string(dim) + "-D";

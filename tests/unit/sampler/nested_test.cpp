@@ -86,15 +86,30 @@ TEST(SamplerNested, SliceMethodGetsCorrelatedGaussianAndNeverReturnsUnmovedPoint
     const double quad = (sum2 - 0.9 / (0.1 + 0.9 * d) * sum * sum) / 0.1;
     return -0.5 * quad - 0.5 * log_det - 0.5 * d * std::log(2 * M_PI);
   };
-  Settings s = quick_settings(100, Method::kSlice);
-  s.slices = 8;
-  const Result r = run_nested(priors, log_l, s);
   const double truth = -d * std::log(10.0);
-  EXPECT_LT(std::abs(r.log_z - truth), 3 * r.log_z_err + 0.05) << r.log_z << " +- " << r.log_z_err;
-  // Every dead point is distinct: no chain handed back its start point.
-  std::set<std::vector<double>> distinct(r.samples.begin(), r.samples.end());
-  EXPECT_EQ(distinct.size(), r.samples.size());
-  EXPECT_EQ(r.method, "slice");
+  // Both first brackets of a slice: the ellipsoid's chord and Neal's stepping out.
+  for (const SliceBracket bracket : {SliceBracket::kChord, SliceBracket::kSteppingOut}) {
+    Settings s = quick_settings(100, Method::kSlice);
+    s.slices = 8;
+    s.slice.bracket = bracket;
+    const Result r = run_nested(priors, log_l, s);
+    const std::string name = slice_bracket_name(bracket);
+    EXPECT_LT(std::abs(r.log_z - truth), 3 * r.log_z_err + 0.05) << name << ": " << r.log_z << " +- " << r.log_z_err;
+    // The posterior's sd of one coordinate: C_ii = 1.
+    double mean = 0, second = 0;
+    for (std::size_t k = 0; k < r.samples.size(); ++k) {
+      const double w = std::exp(r.log_weight[k]);
+      mean += w * r.samples[k][0];
+      second += w * r.samples[k][0] * r.samples[k][0];
+    }
+    EXPECT_NEAR(std::sqrt(second - mean * mean), 1.0, 0.15) << name;
+    // Every dead point is distinct: no chain handed back its start point.
+    std::set<std::vector<double>> distinct(r.samples.begin(), r.samples.end());
+    EXPECT_EQ(distinct.size(), r.samples.size()) << name;
+    EXPECT_EQ(r.method, "slice");
+  }
+  EXPECT_EQ(parse_slice_bracket("stepping-out"), SliceBracket::kSteppingOut);
+  EXPECT_THROW(parse_slice_bracket("neal"), core::InputError);
 }
 
 TEST(SamplerNested, ARunWhoseChainsFindNoPointEndsStalledInsteadOfTryingForEver) {
