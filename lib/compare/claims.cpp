@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "io/atomic_output.hpp"
@@ -22,13 +23,18 @@ std::string fmt(double value, int digits = 1) {
   return out.str();
 }
 
-// The cell holding the paper's injected subhalo (experiments/datasets.json) on a grid of
-// cells_per_side cells over +-half_extent (5 x 5 over +-1" in the paper).
-std::pair<int, int> truth_cell(int projection, int cells_per_side, double half_extent) {
-  const double x = projection == 1 ? 0.81 : 0.32, y = projection == 1 ? 0.12 : -0.71;
-  const double size = 2.0 * half_extent / cells_per_side;
-  return {std::clamp(static_cast<int>(std::floor((x + half_extent) / size)), 0, cells_per_side - 1),
-          std::clamp(static_cast<int>(std::floor((y + half_extent) / size)), 0, cells_per_side - 1)};
+// The paper's subhalo positions (its §2.3; experiments/datasets.json), for results whose
+// dataset has no truth.json.
+std::pair<double, double> paper_subhalo_position(int projection) {
+  return projection == 1 ? std::pair{0.81, 0.12} : std::pair{0.32, -0.71};
+}
+
+// The cell (column, row) holding a result's injected subhalo on its grid of cells_per_side
+// cells over +-half_extent (5 x 5 over +-1" in the paper).
+std::pair<int, int> truth_cell(const OurResult& r) {
+  const double half_extent = r.cell_size * r.cells_per_side / 2;
+  return {std::clamp(static_cast<int>(std::floor((r.truth_x + half_extent) / r.cell_size)), 0, r.cells_per_side - 1),
+          std::clamp(static_cast<int>(std::floor((r.truth_y + half_extent) / r.cell_size)), 0, r.cells_per_side - 1)};
 }
 
 // Whether a result's subhalo is the injected one. Refined, its position is known: within a
@@ -37,10 +43,10 @@ std::pair<int, int> truth_cell(int projection, int cells_per_side, double half_e
 // beside the truth's holds the subhalo's signal too (the paper's p1 detections are in (4, 3),
 // the truth in (4, 2)). A neighbour's centre can lie up to ~1.5 cells from the truth, so the
 // unrefined test is the looser one: a refine can turn a grid "detection" into a false positive.
-bool near_injected(const OurResult& r, int projection) {
+bool near_injected(const OurResult& r) {
   if (r.truth_distance) return r.found_injected();
   if (r.cells_per_side <= 0) return true;
-  const auto [tc, tr] = truth_cell(projection, r.cells_per_side, r.cell_size * r.cells_per_side / 2);
+  const auto [tc, tr] = truth_cell(r);
   return std::abs(r.column - tc) <= 1 && std::abs(r.row - tr) <= 1;
 }
 
@@ -72,6 +78,18 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
   ours.verdict = best.at("verdict").string();
   ours.cells_per_side = static_cast<int>(grid.at("grid").at("cells_per_side").integer());
   ours.cell_size = 2.0 * grid.at("grid").at("half_extent").number() / ours.cells_per_side;
+  std::tie(ours.truth_x, ours.truth_y) = paper_subhalo_position(projection);
+  const fs::path truth_path = folder.parent_path() / "truth.json";
+  if (fs::exists(truth_path)) {
+    const auto truth_document = io::read_json(truth_path.string());
+    io::require_schema(truth_document, "sublens/simulation-truth", 1);
+    const io::JsonNode mass = io::JsonNode(truth_document).at("model").at("mass");
+    for (std::size_t i = 0; i < mass.size(); ++i) {
+      if (mass.at(i).at("type").string() != "nfw_m200") continue;
+      const auto centre = mass.at(i).at("centre").numbers();
+      ours.truth_x = centre.at(0), ours.truth_y = centre.at(1);
+    }
+  }
   const io::JsonNode cells = grid.at("cells");
   for (std::size_t i = 0; i < cells.size(); ++i) {
     ours.cell_delta_logl.push_back(cells.at(i).at("delta_log_likelihood").number());
@@ -150,6 +168,23 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     }
     return std::nullopt;
   };
+  // The paper's cell "(column, row)" of one result, when it gives one.
+  auto paper_cell_of = [&](const std::string& model, const std::string& source, int projection,
+                           const std::string& dataset) -> std::string {
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const io::JsonNode entry = results.at(i);
+      if (entry.at("model").string() == model && entry.at("source").string() == source &&
+          entry.at("projection").integer() == projection && dataset_name(entry.at("subhalo").raw()) == dataset &&
+          entry.has("cell")) {
+        const auto cell = entry.at("cell").numbers();
+        return "(" + fmt(cell.at(0), 0) + ", " + fmt(cell.at(1), 0) + ")";
+      }
+    }
+    return "not given";
+  };
+  auto cell_text = [](const OurResult& r) {
+    return "(" + std::to_string(r.column) + ", " + std::to_string(r.row) + ")";
+  };
   for (std::size_t i = 0; i < results.size(); ++i) {
     const io::JsonNode entry = results.at(i);
     const std::string model = entry.at("model").string(), source = entry.at("source").string();
@@ -173,8 +208,12 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       // one (within a cell of the truth), else by the grid's best cell (the truth's cell or a
       // neighbour, as C8 reads the grid).
       our["verdict"] = ours.verdict;
-      if (ours.verdict == "detection" && (dataset == "smooth" || !near_injected(ours, projection)))
+      if (ours.verdict == "detection" && (dataset == "smooth" || !near_injected(ours)))
         our["verdict"] = "false positive";
+      // A plausible signal on subhalo data away from the injected subhalo is not the paper's
+      // "plausible" (its are at the truth): said so, and not counted as the paper's verdict.
+      if (ours.verdict == "plausible" && dataset != "smooth" && !near_injected(ours))
+        our["verdict"] = "plausible, elsewhere";
       if (ours.refine_stale) our["refine_stale"] = true;
       if (ours.meshes > 0) {
         our["max_dL_other_meshes"] = {{"meshes", ours.meshes}, {"mean", ours.mesh_mean}, {"sd", ours.mesh_sd},
@@ -221,7 +260,9 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
 
   {  // C1: a false positive (max dL > 10) for eBPL, pixelised, projection 1, no subhalo.
     const auto r = ours_for("ebpl", "pixelised", 1, "smooth");
-    add(0, r.present, r.max_delta_logl > 10, "max dL " + dl(r) + " (needs > 10)");
+    add(0, r.present, r.max_delta_logl > 10,
+        "max dL " + dl(r) + " in cell " + (r.present ? cell_text(r) : "n/a") + " (the paper's " +
+            paper_cell_of("ebpl", "pixelised", 1, "smooth") + "; needs > 10)");
   }
   {  // C2: no detection (max dL <= 5) for eBPL, pixelised, projection 2, no subhalo.
     const auto r = ours_for("ebpl", "pixelised", 2, "smooth");
@@ -230,24 +271,42 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
   {  // C3: projection 1 injected subhaloes detected, mass overestimated by the paper's factor
      // (5 for 5e8, 4 for 5e9: paper-values "mass_bias_factor"; within a factor of 2 of it),
      // truth outside 99%.
+    // The detection must be the injected subhalo's, not the smooth data's own false positive
+    // in the same place (on our galaxy projection 1's smooth-data signal sits at the
+    // injection site): the subhalo data's best cell rises > 10 above that cell on the smooth
+    // data. A grid at or below 10 decides the claim without its refine (as C4 and C6).
     const auto a = ours_for("ebpl", "pixelised", 1, "m5e8"), b = ours_for("ebpl", "pixelised", 1, "m5e9");
+    const auto smooth = ours_for("ebpl", "pixelised", 1, "smooth");
     const double paper_a = paper_number("ebpl", "pixelised", 1, "m5e8", "mass_bias_factor").value_or(5.0);
     const double paper_b = paper_number("ebpl", "pixelised", 1, "m5e9", "mass_bias_factor").value_or(4.0);
-    const bool run = a.present && b.present && a.refined && b.refined;
-    auto holds_for = [](const OurResult& r, double paper_factor) {
+    auto smooth_there = [&](const OurResult& r) -> std::optional<double> {
+      const std::size_t k = static_cast<std::size_t>(r.row * r.cells_per_side + r.column);
+      if (!smooth.present || !r.present || smooth.cells_per_side != r.cells_per_side || k >= smooth.cell_delta_logl.size())
+        return std::nullopt;
+      return smooth.cell_delta_logl[k];
+    };
+    auto holds_for = [&](const OurResult& r, double paper_factor) {
       const double bias = r.mass_bias_factor.value_or(0);
+      const auto base = smooth_there(r);
       return r.max_delta_logl > 10 && r.found_injected() && r.truth_in_99.has_value() && !*r.truth_in_99 &&
-             bias >= paper_factor / 2 && bias <= paper_factor * 2;
+             bias >= paper_factor / 2 && bias <= paper_factor * 2 && base && r.max_delta_logl - *base > 10;
     };
-    auto bias_text = [](const OurResult& r, double paper_factor) {
-      return ", bias " + (r.mass_bias_factor ? fmt(*r.mass_bias_factor) : std::string("n/a")) + " (paper " +
-             fmt(paper_factor, 0) + ")";
+    auto decided = [&](const OurResult& r) { return r.present && smooth.present && (r.max_delta_logl <= 10 || r.refined); };
+    auto case_text = [&](const OurResult& r, double paper_factor) {
+      const auto base = smooth_there(r);
+      return "dL " + dl(r) + (r.present ? " in cell " + cell_text(r) : std::string()) + " (smooth data there " +
+             (base ? fmt(*base) : std::string("n/a")) + "), bias " +
+             (r.mass_bias_factor ? fmt(*r.mass_bias_factor, 2) : std::string("n/a")) + " (paper " +
+             fmt(paper_factor, 0) + "), truth in 99%: " +
+             (r.truth_in_99 ? (*r.truth_in_99 ? "yes" : "no") : "n/a") + elsewhere(r);
     };
-    std::string evidence = "5e8: dL " + dl(a) + bias_text(a, paper_a) + elsewhere(a) + "; 5e9: dL " + dl(b) +
-                           bias_text(b, paper_b) + elsewhere(b) +
-                           " (needs dL > 10, the refined subhalo within a cell of the truth, the truth outside 99% "
-                           "and the mass bias within a factor of 2 of the paper's)";
-    add(2, run, run && holds_for(a, paper_a) && holds_for(b, paper_b), evidence);
+    const bool good_a = decided(a) && holds_for(a, paper_a), good_b = decided(b) && holds_for(b, paper_b);
+    const bool run = (decided(a) && decided(b)) || (decided(a) && !good_a) || (decided(b) && !good_b);
+    std::string evidence = "5e8: " + case_text(a, paper_a) + "; 5e9: " + case_text(b, paper_b) +
+                           " (needs dL > 10 and > 10 above the smooth data's same cell, the refined subhalo within a "
+                           "cell of the truth, the truth outside 99% and the mass bias within a factor of 2 of the "
+                           "paper's)";
+    add(2, run, good_a && good_b, evidence);
   }
   {  // C4: projection 2: 5e9 plausible or detected with the truth inside 99%; 5e8 not detected.
     const auto a = ours_for("ebpl", "pixelised", 2, "m5e8"), b = ours_for("ebpl", "pixelised", 2, "m5e9");
@@ -341,7 +400,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
         holds = false;
         continue;
       }
-      const auto [tc, tr] = truth_cell(projection, r.cells_per_side, r.cell_size * r.cells_per_side / 2);
+      const auto [tc, tr] = truth_cell(r);
       double offset_max = -1e300, truth_max = -1e300;
       for (std::size_t k = 0; k < r.cell_delta_logl.size(); ++k) {
         const int c = static_cast<int>(k) % r.cells_per_side, w = static_cast<int>(k) / r.cells_per_side;

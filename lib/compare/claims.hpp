@@ -34,6 +34,9 @@ struct OurResult {
   // injected one recovered (found_injected).
   std::optional<double> truth_distance;
   double cell_size = 0;
+  // The injected subhalo's position [arcsec]: the nfw_m200 of the dataset's truth.json
+  // (beside the fit's folder), else the paper's position for the projection.
+  double truth_x = 0, truth_y = 0;
   // A pixelised grid's max Delta L on other KMeans meshes (mesh_noise.json, when made): over
   // `meshes` meshes its mean and sd and the fraction above 5.
   int meshes = 0;

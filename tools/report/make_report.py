@@ -202,10 +202,11 @@ def data_section(args, paper, lines):
 
 
 def paper_dl(row):
+    """The paper's max Delta lnL as it prints it: "~250" where approximate, "< 2.5" where a bound."""
     if "max_dL" in row:
-        return fmt(row["max_dL"], 1)
+        return ("~" if row.get("approx") else "") + fmt(row["max_dL"], 1)
     if "max_dL_below" in row:
-        return f"< {fmt(row['max_dL_below'], 0)}"
+        return f"< {fmt(row['max_dL_below'], 1)}"
     return "–"
 
 
@@ -219,9 +220,11 @@ def refine_of_another_grid(refine, grid_path):
     return recorded[0] != provenance.sha256_of(grid_path)
 
 
-def refine_columns(refine, refine_path, dl, grid_path):
+def refine_columns(refine, refine_path, dl, grid_path, cell_size=None):
     """The refined mass (median and 68% errors) and whether the truth is inside 99% (with the refined
-    position's distance from the truth), or why there is no refine."""
+    position's distance from the truth), or why there is no refine. A refined subhalo farther than
+    a cell from the truth is another subhalo (compare --claims' found_injected): its mass is not
+    tested against the truth's."""
     if refine is None and isinstance(dl, (int, float)) and dl <= 5:
         return "skipped (≤ 5)", "–"  # the DAG's refine would be (--only-if-above 5)
     if refine is None:
@@ -239,6 +242,9 @@ def refine_columns(refine, refine_path, dl, grid_path):
         mass += f", Δ lnL {fmt(refine['delta_log_likelihood'], 1)}"
     truth = refine.get("truth", {})
     inside = fmt(truth.get("log10_m200_inside_99"))
+    distance = truth.get("distance")
+    if isinstance(distance, (int, float)) and cell_size and distance > cell_size:
+        inside = "not the injected subhalo"
     details = []
     if isinstance(truth.get("log10_m200"), (int, float)):
         details.append(f"true {truth['log10_m200']:.2f}")
@@ -254,6 +260,9 @@ def refine_columns(refine, refine_path, dl, grid_path):
 def results_section(args, paper, lines):
     claims_path = args.claims or os.path.join(args.results, "claims.json")
     claims = load_json(claims_path)
+    verdicts = {(f"p{row.get('projection')}", row.get("dataset"), f"{row.get('model')}-{row.get('source')}"):
+                row.get("ours", {}).get("verdict") for row in get(claims, claims_path, ["results"])
+                if row.get("ours", {}).get("verdict")}
     lines += ["## 4. Subhalo search: results", "",
               "Per fit: the smooth fit (`fit-smooth`), the Δ lnL grid (`grid-search`, paper §3.2.4) and, where the "
               "grid's maximum Δ lnL is above 5, the refined subhalo (`refine`).", "",
@@ -273,10 +282,16 @@ def results_section(args, paper, lines):
                 best = get(grid, grid_path, ["max"])
                 refine_path = os.path.join(folder, "refine.json")
                 refine = load_json(refine_path) if not PARTIAL or os.path.exists(refine_path) else None
-                mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"), grid_path)
+                layout = grid.get("grid", {})
+                cell_size = (2 * layout["half_extent"] / layout["cells_per_side"]
+                             if isinstance(layout.get("half_extent"), (int, float)) and layout.get("cells_per_side") else None)
+                mass, inside = refine_columns(refine, refine_path, best.get("delta_log_likelihood"), grid_path, cell_size)
+                # The claims table's verdict (a detection on smooth data or away from the truth is
+                # a false positive there); the grid's own for a run the paper did not make.
+                verdict = verdicts.get((projection, dataset, fit), f"{best.get('verdict')} (grid's)")
                 lines.append(f"| {projection} | {dataset} | {fit} | {fmt(smooth.get('max_log_likelihood'), 1)} | "
                              f"{fmt(best.get('delta_log_likelihood'), 1)} | ({best.get('column')}, {best.get('row')}) | "
-                             f"{best.get('verdict')} | {mass} | {inside} |")
+                             f"{verdict} | {mass} | {inside} |")
     lines.append("")
     lines += ["### 4.1 The paper's claims", "",
               f"From `compare --claims` ({link(args.report_dir, claims_path[:-len('.json')] + '.md', os.path.basename(claims_path[:-len('.json')] + '.md'))}); "

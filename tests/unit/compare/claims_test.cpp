@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "io/atomic_output.hpp"
+#include "io/json.hpp"
 #include "support/test_support.hpp"
 
 namespace sublens::compare {
@@ -71,12 +72,30 @@ TEST(Claims, RecoveryNeedsTheRefinedSubhaloAtTheInjectedOne) {
   write_refine(root + "/p1/m5e8/decomposed-pixelised", true, 0.2);
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[5].status, "reproduced");
   // C3 (mass overestimated by the paper's factor 5 and 4 within a factor of 2, truth outside
-  // 99%) likewise needs the injected subhalo refined.
+  // 99%) likewise needs the injected subhalo refined, and the smooth data's grid.
   for (const char* d : {"/m5e8", "/m5e9"}) {
     write_grid(root + "/p1" + d + "/ebpl-pixelised", detection);
     write_refine(root + "/p1" + d + "/ebpl-pixelised", false, 0.3, 4.5);
   }
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "not run");
+  write_grid(root + "/p1/smooth/ebpl-pixelised", std::vector<double>(25, 1.0));
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "reproduced");
+  // The smooth data's own signal in the same cell (a false positive where the subhalo is
+  // injected, as on our projection 1) within 10 of the detection: not the subhalo's detection.
+  std::vector<double> smooth_there(25, 1.0);
+  smooth_there[2] = 30.0;
+  write_grid(root + "/p1/smooth/ebpl-pixelised", smooth_there);
+  const ClaimVerdict masked = evaluate_claims(root, io::JsonNode(paper)).claims[2];
+  EXPECT_EQ(masked.status, "not reproduced") << masked.evidence;
+  EXPECT_NE(masked.evidence.find("(smooth data there 30.0)"), std::string::npos) << masked.evidence;
+  write_grid(root + "/p1/smooth/ebpl-pixelised", std::vector<double>(25, 1.0));
+  // A 5e8 grid at or below 10 decides it without its refine.
+  std::vector<double> faint(25, 1.0);
+  faint[2] = 4.0;
+  write_grid(root + "/p1/m5e8/ebpl-pixelised", faint);
+  std::filesystem::remove(root + "/p1/m5e8/ebpl-pixelised/refine.json");
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "not reproduced");
+  write_grid(root + "/p1/m5e8/ebpl-pixelised", detection);
   write_refine(root + "/p1/m5e8/ebpl-pixelised", false, 1.5, 4.5);
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "not reproduced");
   // An overestimate well short of the paper's (1.85 against 4 for 5e9) is not its claim.
@@ -84,7 +103,7 @@ TEST(Claims, RecoveryNeedsTheRefinedSubhaloAtTheInjectedOne) {
   write_refine(root + "/p1/m5e9/ebpl-pixelised", false, 0.3, 1.85);
   const ClaimVerdict c3 = evaluate_claims(root, io::JsonNode(paper)).claims[2];
   EXPECT_EQ(c3.status, "not reproduced") << c3.evidence;
-  EXPECT_NE(c3.evidence.find("bias 1.9 (paper 4)"), std::string::npos) << c3.evidence;
+  EXPECT_NE(c3.evidence.find("bias 1.85 (paper 4)"), std::string::npos) << c3.evidence;
 }
 
 TEST(Claims, DecisionsFollowTheStatedRules) {
@@ -150,15 +169,34 @@ TEST(Claims, ADetectionAwayFromTheInjectedSubhaloIsAFalsePositive) {
   std::vector<double> far(25, 1.0), near(25, 1.0), weak(25, 1.0);
   far[10] = 250;   // column 0, row 2: middle left
   near[19] = 250;  // column 4, row 3: beside the truth's cell
-  weak[10] = 8;    // plausible only: not a detection to call false
+  weak[10] = 8;    // plausible only, far: "plausible, elsewhere", not the paper's plausible
   write_grid(folder, far);
   EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
             "false positive");
+  // The injected position is the dataset's truth.json's (a user's DATASETS_FILE), not the
+  // paper's: with the subhalo put middle left, the same cell is its detection.
+  io::write_json(root + "/p1/m5e8/truth.json",
+                        io::Json{{"schema", "sublens/simulation-truth"}, {"version", 1},
+                                 {"model", {{"mass", io::Json::array({io::Json{{"type", "nfw_m200"},
+                                                                             {"centre", {-0.81, 0.12}}}})}}}});
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
+            "detection");
+  std::filesystem::remove(root + "/p1/m5e8/truth.json");
   write_grid(folder, near);
   EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
             "detection");
   write_grid(folder, weak);
   EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
+            "plausible, elsewhere");
+  std::vector<double> weak_near(25, 1.0);
+  weak_near[19] = 8;
+  write_grid(folder, weak_near);
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
+            "plausible");
+  // On smooth data a plausible signal keeps its name (the paper's verdicts there are
+  // "none" or "false positive", so it is not the paper's either way).
+  write_grid(root + "/p1/smooth/ebpl-parametric", weak);
+  EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "smooth")["verdict"],
             "plausible");
   // A refine decides it over the grid's cell: near in the grid, refined 2" away.
   write_grid(folder, near);
