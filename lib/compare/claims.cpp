@@ -43,6 +43,16 @@ std::pair<int, int> truth_cell(const OurResult& r) {
 // beside the truth's holds the subhalo's signal too (the paper's p1 detections are in (4, 3),
 // the truth in (4, 2)). A neighbour's centre can lie up to ~1.5 cells from the truth, so the
 // unrefined test is the looser one: a refine can turn a grid "detection" into a false positive.
+// Whether a pixelised grid's maximum is decided against a threshold despite its mesh: its own
+// value and the maxima on other KMeans meshes (mesh_noise.json: mean +- 2 sd) all on the same
+// side (the maximum on smooth data moves by ~9 nats from mesh to mesh, README). Without a
+// measured mesh noise it is decided by its own value.
+bool mesh_decides(const OurResult& r, double threshold) {
+  if (!r.present || r.meshes <= 0) return true;
+  const double lo = r.mesh_mean - 2 * r.mesh_sd, hi = r.mesh_mean + 2 * r.mesh_sd;
+  return r.max_delta_logl > threshold ? lo > threshold : hi <= threshold;
+}
+
 bool near_injected(const OurResult& r) {
   if (r.truth_distance) return r.found_injected();
   if (r.cells_per_side <= 0) return true;
@@ -253,20 +263,25 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
                ? ", refined " + fmt(*r.truth_distance, 2) + "\" from the truth (cell " + fmt(r.cell_size, 1) + "\")"
                : std::string();
   };
-  auto add = [&](int k, bool run, bool holds, const std::string& evidence) {
+  // `undecided`: a pixelised grid that decides it lies within its mesh noise of the threshold.
+  auto add = [&](int k, bool run, bool holds, const std::string& evidence, bool undecided = false) {
     report.claims.push_back({"C" + std::to_string(k + 1), text_of(k),
-                             !run ? "not run" : holds ? "reproduced" : "not reproduced", evidence});
+                             !run ? "not run" : undecided ? "undecided (mesh noise)" : holds ? "reproduced" : "not reproduced",
+                             evidence + (run && undecided ? "; undecided: the maxima on other meshes (mean +- 2 sd) "
+                                                            "and this grid's are not all on one side of the threshold"
+                                                          : "")});
   };
 
   {  // C1: a false positive (max dL > 10) for eBPL, pixelised, projection 1, no subhalo.
     const auto r = ours_for("ebpl", "pixelised", 1, "smooth");
     add(0, r.present, r.max_delta_logl > 10,
         "max dL " + dl(r) + " in cell " + (r.present ? cell_text(r) : "n/a") + " (the paper's " +
-            paper_cell_of("ebpl", "pixelised", 1, "smooth") + "; needs > 10)");
+            paper_cell_of("ebpl", "pixelised", 1, "smooth") + "; needs > 10)",
+        !mesh_decides(r, 10));
   }
   {  // C2: no detection (max dL <= 5) for eBPL, pixelised, projection 2, no subhalo.
     const auto r = ours_for("ebpl", "pixelised", 2, "smooth");
-    add(1, r.present, r.max_delta_logl <= 5, "max dL " + dl(r) + " (needs <= 5)");
+    add(1, r.present, r.max_delta_logl <= 5, "max dL " + dl(r) + " (needs <= 5)", !mesh_decides(r, 5));
   }
   {  // C3: projection 1 injected subhaloes detected, mass overestimated by the paper's factor
      // (5 for 5e8, 4 for 5e9: paper-values "mass_bias_factor"; within a factor of 2 of it),
@@ -316,10 +331,11 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
                        b.truth_in_99.value_or(false);
     add(3, run, holds, "5e8: dL " + dl(a) + " (needs <= 5); 5e9: dL " + dl(b) + elsewhere(b) +
                            " (needs > 5, the refined subhalo within a cell of the truth, truth inside 99%: " +
-                           (b.truth_in_99 ? (*b.truth_in_99 ? "yes" : "no") : "not refined") + ")");
+                           (b.truth_in_99 ? (*b.truth_in_99 ? "yes" : "no") : "not refined") + ")",
+        !mesh_decides(a, 5) || !mesh_decides(b, 5));
   }
   {  // C5: the decomposed model gives no false positive anywhere.
-    bool run = true, holds = true, contradicted = false;
+    bool run = true, holds = true, contradicted = false, firmly_contradicted = false, undecided = false;
     std::string evidence;
     for (const char* source : {"pixelised", "parametric"}) {
       for (int projection : {1, 2}) {
@@ -327,12 +343,15 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
         run = run && r.present;
         holds = holds && r.present && r.max_delta_logl < 5;
         contradicted = contradicted || (r.present && !(r.max_delta_logl < 5));
+        firmly_contradicted = firmly_contradicted || (r.present && !(r.max_delta_logl < 5) && mesh_decides(r, 5));
+        undecided = undecided || !mesh_decides(r, 5);
         evidence += std::string(evidence.empty() ? "" : "; ") + source + " p" + std::to_string(projection) +
                     ": dL " + dl(r);
       }
     }
-    // "Anywhere": one false positive decides it, whether or not the other cases have run.
-    add(4, run || contradicted, holds, evidence + " (each needs < 5)");
+    // "Anywhere": one false positive decides it, whether or not the other cases have run; one
+    // beyond its mesh noise decides it whatever the others' noise.
+    add(4, run || contradicted, holds, evidence + " (each needs < 5)", undecided && !firmly_contradicted);
   }
   {  // C6: the decomposed model recovers injected masses within 99%; 5e9 detected in both
      // projections. The paper recovers the p1 5e8 subhalo too (plausible, 9.3: "for both cases",

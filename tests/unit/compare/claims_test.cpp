@@ -242,8 +242,10 @@ TEST(Claims, APixelisedGridCarriesItsMeshNoise) {
                    {{"meshes", 50}, {"rejected", 0}, {"mean", 3.26}, {"sd", 1.5}, {"fraction_above_5", 0.12}}}};
   io::write_json(folder + "/mesh_noise.json", noise);
   const ClaimsReport report = evaluate_claims(root, io::JsonNode(paper));
-  // The verdict is still the grid's own (8.1 > 5), with the spread beside it.
-  EXPECT_EQ(report.claims[1].status, "not reproduced");
+  // 8.1 > 5 on its own mesh, but the other meshes' maxima (3.26 +- 2 x 1.5) straddle 5: the
+  // mesh, not the lens model, decides it.
+  EXPECT_EQ(report.claims[1].status, "undecided (mesh noise)") << report.claims[1].evidence;
+  EXPECT_NE(report.claims[1].evidence.find("undecided: the maxima on other meshes"), std::string::npos);
   EXPECT_NE(report.claims[1].evidence.find("max dL 8.1 (on 50 other meshes 3.3 +- 1.5, above 5 on 12%)"),
             std::string::npos)
       << report.claims[1].evidence;
@@ -253,6 +255,26 @@ TEST(Claims, APixelisedGridCarriesItsMeshNoise) {
   ASSERT_NE(row, nullptr);
   EXPECT_DOUBLE_EQ((*row)["ours"]["max_dL_other_meshes"]["sd"].get<double>(), 1.5);
   EXPECT_NE(report.markdown().find("| 8.1 (other meshes 3.3 +- 1.5) |"), std::string::npos) << report.markdown();
+  // Every mesh above 5 too (12.0 +- 2 x 1.5): decided, the grid's own verdict.
+  noise["max"]["grid_max_other_meshes"]["mean"] = 12.0;
+  io::write_json(folder + "/mesh_noise.json", noise);
+  EXPECT_EQ(c2_of().status, "not reproduced");
+  // Every other mesh at or below 5 while this one reads 8.1: undecided as well.
+  noise["max"]["grid_max_other_meshes"]["mean"] = 1.0;
+  noise["max"]["grid_max_other_meshes"]["sd"] = 0.5;
+  io::write_json(folder + "/mesh_noise.json", noise);
+  EXPECT_EQ(c2_of().status, "undecided (mesh noise)");
+  // C5: a parametric false positive decides it whatever the pixelised grids' noise.
+  for (int p : {1, 2}) write_grid(root + "/p" + std::to_string(p) + "/smooth/decomposed-parametric", std::vector<double>(25, 1.0));
+  const std::string pix1 = root + "/p1/smooth/decomposed-pixelised";
+  write_grid(pix1, plausible);
+  write_grid(root + "/p2/smooth/decomposed-pixelised", std::vector<double>(25, 1.0));
+  io::write_json(pix1 + "/mesh_noise.json", noise);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "undecided (mesh noise)");
+  std::vector<double> parametric_false(25, 1.0);
+  parametric_false[7] = 22.7;
+  write_grid(root + "/p1/smooth/decomposed-parametric", parametric_false);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not reproduced");
   // Another schema is refused, not read as mesh noise.
   noise["schema"] = "sublens/grid";
   io::write_json(folder + "/mesh_noise.json", noise);
