@@ -410,28 +410,37 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
      // cells stay the higher (§4.2 on the decomposed model's Fig. 11, "for both projections":
      // "increases of dL ~10-15 away from the true location"; "fits at the true location infer
      // higher overall log likelihood").
+    // "Rise": an offset cell's dL above its own on the smooth data's grid (the subhalo's doing,
+    // not the mesh's or the lens model's own false positive there).
     bool run = true, holds = true;
     std::string evidence;
     for (int projection : {1, 2}) {
       const auto r = ours_for("decomposed", "pixelised", projection, "m5e9");
-      run = run && r.present && r.cells_per_side > 0;
-      if (!r.present || r.cells_per_side == 0) {
+      const auto smooth = ours_for("decomposed", "pixelised", projection, "smooth");
+      const bool usable = r.present && r.cells_per_side > 0 && smooth.present &&
+                          smooth.cell_delta_logl.size() == r.cell_delta_logl.size();
+      run = run && usable;
+      if (!usable) {
         holds = false;
         continue;
       }
       const auto [tc, tr] = truth_cell(r);
-      double offset_max = -1e300, truth_max = -1e300;
+      double offset_max = -1e300, truth_max = -1e300, offset_rise = -1e300;
       for (std::size_t k = 0; k < r.cell_delta_logl.size(); ++k) {
         const int c = static_cast<int>(k) % r.cells_per_side, w = static_cast<int>(k) / r.cells_per_side;
-        double& target = std::abs(c - tc) <= 1 && std::abs(w - tr) <= 1 ? truth_max : offset_max;
+        const bool at_truth = std::abs(c - tc) <= 1 && std::abs(w - tr) <= 1;
+        double& target = at_truth ? truth_max : offset_max;
         target = std::max(target, r.cell_delta_logl[k]);
+        if (!at_truth) offset_rise = std::max(offset_rise, r.cell_delta_logl[k] - smooth.cell_delta_logl[k]);
       }
-      holds = holds && truth_max > 10 && offset_max > 5 && truth_max > offset_max;
+      holds = holds && truth_max > 10 && offset_rise > 5 && truth_max > offset_max;
       evidence += std::string(evidence.empty() ? "" : "; ") + "p" + std::to_string(projection) +
-                  ": the truth's cells " + fmt(truth_max) + ", largest away from them " + fmt(offset_max);
+                  ": the truth's cells " + fmt(truth_max) + ", largest away from them " + fmt(offset_max) +
+                  ", largest rise away from them over the smooth data's grid " + fmt(offset_rise);
     }
-    add(7, run, holds, evidence + " (decomposed + pixelised 5e9, each projection: a detection (> 10) in the truth's "
-                                  "cell or its neighbours, above a cell beyond them that rises above 5)");
+    add(7, run, holds, evidence + " (decomposed + pixelised 5e9 against the smooth data, each projection: a detection "
+                                  "(> 10) in the truth's cell or its neighbours, above every cell beyond them, one of "
+                                  "which rises > 5 above its smooth-data value)");
   }
   return report;
 }

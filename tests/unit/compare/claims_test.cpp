@@ -357,6 +357,20 @@ TEST(Claims, ThePapersOwnNumbersReproduceEveryClaim) {
   const ClaimVerdict c8 = evaluate_claims(root, io::JsonNode(paper)).claims[7];
   EXPECT_EQ(c8.status, "not reproduced") << c8.evidence;
   EXPECT_NE(c8.evidence.find("p1: the truth's cells 36.0, largest away from them 40.0"), std::string::npos) << c8.evidence;
+  // ... and the offset cell must rise over its own smooth-data value: 12.5 there on the smooth
+  // data too is the model's (or mesh's) own signal, not the subhalo's doing.
+  std::vector<double> mimic(25, 0.5);
+  mimic[14] = 36.0;
+  mimic[20] = 12.5;
+  write_grid(root + "/p1/m5e9/decomposed-pixelised", mimic);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[7].status, "reproduced");
+  std::vector<double> smooth_offset(25, 0.5);
+  smooth_offset[20] = 10.0;
+  write_grid(root + "/p1/smooth/decomposed-pixelised", smooth_offset);
+  const ClaimVerdict own = evaluate_claims(root, io::JsonNode(paper)).claims[7];
+  EXPECT_EQ(own.status, "not reproduced") << own.evidence;
+  EXPECT_NE(own.evidence.find("largest rise away from them over the smooth data's grid 2.5"), std::string::npos)
+      << own.evidence;
 }
 
 TEST(Claims, ARefineOfAnEarlierGridIsNotTheGridsRefine) {
