@@ -263,6 +263,14 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
                ? ", refined " + fmt(*r.truth_distance, 2) + "\" from the truth (cell " + fmt(r.cell_size, 1) + "\")"
                : std::string();
   };
+  // ", refined log10 m200 9.58 [9.42, 9.62] (99%)": the refined mass and its 99% interval, whose
+  // width decides how easily a truth falls outside it (ours from 50 live points are narrower than
+  // calibrated: results/bench/injection-coverage.md).
+  auto refined_mass = [](const OurResult& r) {
+    return r.refined ? ", refined log10 m200 " + fmt(r.log10_m200_median, 2) + " [" + fmt(r.log10_m200_lo99, 2) + ", " +
+                           fmt(r.log10_m200_hi99, 2) + "] (99%)"
+                     : std::string();
+  };
   // `undecided`: a pixelised grid that decides it lies within its mesh noise of the threshold.
   auto add = [&](int k, bool run, bool holds, const std::string& evidence, bool undecided = false) {
     report.claims.push_back({"C" + std::to_string(k + 1), text_of(k),
@@ -312,7 +320,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       return "dL " + dl(r) + (r.present ? " in cell " + cell_text(r) : std::string()) + " (smooth data there " +
              (base ? fmt(*base) : std::string("n/a")) + "), bias " +
              (r.mass_bias_factor ? fmt(*r.mass_bias_factor, 2) : std::string("n/a")) + " (paper " +
-             fmt(paper_factor, 0) + "), truth in 99%: " +
+             fmt(paper_factor, 0) + ")" + refined_mass(r) + ", truth in 99%: " +
              (r.truth_in_99 ? (*r.truth_in_99 ? "yes" : "no") : "n/a") + elsewhere(r);
     };
     const bool good_a = decided(a) && holds_for(a, paper_a), good_b = decided(b) && holds_for(b, paper_b);
@@ -329,7 +337,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     const bool run = a.present && b.present && (b.max_delta_logl <= 5 || b.refined);
     const bool holds = run && a.max_delta_logl <= 5 && b.max_delta_logl > 5 && b.found_injected() &&
                        b.truth_in_99.value_or(false);
-    add(3, run, holds, "5e8: dL " + dl(a) + " (needs <= 5); 5e9: dL " + dl(b) + elsewhere(b) +
+    add(3, run, holds, "5e8: dL " + dl(a) + " (needs <= 5); 5e9: dL " + dl(b) + refined_mass(b) + elsewhere(b) +
                            " (needs > 5, the refined subhalo within a cell of the truth, truth inside 99%: " +
                            (b.truth_in_99 ? (*b.truth_in_99 ? "yes" : "no") : "not refined") + ")",
         !mesh_decides(a, 5) || !mesh_decides(b, 5));
@@ -367,7 +375,8 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       holds = holds && good;
       contradicted = contradicted || (decided && !good);
       evidence += std::string(evidence.empty() ? "" : "; ") + "5e9 p" + std::to_string(projection) + ": dL " +
-                  dl(r) + ", truth in 99%: " + (r.truth_in_99 ? (*r.truth_in_99 ? "yes" : "no") : "n/a") + elsewhere(r);
+                  dl(r) + refined_mass(r) + ", truth in 99%: " + (r.truth_in_99 ? (*r.truth_in_99 ? "yes" : "no") : "n/a") +
+                  elsewhere(r);
     }
     const auto light = ours_for("decomposed", "pixelised", 1, "m5e8");
     const bool light_decided = light.present && (light.max_delta_logl <= 5 || light.refined);
@@ -376,7 +385,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
     run = run && light_decided;
     holds = holds && light_good;
     contradicted = contradicted || (light_decided && !light_good);
-    evidence += "; 5e8 p1: dL " + dl(light) + ", truth in 99%: " +
+    evidence += "; 5e8 p1: dL " + dl(light) + refined_mass(light) + ", truth in 99%: " +
                 (light.truth_in_99 ? (*light.truth_in_99 ? "yes" : "no") : "n/a") + elsewhere(light);
     // One case that fails decides it, whether or not the others have run (as C5).
     add(5, run || contradicted, run && holds, evidence + " (needs each 5e9 at dL > 10, and each refined subhalo "
