@@ -1,5 +1,6 @@
 #include "cli/tool.hpp"
 
+#include <filesystem>
 #include <iostream>
 
 #include "core/error.hpp"
@@ -15,10 +16,12 @@ Tool::Tool(std::string name, std::string description, int argc, char** argv, Out
                                          core::git_commit() + "]");
   if (output_mode != Output::kNone) {
     auto* option = app_.add_option("-o,--output", common_.output,
-                                   "output file ('-' for stdout where supported)");
-    if (output_mode == Output::kRequired) option->required();
+                                   output_mode == Output::kFolder ? "output folder (made when missing)"
+                                                                  : "output file ('-' for stdout where supported)");
+    if (output_mode != Output::kOptional) option->required();
   }
   app_.add_option("--seed", common_.seed, "random seed (same inputs and seed give the same outputs)")
+      ->check(non_negative_integer())
       ->capture_default_str();
   app_.add_option("--threads", common_.threads, "worker threads")
       ->check(CLI::Range(1, 1024))
@@ -28,6 +31,19 @@ Tool::Tool(std::string name, std::string description, int argc, char** argv, Out
 
 void Tool::record_input(const std::string& given_path, const std::string& local_path) {
   provenance_.add_input(given_path, io::sha256_of_file(local_path));
+}
+
+std::string Tool::make_output_folder() const {
+  const std::string& folder = common_.output;
+  if (folder == "-") {
+    throw core::InputError(core::Location{"", "-o"}, "this tool writes a folder of files, not a stream", "\"-\"",
+                           "a folder name");
+  }
+  if (std::filesystem::exists(folder) && !std::filesystem::is_directory(folder)) {
+    throw core::InputError(core::Location{folder, ""}, "exists and is not a folder", {}, "a folder for -o (or a new name)");
+  }
+  std::filesystem::create_directories(folder);
+  return folder;
 }
 
 void Tool::progress(const std::string& line) const {

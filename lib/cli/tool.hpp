@@ -13,6 +13,16 @@
 
 namespace sublens::cli {
 
+// An option that takes a count or an index: "-1" is refused with a readable message (CLI11 would
+// wrap it into an unsigned value, and NonNegativeNumber prints the double range).
+inline CLI::Validator non_negative_integer() {
+  return CLI::Validator(
+      [](std::string& value) {
+        return !value.empty() && value[0] == '-' ? "got " + value + "; expected a non-negative integer" : std::string();
+      },
+      "INT>=0");
+}
+
 struct CommonOptions {
   std::string output;       // "-" for stdout where the tool supports it
   std::uint64_t seed = 1;   // every random draw derives from it
@@ -22,8 +32,9 @@ struct CommonOptions {
 
 class Tool {
  public:
-  // output_mode: whether -o is required, optional or absent for this tool.
-  enum class Output { kRequired, kOptional, kNone };
+  // output_mode: whether -o is required, optional or absent for this tool; kFolder: required,
+  // and a folder the tool writes its files into (fit-smooth, grid-search, refine).
+  enum class Output { kRequired, kOptional, kNone, kFolder };
   Tool(std::string name, std::string description, int argc, char** argv,
        Output output_mode = Output::kRequired);
 
@@ -37,6 +48,10 @@ class Tool {
 
   // Parses argv, then runs body; returns the process exit code. Errors never escape.
   int run(const std::function<void()>& body);
+
+  // The -o folder of an Output::kFolder tool, made when missing: an InputError (before anything
+  // is written) for "-" or a path that exists and is not a folder.
+  std::string make_output_folder() const;
 
   // Progress line on stderr unless --quiet.
   void progress(const std::string& line) const;

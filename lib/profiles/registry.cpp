@@ -98,8 +98,10 @@ void read_parameters(const io::JsonNode& node, const std::vector<ParameterInfo>&
       values["phi"] = node.number_or("phi", 0.0);
     }
   }
+  // Unknown keys first: a misspelled parameter is named as such, not reported as missing.
+  for (const auto& info : infos) allowed.push_back(info.name);
+  node.reject_unknown_keys(allowed);
   for (const auto& info : infos) {
-    allowed.push_back(info.name);
     if (node.has(info.name)) {
       const double value = node.at(info.name).number();
       check_bounds(info, value, node.at(info.name).where());
@@ -111,7 +113,6 @@ void read_parameters(const io::JsonNode& node, const std::vector<ParameterInfo>&
                                                          node.at("type").string());
     }
   }
-  node.reject_unknown_keys(allowed);
 }
 
 }  // namespace

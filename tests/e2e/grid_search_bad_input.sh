@@ -2,7 +2,8 @@
 # grid-search and refine refuse bad input before writing anything: a smooth result of another
 # schema or from another dataset (sha256), cells outside the image, a grid with no cells, a
 # cell index out of range, a --with-subhalo file that is not a refine result or a skipped
-# refine, a grid.json from another dataset, a mask radius that leaves no pixel. Each: one error
+# refine, a grid.json from another dataset, a mask radius that leaves no pixel, a negative
+# --cell or --seed, --collect without the grid folder, -o naming a file or "-". Each: one error
 # line naming the file or option and what was expected, a non-zero exit, no output folder.
 set -uo pipefail
 bin="$SUBLENS_BIN"
@@ -57,4 +58,25 @@ expect_error mask 'tiny-mask-smooth.json\[likelihood.mask_radius\]: the mask lea
   grid-search data.fits tiny-mask-smooth.json "${cells[@]}"
 expect_error refine-mask 'tiny-mask-grid.json\[likelihood.mask_radius\]: the mask leaves no pixel of data.fits' \
   refine data.fits tiny-mask-grid.json --macro-priors smooth
+# Negative indices and seeds are refused (not run as the whole grid, not wrapped round), and
+# --collect wants the grid's folder (no empty folder made).
+expect_error negative-cell '\--cell: got -1; expected a non-negative integer' grid-search data.fits fit/smooth.json \
+  "${cells[@]}" --cell -1
+expect_error negative-seed '\--seed: got -1; expected a non-negative integer' grid-search data.fits fit/smooth.json \
+  "${cells[@]}" --baseline --seed -1
+expect_error collect-missing 'out-collect-missing: no grid folder to collect' grid-search data.fits fit/smooth.json \
+  "${cells[@]}" --collect
+# The folder tools' -o: an existing file or '-' is one error line, and nothing is written.
+: > afile
+for tool_args in "grid-search data.fits fit/smooth.json ${cells[*]} --baseline" "fit-smooth data.fits --pipeline $ref/pipeline.json" \
+    "refine data.fits tiny-mask-grid.json --macro-priors smooth --only-if-above 1e9"; do
+  read -r -a argv <<<"$tool_args"
+  if "$bin/${argv[0]}" "${argv[@]:1}" -q -o afile 2> err-afile.txt; then fail "${argv[0]} -o afile: accepted"; fi
+  grep -qF "${argv[0]}: afile: exists and is not a folder" err-afile.txt || fail "${argv[0]} -o afile: $(cat err-afile.txt)"
+  [[ -f afile && ! -s afile ]] || fail "${argv[0]} wrote into afile"
+  if "$bin/${argv[0]}" "${argv[@]:1}" -q -o - > out-dash.txt 2> err-dash.txt; then fail "${argv[0]} -o -: accepted"; fi
+  grep -qF "${argv[0]}: [-o]: this tool writes a folder of files, not a stream" err-dash.txt ||
+    fail "${argv[0]} -o -: $(cat err-dash.txt)"
+  [[ ! -e ./- && ! -s out-dash.txt ]] || fail "${argv[0]} -o - wrote something"
+done
 exit 0

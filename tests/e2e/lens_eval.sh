@@ -50,6 +50,9 @@ sed 's/"sie"/"sis_typo"/' sis.json > type.json
 expect_error "type.json[mass[0].type]: unknown profile type" "$bin/lens-eval" --model type.json --points points.txt
 sed 's/"einstein_radius": 0.9/"einstein_radius": 0.9, "slope": 2/' sis.json > extra.json
 expect_error "extra.json[mass[0].slope]: unknown key" "$bin/lens-eval" --model extra.json --points points.txt
+# A misspelled parameter is named as unknown, not reported as the right one missing.
+sed 's/"einstein_radius"/"einstien_radius"/' sis.json > typo.json
+expect_error "typo.json[mass[0].einstien_radius]: unknown key" "$bin/lens-eval" --model typo.json --points points.txt
 printf '0.1 0.2\n0.3 nan\n' > badpoints.txt
 expect_error "badpoints.txt[line 2]" "$bin/lens-eval" --model sis.json --points badpoints.txt
 expect_error "missing.json" "$bin/lens-eval" --model missing.json --points points.txt

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   using namespace sublens;
   cli::Tool tool("fit-smooth", "Fit a smooth lens model (eBPL or decomposed + shear) to a dataset by a chain of "
                  "nested-sampling searches (He et al. 2022 §3.2, Appendix A); -o names the output folder",
-                 argc, argv);
+                 argc, argv, cli::Tool::Output::kFolder);
   std::string dataset_path, model_kind = "ebpl", source_kind = "parametric", stellar_path, pipeline_path;
   pipeline::RunOptions options;
   tool.app().add_option("DATASET", dataset_path, "dataset FITS (simulate's output; '-' for stdin)")->required();
@@ -66,10 +66,9 @@ int main(int argc, char** argv) {
       stellar_node.emplace(*stellar);
     }
     if (!options.external_priors.empty()) tool.record_input(options.external_priors, options.external_priors);
-    const std::string directory = tool.common().output;
     pipeline::DatasetRef ref = pipeline::DatasetRef::of(dataset, dataset_path);
     pipeline::check_pipeline_inputs(pipeline, ref, stellar_node ? &*stellar_node : nullptr, options);
-    std::filesystem::create_directories(directory);
+    const std::string directory = tool.make_output_folder();
     const io::Json smooth = pipeline::run_pipeline(pipeline, ref, stellar_node ? &*stellar_node : nullptr, options,
                                                    directory, tool.provenance());
     const io::Json& evidence = smooth["log_evidence"];  // null after an optimised search

@@ -19,7 +19,8 @@
 int main(int argc, char** argv) {
   using namespace sublens;
   cli::Tool tool("grid-search", "Subhalo grid search: Delta L = max ln L(cell with an NFW subhalo) - max ln L(no "
-                 "subhalo) over an n x n grid (He et al. 2022 §3.2.4); -o names the output folder", argc, argv);
+                 "subhalo) over an n x n grid (He et al. 2022 §3.2.4); -o names the output folder", argc, argv,
+                 cli::Tool::Output::kFolder);
   std::string dataset_path, smooth_path, with_subhalo;
   pipeline::SubhaloSearchSettings settings;
   pipeline::RunOptions options;
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
   auto& app = tool.app();
   app.add_option("DATASET", dataset_path, "dataset FITS")->required();
   app.add_option("SMOOTH", smooth_path, "fit-smooth's smooth.json")->required();
-  app.add_option("--cell", cell, "run only this cell (k = row * n + column, row 0 at the bottom)");
+  app.add_option("--cell", cell, "run only this cell (k = row * n + column, row 0 at the bottom)")
+      ->check(cli::non_negative_integer());
   app.add_flag("--baseline", baseline_only, "run only the no-subhalo baseline refit");
   app.add_flag("--collect", collect_only, "only assemble grid.json and grid.fits from finished parts");
   app.add_option("--mesh-noise", mesh_noise, "after --collect, a pixelised grid only: evaluate the baseline's and every cell's maximum again on this many other KMeans brightness meshes (no refit) and write mesh_noise.json: how much Delta L depends on the mesh")
@@ -96,8 +98,11 @@ int main(int argc, char** argv) {
     const pipeline::GridBase base = pipeline::grid_base(smooth, refine ? &*refine : nullptr, settings, ref);
     if (cell >= 0) pipeline::cell_bounds(settings.grid, cell);  // the range check, before any output
     if (refine) tool.progress("second-subhalo search: the grid's subhalo is \"" + base.subhalo_name + "\"");
-    const std::string directory = tool.common().output;
-    std::filesystem::create_directories(directory);
+    if (collect_only && !std::filesystem::is_directory(tool.common().output)) {
+      throw core::InputError(core::Location{tool.common().output, ""}, "no grid folder to collect", {},
+                             "the -o folder of the grid's --baseline and --cell K runs");
+    }
+    const std::string directory = tool.make_output_folder();
     if (baseline_only) {
       pipeline::run_baseline(base, settings, ref, options, directory, tool.provenance());
       return;

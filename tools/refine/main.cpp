@@ -15,7 +15,7 @@
 int main(int argc, char** argv) {
   using namespace sublens;
   cli::Tool tool("refine", "Refine the best grid cell's subhalo (He et al. 2022 §3.2.4); -o names the output folder",
-                 argc, argv);
+                 argc, argv, cli::Tool::Output::kFolder);
   std::string dataset_path, grid_path, truth_path;
   double only_if_above = -1e300;
   pipeline::SubhaloSearchSettings settings;
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     const std::string directory = tool.common().output;
     const double max_dl = grid.at("max").at("delta_log_likelihood").number();
     if (!(max_dl > only_if_above)) {
-      std::filesystem::create_directories(directory);
+      tool.make_output_folder();
       io::Json skipped = io::make_document(pipeline::kRefineSchema, 1);
       skipped["skipped"] = true;
       skipped["reason"] = "the grid's max Delta L " + core::to_string_exact(max_dl) + " is not above " +
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     }
     pipeline::require_fit_mask(ref, model::LikelihoodSettings::from_json(grid.at("likelihood")),
                                core::Location{grid_path, "likelihood.mask_radius"});
-    std::filesystem::create_directories(directory);
+    tool.make_output_folder();
     const io::Json result = pipeline::run_refine(grid, settings, ref, truth_node ? &*truth_node : nullptr, options,
                                                  directory, tool.provenance());
     const auto& mass = result["posterior"]["subhalo.log10_m200"];
