@@ -222,6 +222,46 @@ io::Json subhalo_summary(const io::Json& result, const std::string& name) {
   if (posterior.contains(name + ".m200")) out["subhalo.log10_m200"] = log10_mass_summary(posterior[name + ".m200"]);
   return out;
 }
+
+// A cell collected into a grid must be that grid's cell: its subhalo's centre box is the one
+// this grid (cells per side, half-extent) gives cell k, and it was fitted to this smooth result
+// (its provenance's smooth.json, when it names one, has the current file's sha256). Otherwise
+// the grid would put one grid's maxima under another's bounds without a word.
+void require_cell_of_this_grid(const io::Json& cell, const std::string& cell_path, const GridSpec& grid, int k,
+                               const std::string& subhalo_name, const std::string& smooth_file,
+                               const std::string& smooth_sha256) {
+  const CellBounds b = cell_bounds(grid, k);
+  for (const auto& component : cell["model"]["mass"]) {
+    if (component.value("name", std::string()) != subhalo_name || !component.contains("centre")) continue;
+    const io::Json& centre = component["centre"];
+    if (!centre.is_array() || centre.size() != 2 || !centre[0].contains("uniform") || !centre[1].contains("uniform"))
+      continue;
+    const double got[4] = {centre[0]["uniform"][0].get<double>(), centre[0]["uniform"][1].get<double>(),
+                           centre[1]["uniform"][0].get<double>(), centre[1]["uniform"][1].get<double>()};
+    const double want[4] = {b.x_min, b.x_max, b.y_min, b.y_max};
+    for (int i = 0; i < 4; ++i) {
+      if (std::abs(got[i] - want[i]) > 1e-9 * std::max(1.0, std::abs(want[i]))) {
+        throw DataError(core::Location{cell_path, "model.mass[" + subhalo_name + "].centre"},
+                        "the cell's box is not this grid's cell " + std::to_string(k),
+                        "x [" + core::to_string_exact(got[0]) + ", " + core::to_string_exact(got[1]) + "], y [" +
+                            core::to_string_exact(got[2]) + ", " + core::to_string_exact(got[3]) + "]",
+                        "x [" + core::to_string_exact(want[0]) + ", " + core::to_string_exact(want[1]) + "], y [" +
+                            core::to_string_exact(want[2]) + ", " + core::to_string_exact(want[3]) +
+                            "] (the same --cells-per-side and --half-extent as the cells were run with)");
+      }
+    }
+  }
+  if (smooth_sha256.empty() || !cell.contains("provenance") || !cell["provenance"].contains("inputs")) return;
+  for (const auto& input : cell["provenance"]["inputs"]) {
+    const std::string path = input.value("path", std::string());
+    if (fs::path(path).filename() != fs::path(smooth_file).filename()) continue;
+    if (input.value("sha256", std::string()) != smooth_sha256) {
+      throw DataError(core::Location{cell_path, "provenance.inputs"}, "the cell was fitted to another smooth result",
+                      path + " with sha256 " + input.value("sha256", std::string()),
+                      smooth_file + "'s " + smooth_sha256 + " (run the cells again from this smooth result)");
+    }
+  }
+}
 }  // namespace
 
 io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
@@ -245,9 +285,11 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   io::Provenance recorded = provenance;
   recorded.add_input(baseline_path, io::sha256_of_file(baseline_path));
   std::vector<io::Json> cell_results;
+  const std::string smooth_sha256 = fs::exists(base.smooth_file) ? io::sha256_of_file(base.smooth_file) : std::string();
   for (int k = 0; k < grid.cell_count(); ++k) {
     const std::string cell_path = (fs::path(directory) / "cells" / (std::to_string(k) + ".json")).string();
     cell_results.push_back(read_result(cell_path));
+    require_cell_of_this_grid(cell_results.back(), cell_path, grid, k, name, base.smooth_file, smooth_sha256);
     recorded.add_input(cell_path, io::sha256_of_file(cell_path));
   }
 

@@ -52,6 +52,21 @@ recollect() {
   "$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --collect --polish-calls 300 --repolish-cells 2 \
     --repolish-above "$2" -o "$1"
 }
+# Collecting cells under another grid (here another half-extent) or from another smooth result
+# is refused with the cell, its box or its smooth.json named, and no grid.json is written.
+cp -r grid grid_other
+rm -f grid_other/grid.json grid_other/grid.fits
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]/1.5/1.2}" --collect -o grid_other 2> other.err &&
+  fail "cells of another half-extent were collected"
+grep -qF "grid_other/cells/0.json[model.mass[subhalo].centre]: the cell's box is not this grid's cell 0" other.err ||
+  fail "unclear refusal of another grid's cells: $(cat other.err)"
+cp fit/smooth.json other-smooth.json
+"$py" -c 'import json, sys; p = sys.argv[1]; s = json.load(open(p)); s["max_log_likelihood"] += 1; json.dump(s, open(p, "w"))' other-smooth.json
+mkdir -p other-fit && mv other-smooth.json other-fit/smooth.json
+"$bin/grid-search" sub.fits other-fit/smooth.json "${grid_args[@]}" --collect -o grid_other 2> other.err &&
+  fail "cells of another smooth result were collected"
+grep -qF "the cell was fitted to another smooth result" other.err || fail "unclear refusal of another smooth's cells: $(cat other.err)"
+[[ ! -e grid_other/grid.json ]] || fail "a refused collect wrote grid.json"
 # A cell whose sampler stalled (termination "stalled": sampler max_calls_per_new_point) is
 # flagged in grid.json and named on stderr; the others are not.
 cp -r grid grid_stalled
