@@ -167,11 +167,13 @@ ComparisonReport compare_fits(const std::string& path_a, const std::string& path
         }
       }
       if (outside) {
+        // An array's summary is one statement, not an A and a B.
         report.differences.push_back(
-            {key, "max |A-B| " + to_string_exact(worst) + " at |value| " + to_string_exact(worst_scale),
-             "rms " + to_string_exact(n ? std::sqrt(sum2 / n) : 0.0),
+            {key, "", "",
              std::to_string(outside) + " of " + std::to_string(n) + " values outside (abs " +
-                 to_string_exact(tolerance.abs) + ", rel " + to_string_exact(tolerance.rel) + ")"});
+                 to_string_exact(tolerance.abs) + ", rel " + to_string_exact(tolerance.rel) + "): max |A-B| " +
+                 to_string_exact(worst) + " at |value| " + to_string_exact(worst_scale) + ", rms |A-B| " +
+                 to_string_exact(n ? std::sqrt(sum2 / n) : 0.0)});
       }
     };
     bool is_table = false;

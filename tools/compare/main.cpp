@@ -53,8 +53,9 @@ int main(int argc, char** argv) {
     }
     const auto report = compare::compare_files(file_a.local_path(), file_b.local_path(), tolerances);
     for (const auto& difference : report.differences) {
-      std::cout << difference.key << ": " << difference.what << ": A " << difference.a << ", B "
-                << difference.b << "\n";
+      std::cout << difference.key << ": " << difference.what;
+      if (!difference.a.empty() || !difference.b.empty()) std::cout << ": A " << difference.a << ", B " << difference.b;
+      std::cout << "\n";
     }
     std::cout << "compare: " << report.compared << " quantities compared, "
               << report.differences.size() << " outside tolerance\n";

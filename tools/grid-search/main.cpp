@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
     if (!collect_only) {
       pipeline::run_baseline(base, settings, ref, options, directory, tool.provenance());
       for (int k = 0; k < settings.grid.cell_count(); ++k) {
-        tool.progress("cell " + std::to_string(k + 1) + " of " + std::to_string(settings.grid.cell_count()));
+        tool.progress("cell " + std::to_string(k) + " (" + std::to_string(k + 1) + " of " +
+                      std::to_string(settings.grid.cell_count()) + ")");
         pipeline::run_cell(base, k, settings, ref, options, directory, tool.provenance());
       }
     }

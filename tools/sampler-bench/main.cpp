@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   app.add_option("--dlogz", dlogz, "stopping tolerance on the remaining ln Z")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--method", method, "auto, uniform or slice")
+  app.add_option("--method", method, "auto, uniform, slice or walk")
       ->check(CLI::IsMember({"auto", "uniform", "slice", "walk"}))
       ->capture_default_str();
   app.add_option("--slices", slices, "slice moves per new point (0 = auto)")
