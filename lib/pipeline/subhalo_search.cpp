@@ -349,6 +349,28 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
     }
   }
 
+  // The smooth fit's own maximum (the grid's start point) is a baseline point too: a baseline
+  // search that ended below it (a nested one with few live points: 537 nats below on a user's
+  // trial) would make every cell's Delta L that shortfall. One call; a polished baseline that
+  // started from it is never below it.
+  io::Json start_candidate = io::Json::object();
+  if (base.start.is_object() && !base.start.empty()) {
+    double start_logl = std::nan("");
+    try {
+      start_logl = log_likelihoods_at("baseline at the smooth fit's maximum", baseline["model"], {base.start},
+                                      base.likelihood, dataset, adapt ? &*adapt : nullptr)
+                       .front();
+    } catch (const core::InputError&) {
+      // The smooth result names other parameters than the baseline model (not a candidate).
+    }
+    start_candidate = {{"max_log_likelihood", std::isfinite(start_logl) ? io::Json(start_logl) : io::Json()}};
+    if (std::isfinite(start_logl) && start_logl > base_logl) {
+      base_logl = start_logl;
+      base_point = base.start;
+      start_candidate["used"] = true;
+    }
+  }
+
   // Each cell polished again from the best baseline point with its own best subhalo added
   // (SubhaloSearchSettings::repolish_cells_from_baseline_calls); the better maximum is the cell's.
   std::vector<io::Json> from_baseline(grid.cell_count());
@@ -393,6 +415,7 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                      {"repolished", repolished},
                      {"log_evidence", baseline["log_evidence"]},
                      {"log_evidence_error", baseline["log_evidence_error"]}};
+  if (start_candidate.contains("used")) out["baseline"]["from_smooth_maximum"] = start_candidate["max_log_likelihood"];
   const int n = grid.cells_per_side;
   io::Image delta_logl(n, n), delta_logz(n, n), best_mass(n, n);
   io::Json cells = io::Json::array();
