@@ -4,6 +4,7 @@
 // (medians, 68% and 99% intervals, Delta L and Delta ln Z against the baseline, and with
 // --truth whether the truth lies inside them and the mass bias factor).
 #include <filesystem>
+#include <iostream>
 #include <optional>
 
 #include "cli/tool.hpp"
@@ -96,6 +97,15 @@ int main(int argc, char** argv) {
     tool.make_output_folder();
     const io::Json result = pipeline::run_refine(grid, settings, ref, truth_node ? &*truth_node : nullptr, options,
                                                  directory, tool.provenance());
+    // A refine that ends far below the grid's best cell did not converge (too few live points
+    // for its dimension): its mass is not the cell's subhalo. Said even with -q.
+    const double grid_dl = grid.at("max").at("delta_log_likelihood").number();
+    const double refine_dl = result["delta_log_likelihood"].get<double>();
+    if (refine_dl < grid_dl - 10) {
+      std::cerr << "refine: warning: the refine's Delta lnL " << refine_dl << " is " << grid_dl - refine_dl
+                << " below the grid's best cell (" << grid_dl
+                << "): the search did not reach the cell's maximum; more live points, or --polish-calls\n";
+    }
     const auto& mass = result["posterior"]["subhalo.log10_m200"];
     tool.progress("log10 m200 = " + core::to_string_exact(mass["median"].get<double>()) + " [68%: " +
                   core::to_string_exact(mass["interval_68"][0].get<double>()) + ", " +
