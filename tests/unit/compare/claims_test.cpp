@@ -28,6 +28,13 @@ void write_grid(const std::string& folder, const std::vector<double>& values) {
   io::write_json(folder + "/grid.json", grid);
 }
 
+// 25 cells of dL `fill` with the given cells set: cells_with(1.0, {{2, 30.0}}).
+std::vector<double> cells_with(double fill, std::initializer_list<std::pair<int, double>> set) {
+  std::vector<double> cells(25, fill);
+  for (const auto& [k, value] : set) cells[static_cast<std::size_t>(k)] = value;
+  return cells;
+}
+
 // Writes a refine.json against a truth: its mass inside the 99% interval or not, the refined
 // subhalo `distance` arcsec from the injected one.
 void write_refine(const std::string& folder, bool mass_inside_99, double distance, double bias = 1.27) {
@@ -82,17 +89,13 @@ TEST(Claims, RecoveryNeedsTheRefinedSubhaloAtTheInjectedOne) {
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "reproduced");
   // The smooth data's own signal in the same cell (a false positive where the subhalo is
   // injected, as on our projection 1) within 10 of the detection: not the subhalo's detection.
-  std::vector<double> smooth_there(25, 1.0);
-  smooth_there[2] = 30.0;
-  write_grid(root + "/p1/smooth/ebpl-pixelised", smooth_there);
+  write_grid(root + "/p1/smooth/ebpl-pixelised", cells_with(1.0, {{2, 30.0}}));
   const ClaimVerdict masked = evaluate_claims(root, io::JsonNode(paper)).claims[2];
   EXPECT_EQ(masked.status, "not reproduced") << masked.evidence;
   EXPECT_NE(masked.evidence.find("(smooth data there 30.0)"), std::string::npos) << masked.evidence;
   write_grid(root + "/p1/smooth/ebpl-pixelised", std::vector<double>(25, 1.0));
   // A 5e8 grid at or below 10 decides it without its refine.
-  std::vector<double> faint(25, 1.0);
-  faint[2] = 4.0;
-  write_grid(root + "/p1/m5e8/ebpl-pixelised", faint);
+  write_grid(root + "/p1/m5e8/ebpl-pixelised", cells_with(1.0, {{2, 4.0}}));
   std::filesystem::remove(root + "/p1/m5e8/ebpl-pixelised/refine.json");
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[2].status, "not reproduced");
   write_grid(root + "/p1/m5e8/ebpl-pixelised", detection);
@@ -188,9 +191,7 @@ TEST(Claims, ADetectionAwayFromTheInjectedSubhaloIsAFalsePositive) {
   write_grid(folder, weak);
   EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
             "plausible, elsewhere");
-  std::vector<double> weak_near(25, 1.0);
-  weak_near[19] = 8;
-  write_grid(folder, weak_near);
+  write_grid(folder, cells_with(1.0, {{19, 8.0}}));
   EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
             "plausible");
   // On smooth data a plausible signal keeps its name (the paper's verdicts there are
@@ -271,9 +272,7 @@ TEST(Claims, APixelisedGridCarriesItsMeshNoise) {
   write_grid(root + "/p2/smooth/decomposed-pixelised", std::vector<double>(25, 1.0));
   io::write_json(pix1 + "/mesh_noise.json", noise);
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "undecided (mesh noise)");
-  std::vector<double> parametric_false(25, 1.0);
-  parametric_false[7] = 22.7;
-  write_grid(root + "/p1/smooth/decomposed-parametric", parametric_false);
+  write_grid(root + "/p1/smooth/decomposed-parametric", cells_with(1.0, {{7, 22.7}}));
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[4].status, "not reproduced");
   // Another schema is refused, not read as mesh noise.
   noise["schema"] = "sublens/grid";
@@ -359,14 +358,9 @@ TEST(Claims, ThePapersOwnNumbersReproduceEveryClaim) {
   EXPECT_NE(c8.evidence.find("p1: the truth's cells 36.0, largest away from them 40.0"), std::string::npos) << c8.evidence;
   // ... and the offset cell must rise over its own smooth-data value: 12.5 there on the smooth
   // data too is the model's (or mesh's) own signal, not the subhalo's doing.
-  std::vector<double> mimic(25, 0.5);
-  mimic[14] = 36.0;
-  mimic[20] = 12.5;
-  write_grid(root + "/p1/m5e9/decomposed-pixelised", mimic);
+  write_grid(root + "/p1/m5e9/decomposed-pixelised", cells_with(0.5, {{14, 36.0}, {20, 12.5}}));
   EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[7].status, "reproduced");
-  std::vector<double> smooth_offset(25, 0.5);
-  smooth_offset[20] = 10.0;
-  write_grid(root + "/p1/smooth/decomposed-pixelised", smooth_offset);
+  write_grid(root + "/p1/smooth/decomposed-pixelised", cells_with(0.5, {{20, 10.0}}));
   const ClaimVerdict own = evaluate_claims(root, io::JsonNode(paper)).claims[7];
   EXPECT_EQ(own.status, "not reproduced") << own.evidence;
   EXPECT_NE(own.evidence.find("largest rise away from them over the smooth data's grid 2.5"), std::string::npos)
