@@ -136,6 +136,13 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
       }
     }
     if (refine.has("skipped") && refine.at("skipped").boolean()) return ours;
+    if (refine.has("delta_log_likelihood")) {
+      ours.refine_delta_logl = refine.at("delta_log_likelihood").number();
+      if (ours.refine_delta_logl < ours.max_delta_logl - 10) {
+        ours.refine_unconverged = true;
+        return ours;
+      }
+    }
     const io::JsonNode mass = refine.at("posterior").at("subhalo.log10_m200");
     ours.refined = true;
     ours.log10_m200_median = mass.at("median").number();
@@ -225,6 +232,7 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
       if (ours.verdict == "plausible" && dataset != "smooth" && !near_injected(ours))
         our["verdict"] = "plausible, elsewhere";
       if (ours.refine_stale) our["refine_stale"] = true;
+      if (ours.refine_unconverged) our["refine_unconverged"] = ours.refine_delta_logl;
       if (ours.meshes > 0) {
         our["max_dL_other_meshes"] = {{"meshes", ours.meshes}, {"mean", ours.mesh_mean}, {"sd", ours.mesh_sd},
                                       {"fraction_above_5", ours.mesh_fraction_above_5}};
@@ -267,6 +275,9 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
   // width decides how easily a truth falls outside it (ours from 50 live points are narrower than
   // calibrated: results/bench/injection-coverage.md).
   auto refined_mass = [](const OurResult& r) {
+    if (r.refine_unconverged)
+      return ", refine not converged (its dL " + fmt(r.refine_delta_logl) + " against the grid's " + fmt(r.max_delta_logl) +
+             ": rerun it with more live points)";
     return r.refined ? ", refined log10 m200 " + fmt(r.log10_m200_median, 2) + " [" + fmt(r.log10_m200_lo99, 2) + ", " +
                            fmt(r.log10_m200_hi99, 2) + "] (99%)"
                      : std::string();
@@ -510,7 +521,10 @@ std::string ClaimsReport::markdown() const {
         const auto& m = ours["refine_log10_m200"];
         out << fmt(m[0].get<double>(), 2) << " +" << fmt(m[1].get<double>(), 2) << " -" << fmt(m[2].get<double>(), 2);
       } else {
-        out << (ours.value("refine_stale", false) ? "refine of an earlier grid" : "-");
+        out << (ours.value("refine_stale", false)     ? "refine of an earlier grid"
+                : ours.contains("refine_unconverged") ? "refine not converged (dL " +
+                                                            fmt(ours["refine_unconverged"].get<double>()) + ")"
+                                                      : "-");
       }
       out << " |\n";
     } else {
@@ -551,7 +565,9 @@ std::string ClaimsReport::latex() const {
         out << "$" << fmt(m[0].get<double>(), 2) << "^{+" << fmt(m[1].get<double>(), 2) << "}_{-"
             << fmt(m[2].get<double>(), 2) << "}$";
       } else {
-        out << (ours.value("refine_stale", false) ? "refine of an earlier grid" : "--");
+        out << (ours.value("refine_stale", false)     ? "refine of an earlier grid"
+                : ours.contains("refine_unconverged") ? "refine not converged"
+                                                      : "--");
       }
     } else {
       out << "not run & -- & --";

@@ -25,6 +25,11 @@ struct OurResult {
   int cells_per_side = 0;
   bool refined = false;
   bool refine_stale = false;  // refine.json was made from another version of grid.json
+  // The refine ended more than 10 below the grid's best cell (its search never reached the
+  // cell's maximum, the refine tool's warning): its mass is not the cell's subhalo's, so it is
+  // not used, as a stale one.
+  bool refine_unconverged = false;
+  double refine_delta_logl = 0;
   double log10_m200_median = 0, log10_m200_lo68 = 0, log10_m200_hi68 = 0;
   double log10_m200_lo99 = 0, log10_m200_hi99 = 0;
   std::optional<bool> truth_in_99;

@@ -240,6 +240,9 @@ def refine_columns(refine, refine_path, dl, grid_path, cell_size=None):
     if isinstance(refine.get("delta_log_likelihood"), (int, float)):
         # Against the better of the grid's baseline and the one polished from the refine's lens.
         mass += f", Δ lnL {fmt(refine['delta_log_likelihood'], 1)}"
+        if isinstance(dl, (int, float)) and refine["delta_log_likelihood"] < dl - 10:
+            # Its search never reached the cell's maximum (compare --claims does not use it).
+            return f"not converged: {mass}", "–"
     truth = refine.get("truth", {})
     inside = fmt(truth.get("log10_m200_inside_99"))
     distance = truth.get("distance")

@@ -107,6 +107,22 @@ TEST(Claims, RecoveryNeedsTheRefinedSubhaloAtTheInjectedOne) {
   const ClaimVerdict c3 = evaluate_claims(root, io::JsonNode(paper)).claims[2];
   EXPECT_EQ(c3.status, "not reproduced") << c3.evidence;
   EXPECT_NE(c3.evidence.find("bias 1.85 (paper 4)"), std::string::npos) << c3.evidence;
+  // A refine that ended more than 10 below its grid's best cell (37.3) is not used: the claim
+  // waits for it to be rerun (C4's 5e9 here, refined at dL 20.0).
+  std::vector<double> detected(25, 1.0);
+  detected[3] = 37.3;  // p2's injected subhalo at (0.32", -0.71"): cell (3, 0)
+  write_grid(root + "/p2/m5e8/ebpl-pixelised", std::vector<double>(25, 1.0));
+  write_grid(root + "/p2/m5e9/ebpl-pixelised", detected);
+  write_refine(root + "/p2/m5e9/ebpl-pixelised", true, 0.1);
+  EXPECT_EQ(evaluate_claims(root, io::JsonNode(paper)).claims[3].status, "reproduced");
+  io::Json refine = io::read_json(root + "/p2/m5e9/ebpl-pixelised/refine.json").root;
+  refine["delta_log_likelihood"] = 20.0;
+  io::write_json(root + "/p2/m5e9/ebpl-pixelised/refine.json", refine);
+  const ClaimsReport unconverged = evaluate_claims(root, io::JsonNode(paper));
+  EXPECT_EQ(unconverged.claims[3].status, "not run") << unconverged.claims[3].evidence;
+  EXPECT_NE(unconverged.claims[3].evidence.find("refine not converged (its dL 20.0 against the grid's 37.3"),
+            std::string::npos) << unconverged.claims[3].evidence;
+  EXPECT_NE(unconverged.markdown().find("refine not converged (dL 20.0)"), std::string::npos);
 }
 
 TEST(Claims, DecisionsFollowTheStatedRules) {
