@@ -223,7 +223,10 @@ import make_report
 folder, copy = sys.argv[2], sys.argv[3]
 refine = json.load(open(folder + "/refine.json"))
 assert not refine.get("skipped"), "the tiny m5e9 eBPL grid is refined"
-mass, inside = make_report.refine_columns(refine, folder + "/refine.json", 1e3, folder + "/grid.json")
+# The grid's dL given as the refine's own (the tiny refines end far below their cells, which
+# the report calls not converged: checked below).
+own = refine["delta_log_likelihood"]
+mass, inside = make_report.refine_columns(refine, folder + "/refine.json", own, folder + "/grid.json")
 assert mass[0].isdigit() and mass.endswith(f", Δ lnL {refine['delta_log_likelihood']:.1f}"), mass
 truth = refine["truth"]
 expected = (f"{'yes' if truth['log10_m200_inside_99'] else 'no'} (true {truth['log10_m200']:.2f}, "
@@ -236,6 +239,8 @@ grid["cells"][0]["delta_log_likelihood"] += 1.0
 json.dump(grid, open(copy, "w"))
 mass, _ = make_report.refine_columns(refine, folder + "/refine.json", 1e3, copy)
 assert mass.startswith("refine of an earlier grid"), mass
+mass, inside = make_report.refine_columns(refine, folder + "/refine.json", own + 10.5, folder + "/grid.json")
+assert mass.startswith("not converged: ") and inside == "–", (mass, inside)
 PY
 if [[ -n "$(find "$results" -name '.tmp.*')" ]]; then
   fail "temporary files left behind: $(find "$results" -name '.tmp.*' | head -3)"
