@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "core/error.hpp"
+#include "imaging/simulation.hpp"
 #include "io/atomic_output.hpp"
 
 namespace sublens::compare {
@@ -21,6 +22,11 @@ std::string fmt(double value, int digits = 1) {
   out.precision(digits);
   out << value;
   return out.str();
+}
+
+// A grid cell as the paper writes it: "(column, row)".
+std::string cell_label(int column, int row) {
+  return "(" + std::to_string(column) + ", " + std::to_string(row) + ")";
 }
 
 // The paper's subhalo positions (its §2.3; experiments/datasets.json), for results whose
@@ -92,13 +98,12 @@ OurResult read_our_result(const std::string& results_dir, int projection, const 
   const fs::path truth_path = folder.parent_path() / "truth.json";
   if (fs::exists(truth_path)) {
     const auto truth_document = io::read_json(truth_path.string());
-    io::require_schema(truth_document, "sublens/simulation-truth", 1);
-    const io::JsonNode mass = io::JsonNode(truth_document).at("model").at("mass");
-    for (std::size_t i = 0; i < mass.size(); ++i) {
-      if (mass.at(i).at("type").string() != "nfw_m200") continue;
-      const auto centre = mass.at(i).at("centre").numbers();
-      ours.truth_x = centre.at(0), ours.truth_y = centre.at(1);
-    }
+    io::require_schema(truth_document, imaging::kSimulationTruthSchema, 1);
+    // The dataset's own subhalo (simulate names it "subhalo"), not a second one a user added.
+    const auto injected = imaging::injected_subhaloes(io::JsonNode(truth_document));
+    const auto own = std::find_if(injected.begin(), injected.end(), [](const auto& s) { return s.name == "subhalo"; });
+    if (own != injected.end()) ours.truth_x = own->centre_x, ours.truth_y = own->centre_y;
+    else if (!injected.empty()) ours.truth_x = injected.front().centre_x, ours.truth_y = injected.front().centre_y;
   }
   const io::JsonNode cells = grid.at("cells");
   for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -173,35 +178,31 @@ ClaimsReport evaluate_claims(const std::string& results_dir, const io::JsonNode&
                       const std::string& dataset) {
     return read_our_result(results_dir, projection, dataset, model, source);
   };
-  // The paper's number `key` for one result (paper-values.json "results"), when it gives one.
-  auto paper_number = [&](const std::string& model, const std::string& source, int projection,
-                          const std::string& dataset, const std::string& key) -> std::optional<double> {
+  // The paper's entry for one result (paper-values.json "results"), when it lists one.
+  auto paper_entry = [&](const std::string& model, const std::string& source, int projection,
+                         const std::string& dataset) -> std::optional<io::JsonNode> {
     for (std::size_t i = 0; i < results.size(); ++i) {
       const io::JsonNode entry = results.at(i);
       if (entry.at("model").string() == model && entry.at("source").string() == source &&
-          entry.at("projection").integer() == projection && dataset_name(entry.at("subhalo").raw()) == dataset &&
-          entry.has(key))
-        return entry.at(key).number();
+          entry.at("projection").integer() == projection && dataset_name(entry.at("subhalo").raw()) == dataset)
+        return entry;
     }
     return std::nullopt;
   };
-  // The paper's cell "(column, row)" of one result, when it gives one.
+  auto paper_number = [&](const std::string& model, const std::string& source, int projection,
+                          const std::string& dataset, const std::string& key) -> std::optional<double> {
+    const auto entry = paper_entry(model, source, projection, dataset);
+    if (!entry || !entry->has(key)) return std::nullopt;
+    return entry->at(key).number();
+  };
   auto paper_cell_of = [&](const std::string& model, const std::string& source, int projection,
                            const std::string& dataset) -> std::string {
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      const io::JsonNode entry = results.at(i);
-      if (entry.at("model").string() == model && entry.at("source").string() == source &&
-          entry.at("projection").integer() == projection && dataset_name(entry.at("subhalo").raw()) == dataset &&
-          entry.has("cell")) {
-        const auto cell = entry.at("cell").numbers();
-        return "(" + fmt(cell.at(0), 0) + ", " + fmt(cell.at(1), 0) + ")";
-      }
-    }
-    return "not given";
+    const auto entry = paper_entry(model, source, projection, dataset);
+    if (!entry || !entry->has("cell")) return "not given";
+    const auto cell = entry->at("cell").numbers();
+    return cell_label(static_cast<int>(cell.at(0)), static_cast<int>(cell.at(1)));
   };
-  auto cell_text = [](const OurResult& r) {
-    return "(" + std::to_string(r.column) + ", " + std::to_string(r.row) + ")";
-  };
+  auto cell_text = [](const OurResult& r) { return cell_label(r.column, r.row); };
   for (std::size_t i = 0; i < results.size(); ++i) {
     const io::JsonNode entry = results.at(i);
     const std::string model = entry.at("model").string(), source = entry.at("source").string();
@@ -470,7 +471,7 @@ namespace {
 // The paper's cell "(column, row)" when it gives one.
 std::string paper_cell(const io::Json& paper, const std::string& none) {
   if (!paper.contains("cell")) return none;
-  return "(" + std::to_string(paper["cell"][0].get<int>()) + ", " + std::to_string(paper["cell"][1].get<int>()) + ")";
+  return cell_label(paper["cell"][0].get<int>(), paper["cell"][1].get<int>());
 }
 
 // The paper's subhalo mass [median, +, -]: the refined one (68%), else the refined one's 99%
