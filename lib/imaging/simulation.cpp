@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "imaging/convolver.hpp"
@@ -153,6 +154,35 @@ io::Json SimulationSettings::to_json() const {
   out["central_image"] = {{"radius_einstein_fraction", central_radius_einstein_fraction},
                           {"noise_factor", central_noise_factor}};
   return out;
+}
+
+std::vector<InjectedSubhalo> injected_subhaloes(const io::JsonNode& truth) {
+  std::vector<InjectedSubhalo> found;
+  const io::JsonNode mass = truth.at("model").at("mass");
+  for (std::size_t i = 0; i < mass.size(); ++i) {
+    const io::JsonNode entry = mass.at(i);
+    if (entry.string_or("type", "") != "nfw_m200" || entry.string_or("name", "").rfind("subhalo", 0) != 0) continue;
+    const auto centre = entry.at("centre").numbers();
+    if (centre.size() != 2) {
+      throw DataError(Location{truth.file(), entry.path() + ".centre"}, "centre must be [x, y]",
+                      std::to_string(centre.size()) + " numbers");
+    }
+    found.push_back({entry.at("name").string(), centre[0], centre[1], entry.at("m200").number()});
+  }
+  return found;
+}
+
+std::optional<InjectedSubhalo> nearest_injected_subhalo(const io::JsonNode& truth, double x, double y) {
+  std::optional<InjectedSubhalo> nearest;
+  double nearest_distance = std::numeric_limits<double>::infinity();
+  for (const auto& subhalo : injected_subhaloes(truth)) {
+    const double distance = std::hypot(subhalo.centre_x - x, subhalo.centre_y - y);
+    if (distance < nearest_distance) {
+      nearest_distance = distance;
+      nearest = subhalo;
+    }
+  }
+  return nearest;
 }
 
 SubhaloChoice subhalo_from_datasets(const io::JsonNode& root, const std::string& projection,

@@ -79,6 +79,19 @@ struct SubhaloChoice {
 SubhaloChoice subhalo_from_datasets(const io::JsonNode& root, const std::string& projection,
                                     const std::string& dataset);
 
+// The injected subhaloes of a truth document ("sublens/simulation-truth"): its model's
+// nfw_m200 entries named "subhalo*" (simulate names the datasets.json one "subhalo"; an
+// extra --lens file may add "subhalo2", ...), in the model's order. DataError naming the
+// key for an entry without a centre or m200.
+struct InjectedSubhalo {
+  std::string name;
+  double centre_x = 0, centre_y = 0;
+  double m200 = 0;  // Msun
+};
+std::vector<InjectedSubhalo> injected_subhaloes(const io::JsonNode& truth);
+// Of those, the one nearest (x, y); none when there is none.
+std::optional<InjectedSubhalo> nearest_injected_subhalo(const io::JsonNode& truth, double x, double y);
+
 Simulation simulate(const lensing::LensModel& lens, const SimulationSettings& settings,
                     std::uint64_t seed, int threads = 1);
 

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "core/error.hpp"
+#include "imaging/simulation.hpp"
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
 
@@ -796,28 +797,16 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
     const io::Json& post = out["posterior"];
     const double mx = post["subhalo.centre_x"]["median"].get<double>();
     const double my = post["subhalo.centre_y"]["median"].get<double>();
-    std::optional<io::JsonNode> subhalo;
-    double nearest = std::numeric_limits<double>::infinity();
-    const io::JsonNode mass = truth->at("model").at("mass");
-    for (std::size_t i = 0; i < mass.size(); ++i) {
-      const io::JsonNode entry = mass.at(i);
-      if (entry.string_or("type", "") != "nfw_m200" || entry.string_or("name", "").rfind("subhalo", 0) != 0) continue;
-      const auto c = entry.at("centre").numbers();
-      const double d = std::hypot(c[0] - mx, c[1] - my);
-      if (d < nearest) {
-        nearest = d;
-        subhalo.emplace(entry);
-      }
-    }
+    const auto subhalo = imaging::nearest_injected_subhalo(*truth, mx, my);
     io::Json t = io::Json::object();
     if (!subhalo) {
       t["subhalo"] = false;
     } else {
-      const auto centre = subhalo->at("centre").numbers();
-      const double log_m = std::log10(subhalo->at("m200").number());
+      const double centre[2] = {subhalo->centre_x, subhalo->centre_y};
+      const double log_m = std::log10(subhalo->m200);
       t["subhalo"] = true;
-      t["name"] = subhalo->string_or("name", "");
-      t["distance"] = nearest;
+      t["name"] = subhalo->name;
+      t["distance"] = std::hypot(centre[0] - mx, centre[1] - my);
       t["x"] = centre[0];
       t["y"] = centre[1];
       t["log10_m200"] = log_m;

@@ -197,7 +197,9 @@ TEST(Claims, ADetectionAwayFromTheInjectedSubhaloIsAFalsePositive) {
   io::write_json(root + "/p1/m5e8/truth.json",
                         io::Json{{"schema", "sublens/simulation-truth"}, {"version", 1},
                                  {"model", {{"mass", io::Json::array({io::Json{{"type", "nfw_m200"},
-                                                                             {"centre", {-0.81, 0.12}}}})}}}});
+                                                                             {"name", "subhalo"},
+                                                                             {"centre", {-0.81, 0.12}},
+                                                                             {"m200", 5e8}}})}}}});
   EXPECT_EQ(row_of(evaluate_claims(root, io::JsonNode(paper)), "ebpl", "parametric", 1, "m5e8")["verdict"],
             "detection");
   std::filesystem::remove(root + "/p1/m5e8/truth.json");

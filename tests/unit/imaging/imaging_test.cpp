@@ -496,5 +496,41 @@ TEST(ImagingSimulation, SettingsValidationNamesTheKey) {
   }
 }
 
+TEST(ImagingSimulation, InjectedSubhaloesAreTheTruthsNamedSubhaloNearestFirstWhenAsked) {
+  // The macro model's nfw (the decomposed lens's halo) is no subhalo; a second subhalo from
+  // an extra --lens file is, and the nearest one to a point is the one checked there.
+  const io::JsonDocument document = io::parse_json(R"({"schema": "sublens/simulation-truth", "version": 1,
+      "model": {"mass": [{"type": "nfw_m200", "name": "halo", "centre": [0, 0], "m200": 1e13},
+                         {"type": "nfw_m200", "name": "subhalo", "centre": [0.81, 0.12], "m200": 5e9},
+                         {"type": "sersic", "name": "subhalo_light", "centre": [0, 0]},
+                         {"type": "nfw_m200", "name": "subhalo2", "centre": [-0.5, 0.4], "m200": 1e9}]}})",
+                                                   "truth.json");
+  const auto found = injected_subhaloes(io::JsonNode(document));
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].name, "subhalo");
+  EXPECT_DOUBLE_EQ(found[0].centre_x, 0.81);
+  EXPECT_DOUBLE_EQ(found[0].m200, 5e9);
+  EXPECT_EQ(found[1].name, "subhalo2");
+  EXPECT_EQ(nearest_injected_subhalo(io::JsonNode(document), 0.7, 0.1)->name, "subhalo");
+  EXPECT_EQ(nearest_injected_subhalo(io::JsonNode(document), -0.4, 0.3)->name, "subhalo2");
+  const io::JsonDocument smooth = io::parse_json(
+      R"({"schema": "sublens/simulation-truth", "version": 1, "model": {"mass": [{"type": "broken_power_law"}]}})",
+      "truth.json");
+  EXPECT_TRUE(injected_subhaloes(io::JsonNode(smooth)).empty());
+  EXPECT_FALSE(nearest_injected_subhalo(io::JsonNode(smooth), 0, 0).has_value());
+  const io::JsonDocument bad = io::parse_json(
+      R"({"schema": "sublens/simulation-truth", "version": 1,
+          "model": {"mass": [{"type": "nfw_m200", "name": "subhalo", "centre": [1], "m200": 1e9}]}})",
+      "truth.json");
+  try {
+    injected_subhaloes(io::JsonNode(bad));
+    ADD_FAILURE();
+  } catch (const core::DataError& error) {
+    EXPECT_NE(std::string(error.what()).find("truth.json[model.mass[0].centre]: centre must be [x, y]"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 }  // namespace
 }  // namespace sublens::imaging
