@@ -368,6 +368,12 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   if (d == 0) throw core::InputError(where, "no free parameter to sample", "only fixed priors");
   const int K = settings.live_points;
   const Method method = settings.method;
+  // One rejection proposal must not outlast the stall limit (a cube draw on a likelihood
+  // that became -inf everywhere would otherwise make max_draws_per_proposal calls first).
+  const std::int64_t max_draws_per_proposal =
+      settings.max_calls_per_new_point > 0
+          ? std::min(settings.max_draws_per_proposal, settings.max_calls_per_new_point)
+          : settings.max_draws_per_proposal;
   SliceSettings slice_settings = settings.slice;
   slice_settings.slices = settings.slices_per_dimension > 0.0
                               ? std::max(1, static_cast<int>(std::lround(settings.slices_per_dimension * d)))
@@ -730,10 +736,10 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
             clustering ? cluster_uniform_bounds[static_cast<std::size_t>(cluster)] : uniform_bound;
         if (!state.bounded) {
           results[static_cast<std::size_t>(c)] =
-              propose_cube(d, threshold, unit_log_likelihood, random, settings.max_draws_per_proposal);
+              propose_cube(d, threshold, unit_log_likelihood, random, max_draws_per_proposal);
         } else if (state.use_uniform) {
           results[static_cast<std::size_t>(c)] = propose_uniform(
-              chain_uniform_bound, threshold, unit_log_likelihood, random, settings.max_draws_per_proposal);
+              chain_uniform_bound, threshold, unit_log_likelihood, random, max_draws_per_proposal);
         } else {
           // Start from a live point strictly above the threshold.
           std::size_t start;

@@ -117,19 +117,29 @@ TEST(SamplerNested, ARunWhoseChainsFindNoPointEndsStalledInsteadOfTryingForEver)
   // run must end "stalled" once max_calls_per_new_point calls found no new point, with what it had.
   const std::vector<double> mu = {0.0, 0.0, 0.0}, sigma = {1.0, 1.0, 1.0};
   const std::vector<Prior> priors(3, Prior::uniform(-5, 5));
+  const long cutoff = 3000;
   std::atomic<long> calls{0};
   auto log_l = [&](const std::vector<double>& t) -> double {
-    if (++calls > 3000) return -std::numeric_limits<double>::infinity();
+    if (++calls > cutoff) return -std::numeric_limits<double>::infinity();
     return gaussian_log_l(t, mu, sigma);
   };
   Settings s = quick_settings(50, Method::kSlice);
+  const int slices = 3;  // one per dimension
+  s.slices = slices;
   s.max_calls_per_new_point = 20000;
   const Result r = run_nested(priors, log_l, s);
   EXPECT_EQ(r.termination, "stalled");
-  EXPECT_GE(r.failed_chains, 1);
+  // Every chain after the cutoff failed: a failed slice chain makes at most 202 calls per
+  // slice (two step-outs, max_shrink draws) over at most 11 x slices slices
+  // (max_extra_slices_factor), so the calls after the cutoff need at least this many of them
+  // (one chain may straddle the cutoff).
+  const double max_calls_per_failed_chain = 11.0 * slices * 202;
+  EXPECT_GE(r.failed_chains, static_cast<std::int64_t>((r.calls - cutoff) / max_calls_per_failed_chain) - 1)
+      << r.calls << " calls";
+  EXPECT_GE(r.failed_chains, 2);
   // It stops within one batch (one chain here) of the limit.
-  EXPECT_GE(r.calls, 3000 + 20000);
-  EXPECT_LT(r.calls, 3000 + 20000 + 10000);
+  EXPECT_GE(r.calls, cutoff + 20000);
+  EXPECT_LT(r.calls, cutoff + 20000 + 10000);
   EXPECT_TRUE(std::isfinite(r.log_z));
   EXPECT_GE(r.samples.size(), 50u);
   // The default limit ends it too; a healthy run of the same problem never reaches it.
@@ -137,7 +147,21 @@ TEST(SamplerNested, ARunWhoseChainsFindNoPointEndsStalledInsteadOfTryingForEver)
   s.max_calls_per_new_point = Settings{}.max_calls_per_new_point;
   EXPECT_EQ(run_nested(priors, log_l, s).termination, "stalled");
   auto healthy = [&](const std::vector<double>& t) { return gaussian_log_l(t, mu, sigma); };
-  EXPECT_EQ(run_nested(priors, healthy, s).termination, "dlogz");
+  const Result healthy_run = run_nested(priors, healthy, s);
+  EXPECT_EQ(healthy_run.termination, "dlogz");
+  EXPECT_EQ(healthy_run.failed_chains, 0);
+  // Before the first bound (draws from the unit cube) one rejection proposal is a single
+  // "chain": it must give up at the limit too, not after max_draws_per_proposal (10^6) calls.
+  calls = 0;
+  const long early_cutoff = 1000;
+  auto early = [&](const std::vector<double>& t) -> double {
+    if (++calls > early_cutoff) return -std::numeric_limits<double>::infinity();
+    return gaussian_log_l(t, mu, sigma);
+  };
+  s.max_calls_per_new_point = 20000;
+  const Result early_run = run_nested(priors, early, s);
+  EXPECT_EQ(early_run.termination, "stalled");
+  EXPECT_LE(early_run.calls, early_cutoff + 20000);
 }
 
 TEST(SamplerNested, RejectedPointsAndThrownNumericalErrorsCountAsZeroLikelihood) {
