@@ -184,11 +184,12 @@ double Cosmology::sigma_crit_msun_per_arcsec2(double z_lens, double z_source) co
   return sigma_crit_msun_per_kpc2(z_lens, z_source) * kpc * kpc;
 }
 
+bool is_known_cosmology_name(const std::string& name) { return name == "planck15" || name == "flat-67.7-0.307"; }
+
 Cosmology cosmology_by_name(const std::string& name) {
   if (name == "planck15") return Cosmology::planck15();
   if (name == "flat-67.7-0.307") return Cosmology::flat(67.7, 0.307);
-  throw core::InputError(core::Location{"cosmology", ""}, "unknown name", "'" + name + "'",
-                         "'planck15' or 'flat-67.7-0.307'");
+  throw core::InputError(core::Location{"cosmology", ""}, "unknown name", "'" + name + "'", kKnownCosmologyNames);
 }
 
 }  // namespace sublens::cosmology

@@ -34,6 +34,9 @@ class Cosmology {
 
 // "planck15" or "flat-67.7-0.307"; InputError naming the value otherwise.
 Cosmology cosmology_by_name(const std::string& name);
+// The names cosmology_by_name knows, for checking a model file's "cosmology" where it is read.
+bool is_known_cosmology_name(const std::string& name);
+inline constexpr const char* kKnownCosmologyNames = "'planck15' or 'flat-67.7-0.307'";
 
 // Ludlow et al. 2016 concentration c200c as colossus 'ludlow16' with its 'planck15'
 // cosmology, for a mass in Msun/h (colossus units).

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "cosmology/cosmology.hpp"
 
 namespace sublens::lensing {
 
@@ -179,6 +180,10 @@ LensModel LensModel::from_json(const io::JsonNode& root, SourcePolicy policy) {
                     "z_source > z_lens = " + core::to_string_exact(model.context_.z_lens));
   }
   model.context_.cosmology = root.string_or("cosmology", "planck15");
+  if (root.has("cosmology") && !cosmology::is_known_cosmology_name(model.context_.cosmology)) {
+    throw DataError(root.at("cosmology").where(), "unknown cosmology", "'" + model.context_.cosmology + "'",
+                    cosmology::kKnownCosmologyNames);
+  }
 
   const io::JsonNode mass = root.at("mass");
   if (!mass.is_array()) {

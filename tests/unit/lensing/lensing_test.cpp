@@ -178,6 +178,10 @@ TEST(LensingModel, RejectsWrongSchemaMissingKeysAndUnknownTypes) {
   EXPECT_NE(message(R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
                         "mass": [], "extra": 1})").find("m.json[extra]: unknown key"),
             std::string::npos);
+  EXPECT_NE(message(R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+                        "cosmology": "wmap9", "mass": []})")
+                .find("m.json[cosmology]: unknown cosmology; got 'wmap9'; expected 'planck15' or"),
+            std::string::npos);
   // An empty mass list is a valid (unlensed) model; its context carries the redshifts.
   const LensModel empty = parse(R"({"schema": "sublens/model", "version": 1,
                                     "redshifts": {"lens": 0.3, "source": 1.5}, "mass": []})");

@@ -76,6 +76,13 @@ TEST(Parameterisation, BadModelsNameTheKey) {
                                   {"type": "sie", "name": "a", "einstein_radius": {"uniform": [0, 1]}}]})"),
                core::DataError);  // duplicate names
   EXPECT_THROW(parse(R"({"redshifts": {"lens": 1.0, "source": 0.5}, "mass": []})"), core::DataError);
+  try {
+    parse(R"({"cosmology": "Planck18", "mass": []})");
+    FAIL();
+  } catch (const core::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json[cosmology]: unknown cosmology; got 'Planck18'"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Parameterisation, SameAsTiesComponentsToOneParameter) {
