@@ -36,6 +36,22 @@ assert abs(best["best"]["x"] - x) < 0.2 and abs(best["best"]["y"] - y) < 0.2, be
 left = [c["delta_log_likelihood"] for c in g["cells"] if c["column"] == 0]
 assert max(left) < 0.1 * best["delta_log_likelihood"], left
 PY
+# A cell killed mid-search resumes from its last checkpoint (--checkpoint-seconds) and ends
+# with the same result as the uninterrupted run.
+mkdir -p resumed
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --cell 5 --checkpoint-seconds 0.05 -o resumed &
+cell_pid=$!
+for _ in $(seq 1 400); do [[ -e resumed/cells/5.checkpoint ]] && break; kill -0 $cell_pid 2>/dev/null || break; sleep 0.02; done
+kill -KILL $cell_pid 2>/dev/null; wait $cell_pid 2>/dev/null
+[[ -e resumed/cells/5.checkpoint ]] || fail "the cell wrote no checkpoint before it ended"
+[[ -e resumed/cells/5.json ]] && fail "the cell finished before it was killed: nothing resumed"
+loud_args=()
+for a in "${grid_args[@]}"; do [[ $a == -q ]] || loud_args+=("$a"); done
+"$bin/grid-search" sub.fits fit/smooth.json "${loud_args[@]}" --cell 5 -o resumed 2> resumed.err ||
+  { cat resumed.err; fail "the resumed cell"; }
+grep -q "resuming from resumed/cells/5.checkpoint" resumed.err || { cat resumed.err; fail "the cell did not resume"; }
+"$bin/compare" resumed/cells/5.json grid/cells/5.json > resumed.txt 2>&1 ||
+  { cat resumed.txt; fail "the resumed cell differs from the uninterrupted one"; }
 # The mesh noise re-seeds a pixelised source's KMeans mesh: a parametric grid is refused with one
 # line naming the baseline's source, and nothing is written (the pixelised case:
 # grid_mesh_noise.sh).

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   tool.app().add_option("--external-priors", options.external_priors,
                         "a result JSON (e.g. another chain's smooth.json): the pipeline's searches with "
                         "\"external_priors\" take those parameters' priors from its posterior");
-  tool.app().add_option("--checkpoint-seconds", options.checkpoint_seconds, "sampler checkpoint interval")->capture_default_str();
+  tool.app().add_option("--checkpoint-seconds", options.checkpoint_seconds, "seconds between the sampler's checkpoints (a killed run resumes from the last)")->check(CLI::PositiveNumber)->capture_default_str();
   return tool.run([&] {
     options.seed = tool.common().seed;
     options.threads = tool.common().threads;

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   std::string surrogate_interpolation;
   app.add_option("--surrogate-interpolation", surrogate_interpolation, "with --cell-search optimise and a pixelised source: screen and polish the baseline and each cell on this interpolation of the mesh (delaunay: continuous in the mass parameters), then polish the best point on the grid's own likelihood")->check(CLI::IsMember({"nearest_cell", "delaunay"}));
   app.add_option("--surrogate-polish-calls", settings.surrogate_polish_calls, "with --surrogate-interpolation: calls of that last polish (0: --polish-calls)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--checkpoint-seconds", options.checkpoint_seconds, "seconds between the sampler's checkpoints (a killed run resumes from the last)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--with-subhalo", with_subhalo, "refine.json of a first subhalo to keep in the model (second-subhalo search)");
   return tool.run([&] {
     options.seed = tool.common().seed;

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("DATASET", dataset_path, "dataset FITS")->required();
   app.add_option("GRID", grid_path, "grid-search's grid.json")->required();
   app.add_option("--truth", truth_path, "simulate's truth.json: check the intervals against the true subhalo");
+  app.add_option("--checkpoint-seconds", options.checkpoint_seconds, "seconds between the sampler's checkpoints (a killed run resumes from the last)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--live-points", settings.refine_live_points, "live points")->check(CLI::Range(2, 100000))->capture_default_str();
   app.add_option("--dlogz", settings.dlogz, "sampler stopping tolerance")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--slices", settings.slices, "slice moves (or walk steps) per new point (0: the sampler's default)")->check(CLI::NonNegativeNumber)->capture_default_str();
