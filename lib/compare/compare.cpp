@@ -3,6 +3,7 @@
 #include "core/glob.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <fstream>
 
 #include "core/error.hpp"
@@ -26,6 +27,18 @@ Tolerances Tolerances::defaults() {
     tolerances.rules.push_back({pattern, Tolerance{0, 0, true}});
   }
   return tolerances;
+}
+
+std::string Tolerances::describe_defaults() {
+  const Tolerances tolerances = defaults();
+  std::ostringstream out;
+  out << "Numbers agree when |a - b| <= max(abs, rel * max(|a|, |b|)); by default abs = "
+      << tolerances.fallback.abs << ", rel = " << tolerances.fallback.rel << ".\nAlways ignored (keys, globs):";
+  for (const auto& rule : tolerances.rules) out << " " << rule.match;
+  out << "\n--tolerances T.json: {\"schema\": \"sublens/tolerances\", \"version\": 1, \"default\": {\"abs\": A, "
+         "\"rel\": R}, \"rules\": [{\"match\": \"posterior.*.median\", \"abs\": 0.01}, {\"match\": \"samples\", "
+         "\"ignore\": true}, ...]}; the first matching rule decides (keys as a.b[0].c, FITS HDU names).";
+  return out.str();
 }
 
 Tolerances Tolerances::from_json(const io::JsonNode& node) {

@@ -34,6 +34,8 @@ struct Tolerances {
   std::vector<ToleranceRule> rules;
   const Tolerance& for_key(const std::string& key) const;
   static Tolerances defaults();
+  // For --help: the default tolerance, the keys always ignored and the tolerances file's form.
+  static std::string describe_defaults();
   static Tolerances from_json(const io::JsonNode& node);
 };
 

@@ -25,4 +25,9 @@ grep -q "version 2" err.txt || fail "schema error does not name the version"
 printf '{"a": ' > cut.json
 "$bin/compare" cut.json a.json 2>err.txt; code=$?
 [[ $code -eq 3 ]] || fail "truncated JSON exit $code, expected 3"
+# --help says what is compared how: the default tolerance and the keys always ignored.
+"$bin/compare" --help > help.txt || fail "compare --help"
+grep -qF "by default abs = 1e-12, rel = 1e-09" help.txt || fail "--help does not give the default tolerance"
+grep -qF "Always ignored (keys, globs): provenance provenance.* *.provenance.* *wall_s*" help.txt ||
+  fail "--help does not list the ignored keys"
 exit 0

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   tool.app().add_option("B", b, "second file (the reference), or paper-values.json with --claims")->required();
   tool.app().add_option("--tolerances", tolerances_path, "tolerances JSON (sublens/tolerances v1)");
   tool.app().add_flag("--claims", claims, "write the claims table instead of comparing two files");
+  tool.app().footer(compare::Tolerances::describe_defaults());
   int exit_code = 0;
   const int status = tool.run([&] {
     if (claims) {
