@@ -46,7 +46,7 @@ all: deps
 	$(MAKE) quick
 
 help:
-	@echo "make            deps + build + quick reproduction (see README)"
+	@echo "make            deps + tools + quick reproduction (see README)"
 	@echo "make build      build every tool, the unit tests and the benchmarks into bin/"
 	@echo "make tools      build the tools alone"
 	@echo "make test       deps + build + unit and end-to-end tests"
