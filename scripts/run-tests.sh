@@ -20,9 +20,12 @@ if [[ "$mode" != "--e2e-only" ]]; then
   if [[ -z "$total" ]]; then
     echo "unit-tests: no XML report (crashed?)" >&2; failed=$((failed + 1))
   else
+    # GoogleTest's header counts a GTEST_SKIP as run: each skipped case carries <skipped.
+    unit_skipped="$(grep -c '<skipped' "$scratch/unit.xml" || true)"
     bad=$((failures + errors))
-    passed=$((passed + total - bad - disabled)); failed=$((failed + bad))
-    echo "unit: $((total - bad - disabled)) passed, $bad failed"
+    passed=$((passed + total - bad - disabled - unit_skipped)); failed=$((failed + bad))
+    skipped=$((skipped + unit_skipped))
+    echo "unit: $((total - bad - disabled - unit_skipped)) passed, $bad failed, $unit_skipped skipped"
   fi
 fi
 

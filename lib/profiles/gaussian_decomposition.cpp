@@ -147,12 +147,6 @@ double evaluate(const GaussianDecomposition& d, double radius) {
   return sum;
 }
 
-double decomposition_check_error(const RadialProfile& profile, const GaussianDecomposition& d,
-                                 const DecompositionSettings& s) {
-  check_settings(s);
-  return check_error(tabulate(profile, s), d, s);
-}
-
 GaussianDecomposition decompose_euler(const RadialProfile& profile,
                                       const DecompositionSettings& s) {
   check_settings(s);

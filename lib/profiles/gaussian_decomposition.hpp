@@ -102,12 +102,6 @@ struct GaussianDecomposition {
 // The sum of the Gaussians at radius R.
 double evaluate(const GaussianDecomposition& decomposition, double radius);
 
-// Max relative error of the enclosed mass of `decomposition` against `profile` at the settings'
-// check radii.
-double decomposition_check_error(const RadialProfile& profile,
-                                 const GaussianDecomposition& decomposition,
-                                 const DecompositionSettings& settings);
-
 // Shajib's Euler-algorithm decomposition (no fallback).
 GaussianDecomposition decompose_euler(const RadialProfile& profile,
                                       const DecompositionSettings& settings);

@@ -3,7 +3,7 @@
 # PyAutoLens NFW parameters) for both cosmologies at z_l = 0.2, z_s = 2.5.
 set -euo pipefail
 reference="${SUBLENS_SHARED:-$SUBLENS_ROOT/../shared}/reference/cosmology-nfw.json"
-[[ -r "$reference" ]] || { echo "no shared reference at $reference: skipped"; exit 77; }
+[[ -r "$reference" ]] || { echo "FAIL: no shared reference at $reference (the clone must sit beside shared/)" >&2; exit 1; }
 python="${PYTHON:-/usr/bin/python3}"
 "$SUBLENS_BIN/cosmo" --zl 0.2 --zs 2.5 --m200 5e8 --m200 5e9 -o planck15.json
 "$SUBLENS_BIN/cosmo" --zl 0.2 --zs 2.5 --cosmology flat-67.7-0.307 --m200 5e8 --m200 5e9 -o flat.json

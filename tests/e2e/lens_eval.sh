@@ -13,7 +13,6 @@ cat > sis.json <<'JSON'
 JSON
 printf '0.5 0.3\n# a comment\n-0.7 0.2\n\n1.1 -1.4\n' > points.txt
 if ! "$bin/lens-eval" --model sis.json --points points.txt > out.txt 2> err.txt; then
-  if grep -q "unknown profile type" err.txt; then echo "sie not registered yet"; exit 77; fi
   cat err.txt; fail "lens-eval failed"
 fi
 [[ "$(head -1 out.txt)" == "# x y alpha_x alpha_y kappa" ]] || fail "header line: $(head -1 out.txt)"

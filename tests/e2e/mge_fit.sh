@@ -5,7 +5,7 @@
 set -euo pipefail
 PY="${PYTHON:-/usr/bin/python3}"
 SHARED="${SUBLENS_SHARED:-$SUBLENS_ROOT/../shared}"
-[[ -f "$SHARED/reference/galaxy-model.json" ]] || { echo "no shared reference galaxy"; exit 77; }
+[[ -f "$SHARED/reference/galaxy-model.json" ]] || { echo "FAIL: no shared reference galaxy at $SHARED/reference (the clone must sit beside shared/)" >&2; exit 1; }
 "$PY" -c 'import numpy, astropy' 2>/dev/null || { echo "no numpy/astropy"; exit 77; }
 
 "$PY" - "$SHARED/reference/galaxy-model.json" <<'PYEOF'

@@ -16,7 +16,6 @@ cat > lens.json <<'JSON'
 JSON
 settings="$root/experiments/simulate/table1.json"
 if ! "$bin/simulate" --lens lens.json --settings "$settings" --seed 11 -q -o data.fits --truth truth.json 2> err.txt; then
-  if grep -q "unknown profile type" err.txt; then echo "profiles not registered yet"; exit 77; fi
   cat err.txt; fail "simulate failed"
 fi
 "$python" - <<'PY' || fail "dataset or truth content"

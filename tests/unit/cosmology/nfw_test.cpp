@@ -85,7 +85,7 @@ TEST(CosmologyNfw, TableMatchesDirectEvaluation) {
     for (auto [a, b] : {std::pair{fast.c200, direct.c200}, {fast.kappa_s, direct.kappa_s},
                         {fast.rs_arcsec, direct.rs_arcsec}, {fast.rs_kpc, direct.rs_kpc},
                         {fast.rho_s_msun_per_kpc3, direct.rho_s_msun_per_kpc3}}) {
-      worst = std::max(worst, std::abs(a / b - 1.0));
+      worst = testing::worst_of(worst, std::abs(a / b - 1.0));
     }
     EXPECT_EQ(fast.r200_kpc, direct.r200_kpc);
   }

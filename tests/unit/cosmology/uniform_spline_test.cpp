@@ -31,7 +31,7 @@ TEST(CosmologyUniformSpline, FourthOrderInside) {
     const auto spline = tabulate([](double x) { return std::exp(0.5 * x) * std::cos(x); }, -3.0, step, n);
     double worst = 0.0;
     for (double x = -1.0; x <= 1.0; x += 0.001) {
-      worst = std::max(worst, std::abs(spline(x) - std::exp(0.5 * x) * std::cos(x)));
+      worst = testing::worst_of(worst, std::abs(spline(x) - std::exp(0.5 * x) * std::cos(x)));
     }
     return worst;
   };

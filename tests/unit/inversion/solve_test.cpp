@@ -342,7 +342,7 @@ TEST(InversionSolve, NoiselessDataReconstructedToTheNoiseLevel) {
   }
   for (int j = 0; j < t.centres.size(); ++j) {
     const double truth = testing::source_brightness(r.source_centres.x[j], r.source_centres.y[j]);
-    if (truth > 0.3 * max_truth) max_error = std::max(max_error, std::abs(r.source_values[j] - truth));
+    if (truth > 0.3 * max_truth) max_error = sublens::testing::worst_of(max_error, std::abs(r.source_values[j] - truth));
   }
   EXPECT_LT(max_error, 0.15 * max_truth);
 }

@@ -242,7 +242,6 @@ LensModel reference_galaxy(const std::string& projection) {
 }
 
 TEST(LensingEinsteinRadius, MatchesTheReferenceGalaxyQuadrature) {
-  if (!profiles::Registry::instance().find("mge")) GTEST_SKIP() << "mge not registered";
   const io::JsonDocument reference = io::read_json(testing::shared_reference("galaxy-model.json"));
   for (const char* projection : {"proj1_pointy", "proj2_round"}) {
     const LensModel model = reference_galaxy(projection);
@@ -255,7 +254,6 @@ TEST(LensingEinsteinRadius, MatchesTheReferenceGalaxyQuadrature) {
 }
 
 TEST(LensingModel, CombinesPartsAndRefusesMismatchedRedshifts) {
-  if (!profiles::Registry::instance().find("sie")) GTEST_SKIP() << "sie not registered";
   auto parse = [](const std::string& text, const std::string& label) {
     const io::JsonDocument document = io::parse_json(text, label);
     return LensModel::from_json(io::JsonNode(document));
@@ -313,9 +311,9 @@ TEST(LensModel, DeflectionWindowMakesTheEllipticalNfwExactInsideIt) {
     const auto [ox, oy] = testing::keeton_deflection(kappa_xi, 0.01, 0.02, 0.85, 50.0, x, y, 1e-12);
     double ax = 0, ay = 0;
     plain.deflections(&x, &y, 1, &ax, &ay);
-    worst_plain = std::max(worst_plain, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+    worst_plain = testing::worst_of(worst_plain, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
     windowed.deflections(&x, &y, 1, &ax, &ay);
-    worst_windowed = std::max(worst_windowed, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+    worst_windowed = testing::worst_of(worst_windowed, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
   }
   EXPECT_LT(worst_windowed, 1e-9);
   EXPECT_GT(worst_plain, 1e-5);  // the decomposition: what simulate used before

@@ -404,7 +404,7 @@ TEST(ParticlesKappaMap, CoarseLevelsAgreeWithDirectSum) {
   double worst = 0.0;
   for (int iy = 0; iy < grid.ny; ++iy)
     for (int ix = 0; ix < grid.nx; ++ix)
-      worst = std::max(worst, std::abs(fast(iy, ix) / slow(iy, ix) - 1.0));
+      worst = testing::worst_of(worst, std::abs(fast(iy, ix) / slow(iy, ix) - 1.0));
   EXPECT_LT(worst, 2e-3);
   EXPECT_GT(worst, 0.0);  // the levels were used
 }

@@ -79,7 +79,7 @@ double max_oracle_error(const Case& c, double cx, double cy, const Points& p) {
                                    c.phi, p.x[i], p.y[i], {c.rb});
     const double err = std::hypot(ax[i] - truth.alpha_x, ay[i] - truth.alpha_y) /
                        std::hypot(truth.alpha_x, truth.alpha_y);
-    if (!(err <= worst)) worst = err;  // NaN propagates
+    worst = testing::worst_of(worst, err);
   }
   return worst;
 }

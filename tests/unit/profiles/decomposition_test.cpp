@@ -67,7 +67,7 @@ TEST(DecompositionEuler, ReproducesAnExponentialDisk) {
   EXPECT_DOUBLE_EQ(d.sigmas.back(), 100.0);
   double worst = 0;
   for (double r = 0.01; r <= 5.0; r *= 1.2) {
-    worst = std::max(worst, std::abs(evaluate(d, r) - disk.value(r)) / disk.value(r));
+    worst = testing::worst_of(worst, std::abs(evaluate(d, r) - disk.value(r)) / disk.value(r));
   }
   EXPECT_LT(worst, 1e-5);
   EXPECT_LT(d.check_error, 5e-5);  // measured 1.8e-5 (at 2 sigma_min)
@@ -106,8 +106,36 @@ TEST(DecompositionFallback, DetectsTheNearGaussianCoredSersic) {
   EXPECT_EQ(chosen.method, DecompositionMethod::kLeastSquares);
   EXPECT_LT(chosen.check_error, 2e-2);  // measured 7.7e-3
   EXPECT_DOUBLE_EQ(chosen.euler_check_error, euler.check_error);
-  // The check error is the enclosed-mass error, computed here independently.
-  EXPECT_NEAR(decomposition_check_error(profile, chosen, s), chosen.check_error, 1e-12);
+  // The check error is the enclosed-mass error: here m(R) = int_0^R kappa(t) t dt by Simpson's
+  // rule in t (not the library's table in ln R) against the Gaussians' closed form
+  // sum a s^2 (1 - exp(-R^2 / 2 s^2)), at the library's check radii (its table's radii in
+  // [check_inner sigma_min, check_outer sigma_max]).
+  const double lo = 1e-3 * s.sigma_min, hi = 3.0 * s.sigma_max;
+  const int halves = static_cast<int>(std::ceil(0.5 * std::log(hi / lo) * s.table_points_per_efold));
+  const double step = std::log(hi / lo) / (2 * halves);
+  double independent = 0;
+  int radii = 0;
+  for (int i = 0; i <= halves; ++i) {
+    const double radius = lo * std::exp(2 * step * i);
+    if (radius < s.check_inner * s.sigma_min || radius > s.check_outer * s.sigma_max) continue;
+    ++radii;
+    const int intervals = 4000;
+    const double dt = radius / intervals;
+    double mass = 0;
+    for (int k = 0; k <= intervals; ++k) {
+      const double t = k * dt, weight = (k == 0 || k == intervals) ? 1 : (k % 2 ? 4 : 2);
+      mass += weight * profile.value(t) * t;
+    }
+    mass *= dt / 3;
+    double gaussians = 0;
+    for (std::size_t j = 0; j < chosen.sigmas.size(); ++j) {
+      const double s2 = chosen.sigmas[j] * chosen.sigmas[j];
+      gaussians += chosen.amplitudes[j] * s2 * -std::expm1(-radius * radius / (2 * s2));
+    }
+    independent = testing::worst_of(independent, std::abs(gaussians - mass) / mass);
+  }
+  EXPECT_GT(radii, 100);
+  EXPECT_NEAR(independent, chosen.check_error, 1e-6 * chosen.check_error);
 }
 
 TEST(DecompositionSettingsTest, InvalidSettingsAreABug) {

@@ -27,7 +27,7 @@ TEST(GaussianFaddeeva, MatchesLibcerfOverTheUpperHalfPlane) {
   for (int i = 0; i <= 200; ++i) values.push_back(std::pow(10.0, -8.0 + 15.0 * i / 200));
   double worst = 0.0;
   for (double x : values) {
-    for (double y : values) worst = std::max(worst, relative_error(faddeeva({x, y}), libcerf_w(x, y)));
+    for (double y : values) worst = testing::worst_of(worst, relative_error(faddeeva({x, y}), libcerf_w(x, y)));
   }
   // Measured 1.2e-14 (libcerf's own accuracy); the brief's bound is 1e-10.
   EXPECT_LT(worst, 5e-14);
@@ -43,7 +43,7 @@ TEST(GaussianFaddeeva, MatchesLibcerfWhereTheLensingFormulaEvaluatesIt) {
       for (double xp : {0.0, 1e-3, 0.05, 1.0, 10.0}) {
         for (double yp : {0.0, 1e-3, 0.05, 1.0, 10.0}) {
           const double X = p * xp, Y = p * yp;
-          worst = std::max(worst, relative_error(faddeeva({X, Y}), libcerf_w(X, Y)));
+          worst = testing::worst_of(worst, relative_error(faddeeva({X, Y}), libcerf_w(X, Y)));
           worst = std::max(worst,
                            relative_error(faddeeva({q * X, Y / q}), libcerf_w(q * X, Y / q)));
         }
@@ -57,7 +57,7 @@ TEST(GaussianFaddeeva, LowerHalfPlaneByReflection) {
   double worst = 0.0;
   for (double x : {-3.0, -0.5, 0.0, 0.2, 1.7, 4.0}) {
     for (double y : {-2.5, -1.0, -0.1, -1e-6}) {
-      worst = std::max(worst, relative_error(faddeeva({x, y}), libcerf_w(x, y)));
+      worst = testing::worst_of(worst, relative_error(faddeeva({x, y}), libcerf_w(x, y)));
     }
   }
   EXPECT_LT(worst, 1e-12);
@@ -94,7 +94,7 @@ TEST(GaussianFaddeeva, BatchEqualsScalarAcrossBlockBoundaries) {
 TEST(GaussianFaddeeva, VectorisableExponential) {
   double worst = 0.0;
   for (double x = -708.0; x <= 0.0; x += 0.01237) {
-    worst = std::max(worst, std::abs(exp_nonpositive(x) - std::exp(x)) / std::exp(x));
+    worst = testing::worst_of(worst, std::abs(exp_nonpositive(x) - std::exp(x)) / std::exp(x));
   }
   EXPECT_LT(worst, 4e-16);
   EXPECT_EQ(exp_nonpositive(0.0), 1.0);

@@ -90,7 +90,7 @@ TEST(GaussianOracle, KeetonQuadratureDownToQuarterAxisRatio) {
       const double x = cx + px, y = cy + py;
       const auto [ox, oy] = testing::keeton_deflection(kappa_xi, cx, cy, q, phi, x, y);
       const Vec2 a = deflection(g, x, y);
-      worst = std::max(worst, std::hypot(a.x - ox, a.y - oy) / std::hypot(ox, oy));
+      worst = testing::worst_of(worst, std::hypot(a.x - ox, a.y - oy) / std::hypot(ox, oy));
     }
     // Target 1e-10 (analytic profiles over 0.01"-5").
     EXPECT_LT(worst, 1e-11) << "q " << q;
@@ -115,7 +115,7 @@ TEST(GaussianLimit, NearlyCircularApproachesTheCircularClosedForm) {
     double worst = 0;
     for (const auto& [x, y] : testing::oracle_points()) {
       const Vec2 a = deflection(g, x, y), b = deflection(circular, x, y);
-      worst = std::max(worst, std::hypot(a.x - b.x, a.y - b.y) / std::hypot(b.x, b.y));
+      worst = testing::worst_of(worst, std::hypot(a.x - b.x, a.y - b.y) / std::hypot(b.x, b.y));
     }
     EXPECT_LT(worst, 2.0 * eps) << eps;
     EXPECT_LT(worst, 0.2 * previous) << eps;

@@ -100,7 +100,7 @@ TEST(NfwFunctions, TabulatedDeflectionKernelMatchesTheClosedForms) {
   double worst = 0.0;
   for (double log_t = -40.0; log_t < 40.0; log_t += 3.1e-4) {
     const double t = std::exp(log_t);
-    worst = std::max(worst, std::abs(nfw_deflection_kernel(t) / nfw_deflection_kernel_direct(t) - 1.0));
+    worst = testing::worst_of(worst, std::abs(nfw_deflection_kernel(t) / nfw_deflection_kernel_direct(t) - 1.0));
   }
   EXPECT_LT(worst, 1e-12);
   for (double t : {0.25, 0.5, 1.0, 2.0, std::ldexp(1.0, -44), std::ldexp(1.0, 44)})
@@ -156,7 +156,7 @@ double worst_elliptical(double q, double rs, const DecompositionSettings& settin
     const auto [ox, oy] = testing::keeton_deflection(kappa_xi, cx, cy, q, phi, x, y, 1e-12);
     double ax = 0, ay = 0;
     nfw.add_deflections(&x, &y, 1, &ax, &ay);
-    worst = std::max(worst, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+    worst = testing::worst_of(worst, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
   }
   return worst;
 }
@@ -239,7 +239,7 @@ double worst_elliptical_inside(double q, double rs, double window, const Decompo
     const auto [ox, oy] = testing::keeton_deflection(kappa_xi, cx, cy, q, phi, x, y, 1e-12);
     double ax = 0, ay = 0;
     nfw.add_deflections(&x, &y, 1, &ax, &ay);
-    worst = std::max(worst, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+    worst = testing::worst_of(worst, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
   }
   return worst;
 }
@@ -323,7 +323,7 @@ double worst_series(double q, double rs, double window, bool& used_series) {
   double worst = 0;
   for (std::size_t i = 0; i < xs.size(); ++i) {
     const auto [ox, oy] = testing::keeton_deflection(kappa_xi, cx, cy, q, phi, xs[i], ys[i], 1e-14);
-    worst = std::max(worst, std::hypot(ax[i] - ox, ay[i] - oy) / std::hypot(ox, oy));
+    worst = testing::worst_of(worst, std::hypot(ax[i] - ox, ay[i] - oy) / std::hypot(ox, oy));
   }
   return worst;
 }

@@ -77,7 +77,7 @@ double reference_error(const std::string& file) {
                                        points["x"][i].get<double>(), points["y"][i].get<double>());
       const double tx = truth["alpha_x"][i].get<double>(), ty = truth["alpha_y"][i].get<double>();
       const double err = std::hypot(a.alpha_x - tx, a.alpha_y - ty) / std::hypot(tx, ty);
-      if (!(err <= worst)) worst = err;  // NaN propagates
+      worst = testing::worst_of(worst, err);
     }
   }
   return worst;

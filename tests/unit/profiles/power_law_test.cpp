@@ -87,7 +87,7 @@ double max_oracle_error(const PowerLaw& profile, double theta_e, double slope, d
                                                   cx, cy, q, phi, p.x[i], p.y[i]);
     const double err = std::hypot(ax[i] - truth.alpha_x, ay[i] - truth.alpha_y) /
                        std::hypot(truth.alpha_x, truth.alpha_y);
-    if (!(err <= worst)) worst = err;  // NaN propagates
+    worst = testing::worst_of(worst, err);
   }
   return worst;
 }
@@ -187,7 +187,7 @@ TEST(SieOracle, KeetonQuadrature) {
                                                     -0.1, 0.3, q, 75.0, points.x[i], points.y[i]);
       const double err = std::hypot(ax[i] - truth.alpha_x, ay[i] - truth.alpha_y) /
                          std::hypot(truth.alpha_x, truth.alpha_y);
-      if (!(err <= overall)) overall = err;  // NaN propagates
+      overall = testing::worst_of(overall, err);
     }
   }
   EXPECT_LT(overall, 1e-12);
@@ -230,7 +230,10 @@ TEST(PowerLawReference, MatchesLenstronomyEplAfterConvertingConventions) {
   const auto document = io::read_json(testing::shared_reference("epl.json"));
   const Points points = reference_points();
   double worst_alpha = 0, worst_kappa = 0, worst_psi = 0;
+  int cases = 0;
+  ASSERT_EQ(points.x.size(), 40u);
   for (const auto& c : document.root["cases"]) {
+    ++cases;
     const auto& kw = c["kwargs"];
     const double theta_l = kw["theta_E"].get<double>(), gamma = kw["gamma"].get<double>();
     const double e1 = kw["e1"].get<double>(), e2 = kw["e2"].get<double>();
@@ -252,13 +255,14 @@ TEST(PowerLawReference, MatchesLenstronomyEplAfterConvertingConventions) {
     for (std::size_t i = 0; i < points.x.size(); ++i) {
       const double rx = ref["alpha_x"][i].get<double>(), ry = ref["alpha_y"][i].get<double>();
       const double err = std::hypot(ax[i] - rx, ay[i] - ry) / std::hypot(rx, ry);
-      worst_alpha = std::max(worst_alpha, err);
+      worst_alpha = testing::worst_of(worst_alpha, err);
       const double rk = ref["kappa"][i].get<double>();
-      worst_kappa = std::max(worst_kappa, std::abs(kappa[i] - rk) / rk);
+      worst_kappa = testing::worst_of(worst_kappa, std::abs(kappa[i] - rk) / rk);
       const double rp = ref["potential"][i].get<double>();
-      worst_psi = std::max(worst_psi, std::abs(psi[i] - rp) / std::max(std::abs(rp), 1e-3));
+      worst_psi = testing::worst_of(worst_psi, std::abs(psi[i] - rp) / std::max(std::abs(rp), 1e-3));
     }
   }
+  EXPECT_EQ(cases, 12);  // every case of the reference file was compared
   EXPECT_LT(worst_alpha, 1e-10);
   EXPECT_LT(worst_kappa, 1e-10);
   EXPECT_LT(worst_psi, 1e-10);
@@ -299,10 +303,10 @@ TEST(PowerLawMath, VectorisedLogAndExpAgreeWithLibm) {
   double worst_log = 0, worst_exp = 0;
   for (int i = 0; i < 20000; ++i) {
     const double x = std::pow(10.0, exponent(rng) / 10.0) * (1.0 + 1e-3 * i / 20000.0);
-    worst_log = std::max(worst_log, std::abs(detail::vlog(x) - std::log(x)) /
+    worst_log = testing::worst_of(worst_log, std::abs(detail::vlog(x) - std::log(x)) /
                                         std::max(std::abs(std::log(x)), 1e-300));
     const double y = exponent(rng) * 2.0;
-    worst_exp = std::max(worst_exp, std::abs(detail::vexp(y) - std::exp(y)) / std::exp(y));
+    worst_exp = testing::worst_of(worst_exp, std::abs(detail::vexp(y) - std::exp(y)) / std::exp(y));
   }
   EXPECT_LT(worst_log, 4e-16);
   EXPECT_LT(worst_exp, 4e-16);

@@ -47,7 +47,7 @@ double worst_against_oracle(const SersicShape& shape, double q, double phi,
     const auto [ox, oy] = testing::keeton_deflection(kappa_xi, cx, cy, q, phi, x, y, 1e-12);
     double ax = 0, ay = 0;
     mass.add_deflections(&x, &y, 1, &ax, &ay);
-    worst = std::max(worst, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
+    worst = testing::worst_of(worst, std::hypot(ax - ox, ay - oy) / std::hypot(ox, oy));
   }
   return worst;
 }
@@ -116,7 +116,7 @@ TEST(SersicLimit, BreakRadiusToZeroIsSersic) {
     const SersicRadial cored_profile(core);
     double worst = 0;
     for (double r : {0.01, 0.1, 1.0, 5.0}) {
-      worst = std::max(worst, std::abs(cored_profile.value(r) / plain.value(r) - 1.0));
+      worst = testing::worst_of(worst, std::abs(cored_profile.value(r) / plain.value(r) - 1.0));
     }
     EXPECT_LT(worst, 10.0 * b * std::cbrt(rb / re)) << rb;
     EXPECT_LT(worst, 0.05 * previous) << rb;

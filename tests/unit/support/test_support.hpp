@@ -44,6 +44,13 @@ inline ::testing::AssertionResult IsClose(double a, double b, double rtol, doubl
                                        << ", atol " << atol << ")";
 }
 
+// The worse of a running worst error and a new one, NaN once either is NaN (std::max(worst,
+// NaN) would keep worst, so errors that are NaN everywhere would pass a bound).
+inline double worst_of(double worst, double error) {
+  if (std::isnan(worst) || std::isnan(error)) return std::nan("");
+  return std::max(worst, error);
+}
+
 // Path to a file in ../shared/reference (SUBLENS_SHARED overrides the shared folder).
 inline std::string shared_reference(const std::string& name) {
   const char* shared = std::getenv("SUBLENS_SHARED");
