@@ -42,6 +42,18 @@ Settings quick_settings(int live, Method method) {
   return s;
 }
 
+// ln Z within 3 reported errors (+ slack) of the truth, and the reported error itself sane:
+// between 0.3 and 3 times Skilling's sqrt(H / K) (an inflated error would accept any ln Z).
+::testing::AssertionResult EvidenceAgrees(const Result& r, double truth, double slack) {
+  const double skilling = std::sqrt(r.information / r.live_points);
+  if (!(r.log_z_err >= 0.3 * skilling && r.log_z_err <= 3 * skilling + 0.02))
+    return ::testing::AssertionFailure() << "ln Z error " << r.log_z_err << " against sqrt(H/K) " << skilling
+                                         << " (H " << r.information << ", K " << r.live_points << ")";
+  if (!(std::abs(r.log_z - truth) < 3 * r.log_z_err + slack))
+    return ::testing::AssertionFailure() << "ln Z " << r.log_z << " +- " << r.log_z_err << " against " << truth;
+  return ::testing::AssertionSuccess();
+}
+
 TEST(SamplerNested, UniformMethodGetsGaussianEvidenceAndPosterior) {
   const std::vector<double> mu = {1.0, -2.0}, sigma = {0.5, 1.0};
   const std::vector<Prior> priors(2, Prior::uniform(-5, 5));
@@ -49,7 +61,7 @@ TEST(SamplerNested, UniformMethodGetsGaussianEvidenceAndPosterior) {
       priors, [&](const std::vector<double>& t) { return gaussian_log_l(t, mu, sigma); },
       quick_settings(150, Method::kUniform));
   const double truth = -2 * std::log(10.0);
-  EXPECT_LT(std::abs(r.log_z - truth), 3 * r.log_z_err + 0.05) << r.log_z << " +- " << r.log_z_err;
+  EXPECT_TRUE(EvidenceAgrees(r, truth, 0.05));
   EXPECT_GT(r.log_z_err, 0.05);
   EXPECT_LT(r.log_z_err, 0.5);
   const auto summary = r.summarise({"x", "y"});
@@ -94,7 +106,7 @@ TEST(SamplerNested, SliceMethodGetsCorrelatedGaussianAndNeverReturnsUnmovedPoint
     s.slice.bracket = bracket;
     const Result r = run_nested(priors, log_l, s);
     const std::string name = slice_bracket_name(bracket);
-    EXPECT_LT(std::abs(r.log_z - truth), 3 * r.log_z_err + 0.05) << name << ": " << r.log_z << " +- " << r.log_z_err;
+    EXPECT_TRUE(EvidenceAgrees(r, truth, 0.05)) << name;
     // The posterior's sd of one coordinate: C_ii = 1.
     double mean = 0, second = 0;
     for (std::size_t k = 0; k < r.samples.size(); ++k) {
@@ -175,7 +187,7 @@ TEST(SamplerNested, RejectedPointsAndThrownNumericalErrorsCountAsZeroLikelihood)
   };
   const Result r = run_nested(priors, log_l, quick_settings(150, Method::kUniform));
   const double truth = -2 * std::log(10.0) - std::log(4.0);
-  EXPECT_LT(std::abs(r.log_z - truth), 3 * r.log_z_err + 0.05) << r.log_z << " +- " << r.log_z_err;
+  EXPECT_TRUE(EvidenceAgrees(r, truth, 0.05));
 }
 
 TEST(SamplerNested, FixedParametersAreNotSampledButPassedThrough) {
@@ -191,7 +203,7 @@ TEST(SamplerNested, FixedParametersAreNotSampledButPassedThrough) {
   EXPECT_EQ(wrong.load(), 0);
   EXPECT_EQ(r.free_dim, 1);
   // Z = sqrt(2 pi) / 10.
-  EXPECT_LT(std::abs(r.log_z - std::log(std::sqrt(2 * M_PI) / 10)), 3 * r.log_z_err + 0.05);
+  EXPECT_TRUE(EvidenceAgrees(r, std::log(std::sqrt(2 * M_PI) / 10), 0.05));
   const auto s = r.summarise({"a", "b", "c"});
   EXPECT_TRUE(s[0].fixed);
   EXPECT_EQ(s[0].median, 7.0);
@@ -399,8 +411,7 @@ TEST(SamplerNested, HybridMethodHandlesCurvedAndMultiModalProblems) {
       },
       s);
   const double banana_truth = std::log(M_PI / 10) - std::log(350.0);
-  EXPECT_LT(std::abs(banana.log_z - banana_truth), 3 * banana.log_z_err + 0.05)
-      << banana.log_z << " +- " << banana.log_z_err;
+  EXPECT_TRUE(EvidenceAgrees(banana, banana_truth, 0.05));
   EXPECT_EQ(banana.method, "hybrid");
 
   const int d = 4;
@@ -417,8 +428,7 @@ TEST(SamplerNested, HybridMethodHandlesCurvedAndMultiModalProblems) {
   };
   s.live_points = 150;
   const Result modes = run_nested(priors, mixture, s);
-  EXPECT_LT(std::abs(modes.log_z + d * std::log(10.0)), 3 * modes.log_z_err + 0.05)
-      << modes.log_z << " +- " << modes.log_z_err;
+  EXPECT_TRUE(EvidenceAgrees(modes, -d * std::log(10.0), 0.05));
   // Both modes carry half the posterior.
   double right = 0;
   for (std::size_t i = 0; i < modes.samples.size(); ++i) {
@@ -492,8 +502,7 @@ TEST(SamplerNested, ClusteringGetsTheEvidenceAndModeWeightsOfTwoUnequalGaussians
   s.dlogz = 0.5;
   const Result r = run_nested(problem.priors, problem.log_likelihood, s);
   EXPECT_GE(r.max_clusters, 2);
-  EXPECT_LT(std::abs(r.log_z - problem.truth), 3 * r.log_z_err + 0.2)
-      << r.log_z << " +- " << r.log_z_err << " vs " << problem.truth;
+  EXPECT_TRUE(EvidenceAgrees(r, problem.truth, 0.2));
   double left = 0.0;
   for (std::size_t i = 0; i < r.samples.size(); ++i) {
     if (r.samples[i][0] < 0.0) left += std::exp(r.log_weight[i]);
