@@ -472,6 +472,11 @@ if case in ("decomposed", "ebpl"):
             print("  outside their marginal 99% intervals (reported, not failed): " + ", ".join(marginal), file=sys.stderr)
         if truth_excess > quantile / 2:
             failures.append(f"ln L at the truth {truth_excess:.2f} below the maximum (at most {quantile / 2:.1f})")
+    # Either criterion: a maximum well below the truth's ln L is a sampler that never reached the
+    # peak (k/2 + 5 sd of chi^2_k / 2 below, as dag_tiny bounds its truth gaps).
+    floor = -(k / 2 + 5 * math.sqrt(k / 2))
+    if truth_excess < floor:
+        failures.append(f"max ln L {-truth_excess:.2f} below ln L at the truth (at most {-floor:.1f}): not converged")
 sampler = json.load(open("fit/injection.json")).get("sampler", {})
 user, system, wall = (float(v) for v in open("cpu.txt").read().split()[-3:])
 searches = [{"search": s["search"], "calls": s["calls"], "wall_s": s["wall_s"]} for s in result.get("chain", [])]
