@@ -4,11 +4,11 @@ set -uo pipefail
 B="$SUBLENS_BIN"; R="$SUBLENS_ROOT"; PY="${PYTHON:-/usr/bin/python3}"
 "$PY" -c "import astropy, numpy" 2>/dev/null || exit 77
 fail=0
-expect_failure() {  # expect_failure <output> <message fragment> <command...>
+expect_failure() {  # expect_failure <output> <message fragment (case-sensitive)> <command...>
   local out="$1" fragment="$2"; shift 2
   if "$@" 2>err.txt; then echo "FAIL (exit 0): $*"; fail=1; return; fi
   if [[ -e "$out" ]]; then echo "FAIL (left $out): $*"; fail=1; fi
-  if ! grep -qi -- "$fragment" err.txt; then echo "FAIL (message lacks '$fragment'): $(cat err.txt)"; fail=1; fi
+  if ! grep -qF -- "$fragment" err.txt; then echo "FAIL (message lacks '$fragment'): $(cat err.txt)"; fail=1; fi
 }
 "$PY" - <<'PYEOF'
 import numpy as np
@@ -30,9 +30,9 @@ table("good.fits")
 PYEOF
 P="--projections $R/experiments/projections.json --projection p1 --size 10 --pixel-scale 0.1"
 expect_failure o1.fits "missing column MASS" "$B/kappa-map" nomass.fits $P -o o1.fits
-expect_failure o2.fits "non-finite position" "$B/kappa-map" nanpos.fits $P -o o2.fits
-expect_failure o3.fits "MASS" "$B/kappa-map" zeromass.fits $P -o o3.fits
-expect_failure o4.fits "TYPE" "$B/kappa-map" badtype.fits $P -o o4.fits
+expect_failure o2.fits "nanpos.fits[PARTICLES]: non-finite position in row 18" "$B/kappa-map" nanpos.fits $P -o o2.fits
+expect_failure o3.fits "zeromass.fits[PARTICLES]: non-positive or non-finite MASS in row 4; got 0" "$B/kappa-map" zeromass.fits $P -o o3.fits
+expect_failure o4.fits "badtype.fits[PARTICLES]: unknown TYPE in row 6; got 1" "$B/kappa-map" badtype.fits $P -o o4.fits
 expect_failure o5.fits "no direction" "$B/kappa-map" good.fits --line-of-sight 0,0,0 -o o5.fits
 expect_failure o6.fits "fewer particles" "$B/kappa-map" good.fits $P --dark-neighbours 200 -o o6.fits
 expect_failure o7.fits "unknown projection" "$B/kappa-map" good.fits --projections "$R/experiments/projections.json" --projection p9 -o o7.fits
