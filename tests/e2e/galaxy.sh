@@ -20,6 +20,15 @@ B="$SUBLENS_BIN"; R="$SUBLENS_ROOT"; PY="${PYTHON:-/usr/bin/python3}"
   --size 80 --pixel-scale 0.1 --kernel glamer2d -o kg.fits -q
 # Piping: the particle table through stdin.
 "$B/kappa-map" - --line-of-sight 0,0,1 --size 20 --pixel-scale 0.2 -o k_stdin.fits -q < p.fits
+"$B/kappa-map" p.fits --line-of-sight 0,0,1 --size 20 --pixel-scale 0.2 -o k_path.fits -q
+"$PY" - <<'PYEOF'
+import numpy as np
+from astropy.io import fits
+a, b = fits.open("k_stdin.fits"), fits.open("k_path.fits")
+for e in ("KAPPA_STARS", "KAPPA_DARK", "KAPPA_TOTAL"):
+    assert np.array_equal(a[e].data, b[e].data), "the map from stdin differs from the one by path: " + e
+    assert a[e].data.sum() > 0, "empty map from stdin: " + e
+PYEOF
 
 "$PY" - <<'PYEOF'
 import json, numpy as np
