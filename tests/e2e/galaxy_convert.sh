@@ -37,8 +37,18 @@ for axis in "XYZ":
     assert abs(np.mean(stars[axis])) < 0.5 and abs(np.std(stars[axis]) - 3.0) < 0.3, axis
 print("ok")
 PYEOF
-"$B/kappa-map" particles.fits --line-of-sight 0,0,1 --size 20 --pixel-scale 0.2 -o k.fits -q
-test -s k.fits
+# The converted table's mass reaches the map: on a 20" field, which holds every star, the
+# stars' kappa summed times the pixel area and Sigma_crit is their mass (measured 1e-6).
+"$B/kappa-map" particles.fits --line-of-sight 0,0,1 --size 100 --pixel-scale 0.2 -o k.fits -q
+"$PY" - <<'PYEOF'
+import numpy as np
+from astropy.io import fits
+k = fits.open("k.fits"); h = k["KAPPA_STARS"].header
+t = fits.open("particles.fits")["PARTICLES"].data
+mapped = k["KAPPA_STARS"].data.sum() * (h["CDELT1"] * h["KPCARCS"]) ** 2 * h["SIGCRIT"]
+stars = t["MASS"][t["TYPE"] == 4].sum()
+assert abs(mapped / stars - 1) < 1e-4, (mapped, stars)
+PYEOF
 # --centre is in the units of the files' Coordinates: here physical kpc by their attributes.
 "$PY" - <<'PYEOF'
 import h5py, numpy as np
