@@ -26,7 +26,9 @@ for path, lensing_key, nfw_key in cases:
                          ("sigma_crit_Msun_per_arcsec2", "Sigma_crit_Msun_per_arcsec2"),
                          ("rho_crit_Msun_per_kpc3", "rho_crit_z0p2_Msun_per_kpc3")]:
         check(key, out[key], lens[ref_key], 1e-8)
-    for halo, want in zip(out["nfw"], ref["subhalo_NFW_pyautolens_convention_zl0.2_zs2.5"]["models"][nfw_key]):
+    wanted = ref["subhalo_NFW_pyautolens_convention_zl0.2_zs2.5"]["models"][nfw_key]
+    assert len(out["nfw"]) == len(wanted) == 2, (len(out["nfw"]), len(wanted))  # zip would stop short
+    for halo, want in zip(out["nfw"], wanted):
         assert halo["m200_Msun"] == want["m200_Msun"]
         check("r200_kpc", halo["r200_kpc"], want["r200_kpc"], 1e-9)
         for key, ref_key in [("c200", "c200c"), ("rs_kpc", "rs_kpc"), ("rs_arcsec", "rs_arcsec"),
