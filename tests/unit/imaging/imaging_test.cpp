@@ -449,6 +449,13 @@ TEST(ImagingSimulation, ReachesThePeakSignalToNoiseAndDownWeightsTheCentre) {
   const Simulation scaled = simulate(brighter, settings, 7);
   EXPECT_TRUE(IsClose(scaled.truth["source_scale_factor"].get<double>() * 2.0,
                       sim.truth["source_scale_factor"].get<double>(), 1e-12));
+  ASSERT_TRUE(scaled.dataset.noiseless && sim.dataset.noiseless);
+  const io::Image& scaled_image = *scaled.dataset.noiseless;
+  const io::Image& image = *sim.dataset.noiseless;
+  ASSERT_EQ(scaled_image.size(), image.size());
+  EXPECT_GT(image.maxCoeff(), 0);
+  for (Eigen::Index i = 0; i < image.size(); ++i)
+    ASSERT_TRUE(IsClose(scaled_image.data()[i], image.data()[i], 1e-12, 1e-12 * image.maxCoeff())) << i;
 }
 
 TEST(ImagingSimulation, PeakSnrZeroKeepsTheSourceAndNoiselessMatchesDirectSum) {

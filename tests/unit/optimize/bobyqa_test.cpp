@@ -65,9 +65,11 @@ TEST(Bobyqa, RespectsTheFacesAndRejectedPoints) {
   settings.max_calls = 3000;
   const auto result = bobyqa_unit_cube(f, {0.5, 0.2}, {0.1, 0.1}, settings);
   EXPECT_NEAR(result.x[0], 1.0, 1e-6);
+  // Pressed against the wall, where the finite minimum lies: (1, 0.7), f = 0.25 + 0.04
+  // (measured 0.6999998, 0.2900001: the wall is found by rejections, not by a bound).
   EXPECT_LE(result.x[1], 0.7);
-  EXPECT_GT(result.x[1], 0.6);  // pressed against the wall, where the finite minimum lies
-  EXPECT_TRUE(std::isfinite(result.f));
+  EXPECT_NEAR(result.x[1], 0.7, 1e-5);
+  EXPECT_NEAR(result.f, 0.29, 1e-5);
   EXPECT_LE(result.calls, 3000);
 }
 
