@@ -3,6 +3,7 @@
 #include "profiles/shear.hpp"
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -43,9 +44,23 @@ TEST(ShearReference, MatchesLenstronomyBothParameterisations) {
       EXPECT_TRUE(testing::IsClose(ay[i], ref["alpha_y"][i].get<double>(), 1e-13, 1e-16));
       EXPECT_TRUE(testing::IsClose(psi[i], ref["potential"][i].get<double>(), 1e-13, 1e-17));
       EXPECT_EQ(kappa[i], ref["kappa"][i].get<double>());
-      // The shear components of the Hessian are the parameters themselves.
-      EXPECT_TRUE(testing::IsClose(g1, ref["gamma1"][i].get<double>(), 1e-13, 1e-16));
-      EXPECT_TRUE(testing::IsClose(g2, ref["gamma2"][i].get<double>(), 1e-13, 1e-16));
+      // The shear of our deflection field (its Jacobian by central differences, exact up to
+      // rounding for a linear field): gamma1 = (d ax/dx - d ay/dy) / 2, gamma2 = d ax/dy.
+      const double h = 1e-3;
+      auto deflection = [&](double px, double py) {
+        double dx = 0, dy = 0;
+        shear.add_deflections(&px, &py, 1, &dx, &dy);
+        return std::pair<double, double>{dx, dy};
+      };
+      const auto [xp_x, xp_y] = deflection(x[i] + h, y[i]);
+      const auto [xm_x, xm_y] = deflection(x[i] - h, y[i]);
+      const auto [yp_x, yp_y] = deflection(x[i], y[i] + h);
+      const auto [ym_x, ym_y] = deflection(x[i], y[i] - h);
+      const double dax_dx = (xp_x - xm_x) / (2 * h), day_dy = (yp_y - ym_y) / (2 * h);
+      const double dax_dy = (yp_x - ym_x) / (2 * h), day_dx = (xp_y - xm_y) / (2 * h);
+      EXPECT_NEAR(0.5 * (dax_dx - day_dy), ref["gamma1"][i].get<double>(), 1e-10);
+      EXPECT_NEAR(dax_dy, ref["gamma2"][i].get<double>(), 1e-10);
+      EXPECT_NEAR(day_dx, ref["gamma2"][i].get<double>(), 1e-10);
     }
     ++cases;
   }
