@@ -28,6 +28,10 @@ def write(name, data):
     h.header['PIXSCALE'] = scale; h.header['ZLENS'] = 0.2; h.header['ZSOURCE'] = 2.5
     fits.HDUList([fits.PrimaryHDU(), h]).writeto(name, overwrite=True)
 write('light.fits', img)
+# The true kappa at the points lens-eval is asked about below.
+with open('kappa-truth.txt', 'w') as f:
+    for px, py in ((0.0, 0.0), (0.5, 0.3)):
+        f.write(f"{cored_sersic(px, py, 0.6, 0.35, 1.4, 0.14, 0.4, -60) + cored_sersic(px, py, 0.12, 2.5, 3.0, 0.3, 0.8, -40)!r}\n")
 bad = img.copy(); bad[40, 45] = 0.0
 write('zero.fits', bad)
 PYEOF
@@ -68,9 +72,14 @@ grep -q "zero.fits\[KAPPA_STARS\]: non-positive value inside the fitted region" 
 [[ ! -e zero.json && ! -e zres.fits ]] || { echo "output left behind"; exit 1; }
 set +e; "$SUBLENS_BIN/fit-light" light.fits --components 0 -o c.json 2> err.log; status=$?; set -e
 [[ $status -eq 2 && ! -e c.json ]] || { echo "expected a usage error"; exit 1; }
-# The stellar mass model is read by the suite's lens-eval (when built).
-if [[ -x "$SUBLENS_BIN/lens-eval" ]]; then
-  printf '0 0\n0.5 0.3\n' | "$SUBLENS_BIN/lens-eval" --model light.json -o lens.txt
-  [[ -s lens.txt ]]
-fi
+# The stellar mass model is a lens the suite reads: lens-eval's kappa is the two true cored
+# Sersics' (the fit's residuals are below 1e-3; 1% allowed).
+printf '0 0\n0.5 0.3\n' | "$SUBLENS_BIN/lens-eval" --model light.json -o lens.txt
+"$PY" - <<'PYEOF'
+truth = [float(v) for v in open('kappa-truth.txt')]
+rows = [list(map(float, line.split())) for line in open('lens.txt') if not line.startswith('#')]
+assert len(rows) == 2, rows
+for (x, y, ax, ay, kappa), want in zip(rows, truth):
+    assert abs(kappa / want - 1) < 0.01, (x, y, kappa, want)
+PYEOF
 echo "fit_light e2e: all checks passed"

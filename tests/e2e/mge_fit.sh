@@ -34,6 +34,9 @@ def write(name, scale, n, edit=None):
         hdus.append(h)
     fits.HDUList(hdus).writeto(name, overwrite=True)
 write('fine.fits', 0.1, 121)
+with open('kappa-truth.txt', 'w') as f:  # the stars' true kappa where lens-eval is asked below
+    for px, py in ((0.0, 0.0), (0.5, 0.3)):
+        f.write(f"{float(kappa(np.array(px), np.array(py), 'stars'))!r}\n")
 write('coarse.fits', 1.0, 101)
 def nan(d): d[60, 61] = np.nan
 def negative(d): d[62, 58] = -0.01
@@ -67,11 +70,16 @@ PYEOF
 # Map file[HDU] syntax, stdout output, fixed centre.
 "$SUBLENS_BIN/mge-fit" 'fine.fits[KAPPA_DARK]' --gaussians 4 --fix-centre --centre 0,0 -q --report dark-report.json -o - > dark.json 2>/dev/null
 "$PY" -c "import json; d = json.load(open('dark.json')); assert d['mass'][0]['centre'] == [0.0, 0.0]; assert json.load(open('dark-report.json'))['fit']['maps'] == ['fine.fits[KAPPA_DARK]']"
-# The model is directly a lens: the suite's lens-eval reads it (when built).
-if [[ -x "$SUBLENS_BIN/lens-eval" ]]; then
-  printf '0 0\n0.5 0.3\n' | "$SUBLENS_BIN/lens-eval" --model stars.json -o lens.txt
-  [[ -s lens.txt ]]
-fi
+# The model is directly a lens: lens-eval's kappa is the reference galaxy's stars' within the
+# fit's 5%.
+printf '0 0\n0.5 0.3\n' | "$SUBLENS_BIN/lens-eval" --model stars.json -o lens.txt
+"$PY" - <<'PYEOF'
+truth = [float(v) for v in open('kappa-truth.txt')]
+rows = [list(map(float, line.split())) for line in open('lens.txt') if not line.startswith('#')]
+assert len(rows) == 2, rows
+for (x, y, ax, ay, kappa), want in zip(rows, truth):
+    assert abs(kappa / want - 1) < 0.05, (x, y, kappa, want)
+PYEOF
 
 # Bad input: a clear message, the documented exit code, no output.
 expect_fail() {  # code, output, args...
