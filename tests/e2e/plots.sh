@@ -144,6 +144,35 @@ check_png fig7-refines.png
 "$PY" "$plot/fig7_subhalo_corner.py" --refine 5e8=r2/refine.json --title "Fig. 8" -o fig7-none.png || fail "fig7, all skipped"
 check_png fig7-none.png
 
+# What the figures plot: the scripts' readers give back the inputs' numbers (the PNG checks
+# above see only that a figure was drawn).
+"$PY" - "$plot" <<'PYEOF' || fail "the figures' data readers"
+import sys, json
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+import fig5_fit_residuals as fig5, fig6_delta_l_map as fig6, fig7_subhalo_corner as fig7
+assert fig5.chi2_of("main.json") == 1.03
+cells = json.load(open("grid.json"))["cells"]
+for quantity, key in (("logl", "delta_log_likelihood"), ("logz", "delta_log_evidence")):
+    values, half, best, max_cell = fig6.read_grid("grid.json", quantity)
+    assert half == 1.0 and values.shape == (3, 3) and len(best) == 9
+    for c in cells:
+        assert values[c["row"], c["column"]] == c[key], (quantity, c)
+top = max(cells, key=lambda c: c["delta_log_likelihood"])
+assert max_cell["cell"] == top["index"] and (top["column"], top["row"]) == (2, 1), (max_cell, top)
+cx, cy = -1 + 2.5 * 2 / 3, -1 + 1.5 * 2 / 3  # cell (2, 1)'s centre
+assert abs(top["delta_log_likelihood"] - (14.0 * np.exp(-((cx - 0.7) ** 2 + (cy - 0.1) ** 2) / 0.3) - 0.5)) < 1e-12
+assert fig6.truth_position("truth.json") == (0.81, 0.12)
+assert fig6.truth_position("smooth-truth.json") is None
+points, weight = fig7.read_samples("r1/refine_search.samples.fits")
+mean = (points * weight[:, None]).sum(axis=0)
+assert abs(mean[0] - 0.8) < 0.01 and abs(mean[1] - 0.1) < 0.01 and abs(mean[2] - 9.6) < 0.03, mean
+assert abs(weight.sum() - 1) < 1e-12
+# Highest-density levels: the 40% set is the top cell alone, the 70% set the top two.
+levels = fig7.credible_levels(np.array([[4.0, 3.0], [2.0, 1.0]]), [0.4, 0.7])
+assert levels == [4.0, 3.0], levels
+PYEOF
+
 # Bad inputs: one line naming file and key, non-zero exit, no PNG.
 expect_error() {
   local want="$1" png="$2"; shift 2
