@@ -99,6 +99,7 @@ grep -q "no such image extension" err.log
 expect_fail 1 badcount.json fine.fits --gaussians many
 grep -q "not a number of Gaussians" err.log
 expect_fail 1 missing.json no-such-file.fits
+grep -qF "mge-fit: no-such-file.fits: no such file" err.log
 expect_fail 1 radius.json fine.fits --max-radius 100 --gaussians 3
 grep -q "beyond the maps" err.log
 echo "mge_fit e2e: all checks passed"

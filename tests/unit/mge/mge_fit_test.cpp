@@ -164,7 +164,7 @@ TEST(MgeFit, AutomaticCountOnTheReferenceGalaxyStars) {
   EXPECT_GE(result.expansion.gaussians.size(), 5u);
   EXPECT_LT(pixel_relative_errors(result.expansion, fine, 6.0).max, 0.05);
   // Total mass inside the fitted region is what lensing cares about: within 1%.
-  EXPECT_TRUE(IsClose(result.expansion.total_mass(), truth.total_mass(), 0.02));
+  EXPECT_TRUE(IsClose(result.expansion.total_mass(), truth.total_mass(), 0.01));
 }
 
 TEST(MgeFit, WrittenModelIsTheRegistryMgeLens) {
