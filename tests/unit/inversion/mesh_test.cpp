@@ -364,11 +364,16 @@ TEST(InversionBorder, IsANoOpForAnIdentityLens) {
   const BorderRelocator border(p, x.data(), y.data());
   border.relocate(x.data(), y.data(), static_cast<int>(x.size()));
   int moved = 0;
-  for (std::size_t k = 0; k < x.size(); ++k)
-    moved += std::hypot(x[k] - p.sub_pixel_x()[k], y[k] - p.sub_pixel_y()[k]) > 1e-12;
+  double largest_shift = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double shift = std::hypot(x[k] - p.sub_pixel_x()[k], y[k] - p.sub_pixel_y()[k]);
+    moved += shift > 1e-12;
+    largest_shift = sublens::testing::worst_of(largest_shift, shift);
+  }
   // Only corner sub-pixels of edge pixels that stick out beyond the outermost border
-  // sub-pixels may move, and only slightly.
+  // sub-pixels may move, and only slightly: by less than a sub-pixel (0.05" here).
   EXPECT_LT(moved, static_cast<int>(p.edge_pixels().size()) * 4);
+  EXPECT_LT(largest_shift, spec.scale / spec.settings.sub_grid);
 }
 
 }  // namespace
