@@ -78,12 +78,18 @@ TMP = $(@D)/.tmp.$(@F)
 COMMON = --seed $(SEED) --threads $(THREADS) -q
 
 GRID_CELLS := $(shell seq 0 $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE) - 1 )))
-GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(GRID_OPTIONS)
+# The widths of the macro model's priors in the grid and the refine, passed from the smooth
+# fit's posterior: sigma = max(3 sd, PyAutoFit's width modifier of each parameter), as the
+# paper's software initialised its subhalo stage (notes/pyautolens.md §7). Empty: the smooth
+# fit's own pipeline floors, which leave the slopes, the break radius and the source's core at
+# 3 sd (p1/m5e9 eBPL + pixelised: 0.018 for the inner slope against the paper's 0.2).
+GRID_PRIOR_PASSING ?= experiments/subhalo-prior-passing.json
+GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(if $(GRID_PRIOR_PASSING),--prior-passing $(GRID_PRIOR_PASSING)) $(GRID_OPTIONS)
 # Options added for the grids of pixelised fits alone (e.g. the full profile's surrogate
 # likelihood); $(call grid_options,SOURCE) and $(call grid_stamps,SOURCE) are a grid's.
 GRID_PIXELISED_OPTIONS ?=
 grid_options = $(GRID_ALL_OPTIONS)$(if $(filter pixelised,$(1)), $(GRID_PIXELISED_OPTIONS))
-grid_stamps = $(STAMP_GRID)$(if $(filter pixelised,$(1)), $(STAMP_GRID_PIXELISED))
+grid_stamps = $(STAMP_GRID) $(GRID_PRIOR_PASSING)$(if $(filter pixelised,$(1)), $(STAMP_GRID_PIXELISED))
 # Options of the collect step alone (the baseline's repolish): a change re-collects the grids,
 # it does not rerun their cells. GRID_PIXELISED_COLLECT_OPTIONS are added for the collects of
 # pixelised fits alone (the full profile's second start per cell).

@@ -18,6 +18,11 @@ PIPELINES := tests/reference/dag/pipelines
 FIT_OPTIONS :=
 GRID_CELLS_PER_SIDE := 3
 GRID_OPTIONS := --half-extent 1.0 --live-points 10 --baseline-live-points 15 --dlogz 2 --sampler-method slice
+# The smooth fits' own (narrow) prior floors: with the paper's widths (experiments/
+# subhalo-prior-passing.json) cells of 10 live points end far below the 15-point baseline
+# (max Delta L -223 on p1/m5e9 eBPL), and the tiny run would refine nothing. The option itself
+# is tested by tests/e2e/grid_search.sh.
+GRID_PRIOR_PASSING :=
 REFINE_OPTIONS := --live-points 10 --dlogz 2 --sampler-method slice
 RUN_PROJECTIONS := p1
 MAP_PROJECTIONS := p1

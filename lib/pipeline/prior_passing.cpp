@@ -15,23 +15,49 @@ using core::glob_match_any;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
-double PriorPassingSettings::floor_for(const std::string& name) const {
+double PriorPassingSettings::floor_for(const std::string& name, double mean) const {
   for (const auto& [pattern, floor] : floors) {
-    if (core::glob_match(pattern, name)) return floor;
+    if (core::glob_match(pattern, name)) return floor.for_mean(mean);
   }
   return default_floor;
 }
 
 PriorPassingSettings PriorPassingSettings::from_json(const io::JsonNode& node) {
   PriorPassingSettings settings;
-  node.reject_unknown_keys({"sigma_multiple", "floors", "default_floor"});
+  node.reject_unknown_keys({"schema", "version", "description", "sigma_multiple", "floors", "default_floor"});
   settings.sigma_multiple = node.number_or("sigma_multiple", settings.sigma_multiple);
   settings.default_floor = node.number_or("default_floor", settings.default_floor);
+  if (!(settings.sigma_multiple > 0)) {
+    throw core::DataError(node.at("sigma_multiple").where(), "must be positive",
+                          core::to_string_exact(settings.sigma_multiple), "> 0");
+  }
   if (node.has("floors")) {
     const io::JsonNode floors = node.at("floors");
-    for (const auto& key : floors.keys()) settings.floors.emplace_back(key, floors.at(key).number());
+    for (const auto& key : floors.keys()) {
+      const io::JsonNode entry = floors.at(key);
+      PriorFloor floor;
+      if (entry.is_object()) {
+        entry.reject_unknown_keys({"relative"});
+        floor.value = entry.at("relative").number();
+        floor.relative = true;
+      } else {
+        floor.value = entry.number();
+      }
+      if (!(floor.value >= 0) || !std::isfinite(floor.value)) {
+        throw core::DataError(entry.where(), "a floor must be finite and non-negative",
+                              core::to_string_exact(floor.value), ">= 0 (absolute) or {\"relative\": r >= 0}");
+      }
+      settings.floors.emplace_back(key, floor);
+    }
   }
   return settings;
+}
+
+PriorPassingSettings read_prior_passing_file(const std::string& path, io::Json* as_written) {
+  const auto document = io::read_json(path);
+  io::require_schema(document, "sublens/prior-passing", 1);
+  if (as_written) *as_written = document.root;
+  return PriorPassingSettings::from_json(io::JsonNode(document));
 }
 
 std::pair<double, double> prior_limits(const io::Json& prior) {
@@ -141,7 +167,7 @@ io::Json pass_priors(const io::Json& model, const std::map<std::string, Posterio
       fixed_now[name] = found->second.max_likelihood;
       return;
     }
-    value = passed_prior(value, found->second, settings.floor_for(name), settings.sigma_multiple);
+    value = passed_prior(value, found->second, settings.floor_for(name, found->second.median), settings.sigma_multiple);
   };
   if (out.contains("mass")) rewrite_group(out["mass"], "mass", rewrite_value);
   if (out.contains("source")) rewrite_group(out["source"], "source", rewrite_value);

@@ -6,6 +6,7 @@
 // the width of its 68% interval.
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -20,14 +21,30 @@ struct PosteriorEstimate {
   double max_likelihood = 0;
 };
 
+// A floor on the passed sigma: absolute, or relative to |the previous median| (PyAutoFit's
+// width_modifier types Absolute and Relative; e.g. its Einstein radius is relative 0.25).
+struct PriorFloor {
+  PriorFloor() = default;
+  PriorFloor(double floor_value, bool is_relative = false) : value(floor_value), relative(is_relative) {}
+  double value = 0;
+  bool relative = false;
+  double for_mean(double mean) const { return relative ? value * std::abs(mean) : value; }
+};
+
 struct PriorPassingSettings {
   double sigma_multiple = 3.0;
-  // Floors by glob over parameter names, first match wins ("*centre*" 0.05 etc.).
-  std::vector<std::pair<std::string, double>> floors;
+  // Floors by glob over parameter names, first match wins: a number is absolute ("*centre*"
+  // 0.05), {"relative": r} relative to the previous median.
+  std::vector<std::pair<std::string, PriorFloor>> floors;
   double default_floor = 0.0;
-  double floor_for(const std::string& name) const;
+  // The floor for parameter `name` whose previous median is `mean`.
+  double floor_for(const std::string& name, double mean) const;
   static PriorPassingSettings from_json(const io::JsonNode& node);
 };
+
+// A "sublens/prior-passing" version 1 file: {"sigma_multiple", "floors", "default_floor"}
+// (grid-search --prior-passing); InputError or DataError naming the file and key.
+PriorPassingSettings read_prior_passing_file(const std::string& path, io::Json* as_written = nullptr);
 
 // The [lower, upper] limits an original prior implies (uniform, log_uniform, gaussian's
 // "limits"); infinite where it has none.

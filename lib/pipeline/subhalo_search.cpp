@@ -83,9 +83,14 @@ GridBase grid_base(const io::JsonNode& smooth, const io::JsonNode* first_subhalo
   check_smooth(smooth, dataset);
   settings.grid.validate(image_half_size(dataset), core::Location{"", "grid (--cells-per-side, --half-extent)"});
   GridBase base;
-  const PriorPassingSettings passing = passing_of(smooth);
+  const bool own_passing = !settings.prior_passing.is_null();
+  const PriorPassingSettings passing =
+      own_passing ? PriorPassingSettings::from_json(io::JsonNode(settings.prior_passing, "--prior-passing"))
+                  : passing_of(smooth);
   base.smooth_file = smooth.file();
-  base.prior_passing = smooth.has("prior_passing") ? smooth.at("prior_passing").raw() : io::Json::object();
+  base.prior_passing = own_passing ? settings.prior_passing
+                       : smooth.has("prior_passing") ? smooth.at("prior_passing").raw()
+                                                     : io::Json::object();
   base.likelihood = smooth_likelihood(smooth, settings.likelihood);
   require_fit_mask(dataset, base.likelihood, core::Location{smooth.file(), "likelihood.mask_radius"});
   if (first_subhalo) {
@@ -230,7 +235,7 @@ io::Json subhalo_summary(const io::Json& result, const std::string& name) {
 // the grid would put one grid's maxima under another's bounds without a word.
 void require_cell_of_this_grid(const io::Json& cell, const std::string& cell_path, const GridSpec& grid, int k,
                                const std::string& subhalo_name, const std::string& smooth_file,
-                               const std::string& smooth_sha256) {
+                               const std::string& smooth_sha256, const io::Json* expected_model = nullptr) {
   const CellBounds b = cell_bounds(grid, k);
   for (const auto& component : cell["model"]["mass"]) {
     if (component.value("name", std::string()) != subhalo_name || !component.contains("centre")) continue;
@@ -251,6 +256,12 @@ void require_cell_of_this_grid(const io::Json& cell, const std::string& cell_pat
                             "] (the same --cells-per-side and --half-extent as the cells were run with)");
       }
     }
+  }
+  if (expected_model && cell["model"] != *expected_model) {
+    throw DataError(core::Location{cell_path, "model"}, "the cell's model is not this grid's",
+                    "other priors (another smooth result, --prior-passing or grid option)",
+                    "the macro model and cell box this grid gives cell " + std::to_string(k) +
+                        " (run the cells again with this grid's settings)");
   }
   if (smooth_sha256.empty() || !cell.contains("provenance") || !cell["provenance"].contains("inputs")) return;
   for (const auto& input : cell["provenance"]["inputs"]) {
@@ -275,6 +286,11 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   };
   const std::string baseline_path = (fs::path(directory) / "baseline.json").string();
   const io::Json baseline = read_result(baseline_path);
+  if (baseline["model"] != base.model) {
+    throw DataError(core::Location{baseline_path, "model"}, "the baseline's model is not this grid's macro model",
+                    "other priors (another smooth result, --prior-passing or grid option)",
+                    "the macro model this grid passes from its smooth result (run --baseline again)");
+  }
   const double search_base_logl = baseline["max_log_likelihood"].get<double>();
   // Optimised searches (cell_search "optimise") have no evidence: Delta ln Z is then null.
   const auto evidence_of = [](const io::Json& result) {
@@ -290,7 +306,9 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
   for (int k = 0; k < grid.cell_count(); ++k) {
     const std::string cell_path = (fs::path(directory) / "cells" / (std::to_string(k) + ".json")).string();
     cell_results.push_back(read_result(cell_path));
-    require_cell_of_this_grid(cell_results.back(), cell_path, grid, k, name, base.smooth_file, smooth_sha256);
+    const io::Json expected_model = with_extra_mass(base.model, subhalo_profile_for_cell(grid, cell_bounds(grid, k), name));
+    require_cell_of_this_grid(cell_results.back(), cell_path, grid, k, name, base.smooth_file, smooth_sha256,
+                              &expected_model);
     recorded.add_input(cell_path, io::sha256_of_file(cell_path));
   }
 

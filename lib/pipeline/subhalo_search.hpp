@@ -85,6 +85,11 @@ struct SubhaloSearchSettings {
   // "delaunay"}: the cells and baseline on the continuous Delaunay likelihood of the smooth
   // fit's mesh instead of its nearest-cell one); empty: the smooth fit's source as it was.
   io::Json source_overrides = io::Json::object();
+  // Non-null: the prior passing from the smooth fit's posterior to the grid's (and so the
+  // refine's) macro model, instead of the smooth fit's own settings (a "sublens/prior-passing"
+  // document, grid-search --prior-passing): PyAutoFit's width modifiers for every parameter
+  // of the subhalo stage, where the smooth chains' pipelines give floors only for some.
+  io::Json prior_passing;
 };
 
 // What a grid search adds its subhalo to, checked against the dataset and the grid.
@@ -93,7 +98,7 @@ struct GridBase {
   model::LikelihoodSettings likelihood;  // the smooth result's, with the overrides
   std::string subhalo_name;              // the grid's subhalo: "subhalo", "subhalo_2", ...
   std::string smooth_file;
-  io::Json prior_passing;                // the smooth result's prior-passing settings as written
+  io::Json prior_passing;                // the prior-passing settings used, as written
   io::Json first_subhalo;                // null, or where the earlier subhalo came from
   // A pixelised smooth fit's adapt image (the brightness mesh and adaptive regularisation of
   // every cell are rebuilt from it, as the last smooth search's); none for parametric sources.

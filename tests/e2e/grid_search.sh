@@ -52,6 +52,32 @@ for a in "${grid_args[@]}"; do [[ $a == -q ]] || loud_args+=("$a"); done
 grep -q "resuming from resumed/cells/5.checkpoint" resumed.err || { cat resumed.err; fail "the cell did not resume"; }
 "$bin/compare" resumed/cells/5.json grid/cells/5.json > resumed.txt 2>&1 ||
   { cat resumed.txt; fail "the resumed cell differs from the uninterrupted one"; }
+# --prior-passing sets the floors of the macro priors passed from the smooth fit (here a
+# relative 0.25 on the Einstein radius, 0.25 x 1.01 against the smooth pipeline's 0.03);
+# cells made under other priors are refused at the collect, naming the cell.
+cat > pp.json <<'JSON'
+{"schema": "sublens/prior-passing", "version": 1, "sigma_multiple": 3,
+ "floors": {"*.e1": 0.2, "*.e2": 0.2, "lens.einstein_radius": {"relative": 0.25}}}
+JSON
+mkdir -p wide
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --prior-passing pp.json --baseline -o wide ||
+  fail "grid-search --prior-passing --baseline"
+"$py" - <<'PY' || fail "--prior-passing did not set the macro priors"
+import json
+wide = json.load(open("wide/baseline.json"))["model"]["mass"][0]
+narrow = json.load(open("grid/baseline.json"))["model"]["mass"][0]
+smooth = json.load(open("fit/smooth.json"))["posterior"]
+median = smooth["lens.einstein_radius"]["median"]
+assert abs(wide["einstein_radius"]["gaussian"][1] - 0.25 * median) < 1e-12, wide["einstein_radius"]
+assert narrow["einstein_radius"]["gaussian"][1] < 0.1, narrow["einstein_radius"]
+assert wide["e1"]["gaussian"][1] == 0.2 and wide["e1"]["limits"] == narrow["e1"]["limits"], wide["e1"]
+PY
+cp grid/cells/*.json wide/cells/ 2>/dev/null || { mkdir -p wide/cells && cp grid/cells/*.json wide/cells/; }
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --prior-passing pp.json --collect -o wide 2> wide.err &&
+  fail "cells of other macro priors were collected"
+grep -qF "wide/cells/0.json[model]: the cell's model is not this grid's" wide.err ||
+  fail "unclear refusal of cells with other priors: $(cat wide.err)"
+[[ -e wide/grid.json ]] && fail "a refused collect wrote grid.json"
 # The mesh noise re-seeds a pixelised source's KMeans mesh: a parametric grid is refused with one
 # line naming the baseline's source, and nothing is written (the pixelised case:
 # grid_mesh_noise.sh).

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "imaging/dataset.hpp"
 #include "io/atomic_output.hpp"
+#include "pipeline/prior_passing.hpp"
 #include "pipeline/subhalo_search.hpp"
 
 int main(int argc, char** argv) {
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
   app.add_option("--surrogate-interpolation", surrogate_interpolation, "with --cell-search optimise and a pixelised source: screen and polish the baseline and each cell on this interpolation of the mesh (delaunay: continuous in the mass parameters), then polish the best point on the grid's own likelihood")->check(CLI::IsMember({"nearest_cell", "delaunay"}));
   app.add_option("--surrogate-polish-calls", settings.surrogate_polish_calls, "with --surrogate-interpolation: calls of that last polish (0: --polish-calls)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--checkpoint-seconds", options.checkpoint_seconds, "seconds between the sampler's checkpoints (a killed run resumes from the last)")->check(CLI::PositiveNumber)->capture_default_str();
+  std::string prior_passing_path;
+  app.add_option("--prior-passing", prior_passing_path, "a sublens/prior-passing JSON: the floors of the priors passed from the smooth fit's posterior to the macro model (default: the smooth fit's own)");
   app.add_option("--with-subhalo", with_subhalo, "refine.json of a first subhalo to keep in the model (second-subhalo search)");
   return tool.run([&] {
     options.seed = tool.common().seed;
@@ -86,6 +89,10 @@ int main(int argc, char** argv) {
       io::require_schema(*refine_document, pipeline::kRefineSchema, 1);
       tool.record_input(with_subhalo, with_subhalo);
       refine.emplace(*refine_document);
+    }
+    if (!prior_passing_path.empty()) {
+      pipeline::read_prior_passing_file(prior_passing_path, &settings.prior_passing);
+      tool.record_input(prior_passing_path, prior_passing_path);
     }
     if (!source_interpolation.empty()) settings.source_overrides["interpolation"] = source_interpolation;
     if (!surrogate_interpolation.empty()) {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.hpp"
+#include "io/json.hpp"
+
 namespace sublens::pipeline {
 namespace {
 
@@ -40,6 +43,39 @@ TEST(PriorPassing, RewritesMatchingNamesFixesAndKeepsFresh) {
   EXPECT_DOUBLE_EQ(out["mass"][0]["einstein_radius"]["gaussian"][0].get<double>(), 0.9);
   EXPECT_TRUE(out["mass"][0]["slope"].contains("uniform"));                          // fresh
   EXPECT_DOUBLE_EQ(out["mass"][1]["gamma1"]["fixed"].get<double>(), 0.052);         // fixed at max L
+}
+
+TEST(PriorPassing, RelativeFloorsScaleWithThePreviousMedianAndBadFloorsNameTheKey) {
+  // PyAutoFit's width modifiers: the Einstein radius relative 0.25, the slopes absolute 0.2.
+  const io::JsonDocument document = io::parse_json(R"({"schema": "sublens/prior-passing", "version": 1,
+      "sigma_multiple": 3, "floors": {"*.einstein_radius": {"relative": 0.25}, "*slope": 0.2}})", "pp.json");
+  const PriorPassingSettings settings = PriorPassingSettings::from_json(io::JsonNode(document));
+  EXPECT_DOUBLE_EQ(settings.floor_for("lens.einstein_radius", 0.88), 0.22);
+  EXPECT_DOUBLE_EQ(settings.floor_for("lens.einstein_radius", -0.88), 0.22);  // |median|
+  EXPECT_DOUBLE_EQ(settings.floor_for("lens.inner_slope", 0.3), 0.2);
+  EXPECT_DOUBLE_EQ(settings.floor_for("shear.gamma1", 0.3), 0.0);  // default_floor
+  const io::Json model = io::Json::parse(R"({"mass": [{"type": "broken_power_law", "name": "lens",
+      "einstein_radius": {"uniform": [0.5, 2]}, "inner_slope": {"uniform": [0, 0.5]}}]})");
+  const std::map<std::string, PosteriorEstimate> previous = {{"lens.einstein_radius", {0.88, 0.001, 0.88}},
+                                                             {"lens.inner_slope", {0.31, 0.004, 0.3}}};
+  const io::Json out = pass_priors(model, previous, settings);
+  EXPECT_DOUBLE_EQ(out["mass"][0]["einstein_radius"]["gaussian"][1].get<double>(), 0.22);
+  EXPECT_DOUBLE_EQ(out["mass"][0]["inner_slope"]["gaussian"][1].get<double>(), 0.2);
+  auto message = [](const std::string& text) -> std::string {
+    try {
+      PriorPassingSettings::from_json(io::JsonNode(io::parse_json(text, "pp.json")));
+    } catch (const core::DataError& error) {
+      return error.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(message(R"({"floors": {"*slope": -0.2}})").find("pp.json[floors.*slope]: a floor must be finite"),
+            std::string::npos)
+      << message(R"({"floors": {"*slope": -0.2}})");
+  EXPECT_NE(message(R"({"floors": {"*slope": {"absolute": 0.2}}})").find("pp.json[floors.*slope.absolute]: unknown key"),
+            std::string::npos)
+      << message(R"({"floors": {"*slope": {"absolute": 0.2}}})");
+  EXPECT_NE(message(R"({"sigma_multiple": 0})").find("pp.json[sigma_multiple]: must be positive"), std::string::npos);
 }
 
 TEST(PriorPassing, RecentredPriorsMoveGaussianMeansToThePointAndKeepWidthsAndLimits) {
