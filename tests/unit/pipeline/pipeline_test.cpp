@@ -1,5 +1,7 @@
 #include "pipeline/pipeline.hpp"
 
+#include <algorithm>
+
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -24,6 +26,10 @@ TEST(Pipeline, ReadsTheShippedParametricPipelines) {
     EXPECT_EQ(pipeline.searches[1].sampling.slices_per_dimension, 1.0);
     EXPECT_EQ(pipeline.searches[1].priors_from, "source_parametric");
     EXPECT_EQ(pipeline.likelihood["mask_radius"].get<double>(), 3.0);
+    // The paper's mass pipeline (section 3.2): the shear keeps its broad uniform prior, not one
+    // passed from the SIE fit.
+    const auto& fresh = pipeline.searches[1].fresh;
+    EXPECT_NE(std::find(fresh.begin(), fresh.end(), "shear.*"), fresh.end()) << name;
   }
 }
 
