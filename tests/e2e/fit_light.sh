@@ -75,11 +75,5 @@ set +e; "$SUBLENS_BIN/fit-light" light.fits --components 0 -o c.json 2> err.log;
 # The stellar mass model is a lens the suite reads: lens-eval's kappa is the two true cored
 # Sersics' (the fit's residuals are below 1e-3; 1% allowed).
 printf '0 0\n0.5 0.3\n' | "$SUBLENS_BIN/lens-eval" --model light.json -o lens.txt
-"$PY" - <<'PYEOF'
-truth = [float(v) for v in open('kappa-truth.txt')]
-rows = [list(map(float, line.split())) for line in open('lens.txt') if not line.startswith('#')]
-assert len(rows) == 2, rows
-for (x, y, ax, ay, kappa), want in zip(rows, truth):
-    assert abs(kappa / want - 1) < 0.01, (x, y, kappa, want)
-PYEOF
+"$PY" "$SUBLENS_ROOT/tests/e2e/helpers/kappa_matches.py" lens.txt kappa-truth.txt 0.01
 echo "fit_light e2e: all checks passed"

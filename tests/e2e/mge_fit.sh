@@ -73,13 +73,7 @@ PYEOF
 # The model is directly a lens: lens-eval's kappa is the reference galaxy's stars' within the
 # fit's 5%.
 printf '0 0\n0.5 0.3\n' | "$SUBLENS_BIN/lens-eval" --model stars.json -o lens.txt
-"$PY" - <<'PYEOF'
-truth = [float(v) for v in open('kappa-truth.txt')]
-rows = [list(map(float, line.split())) for line in open('lens.txt') if not line.startswith('#')]
-assert len(rows) == 2, rows
-for (x, y, ax, ay, kappa), want in zip(rows, truth):
-    assert abs(kappa / want - 1) < 0.05, (x, y, kappa, want)
-PYEOF
+"$PY" "$SUBLENS_ROOT/tests/e2e/helpers/kappa_matches.py" lens.txt kappa-truth.txt 0.05
 
 # Bad input: a clear message, the documented exit code, no output.
 expect_fail() {  # code, output, args...
