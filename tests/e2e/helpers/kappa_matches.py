@@ -10,4 +10,4 @@ if len(rows) != len(truth):
     sys.exit(f"{lens}: {len(rows)} points; expected {len(truth)}")
 for (x, y, ax, ay, kappa), want in zip(rows, truth):
     if not abs(kappa / want - 1) < rtol:
-        sys.exit(f"{lens}: kappa {kappa} at ({x}, {y}); expected {want} within {rtol:.0%}")
+        sys.exit(f"{lens}: kappa {kappa} at ({x}, {y}); expected {want} within a relative {rtol}")
