@@ -507,10 +507,29 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
   if (surrogate) {
     std::int64_t real_calls = 1;
     const double at_surrogate_best = log_likelihood_or_rejected(evaluator, best);
+    // The last polish starts from the better, on the search's own likelihood, of the
+    // surrogate's best and the search's starts: where the surrogate's optimum lies far from
+    // the own likelihood's (wide macro priors let it travel: p1/m5e9 eBPL + pixelised, the
+    // surrogate's best 37125.3 on the nearest-cell likelihood against the smooth fit's own
+    // maximum 37194.7), the result is then never below its start.
+    std::vector<double> polish_start = best;
+    double polish_start_log_likelihood = at_surrogate_best;
+    std::string polish_from = "surrogate";
+    io::Json at_starts = io::Json::array();
+    for (std::size_t s = 0; s < starts.size(); ++s) {
+      const double value = log_likelihood_or_rejected(evaluator, starts[s]);
+      ++real_calls;
+      at_starts.push_back(std::isfinite(value) ? io::Json(value) : io::Json());
+      if (std::isfinite(value) && !(value <= polish_start_log_likelihood)) {
+        polish_start = starts[s];
+        polish_start_log_likelihood = value;
+        polish_from = "start " + std::to_string(s);
+      }
+    }
     Polished polished;
     polished.log_likelihood = -std::numeric_limits<double>::infinity();
     if (sampling.surrogate_polish_calls > 0) {
-      polished = polish_maximum(evaluator, best, step, sampling.surrogate_polish_calls, sampling.polish_method);
+      polished = polish_maximum(evaluator, polish_start, step, sampling.surrogate_polish_calls, sampling.polish_method);
       real_calls += polished.calls;
     }
     surrogate_json = {{"source", sampling.surrogate_source},
@@ -518,10 +537,13 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
                       {"max_likelihood", named(names, best)},
                       {"calls", calls},
                       {"log_likelihood_at_its_maximum", std::isfinite(at_surrogate_best) ? io::Json(at_surrogate_best) : io::Json()},
+                      {"log_likelihood_at_starts", at_starts},
+                      {"polish_from", polish_from},
                       {"polish_calls", polished.calls},
                       {"polish_converged", polished.converged}};
     calls += real_calls;
-    best_log_likelihood = at_surrogate_best;
+    best_log_likelihood = polish_start_log_likelihood;
+    best = polish_start;
     if (std::isfinite(polished.log_likelihood) && polished.log_likelihood > best_log_likelihood) {
       best_log_likelihood = polished.log_likelihood;
       best = polished.theta;

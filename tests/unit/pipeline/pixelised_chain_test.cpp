@@ -266,12 +266,18 @@ TEST(PixelisedChain, SurrogateOptimisationReportsTheSearchsOwnLikelihood) {
   EXPECT_NEAR(nearest_at_surrogate, surrogate["log_likelihood_at_its_maximum"].get<double>(), 1e-9);
   const double nearest_at_result = log_likelihoods_at("check", model, {result["max_likelihood"]}, likelihood, dataset)[0];
   EXPECT_NEAR(nearest_at_result, result["max_log_likelihood"].get<double>(), 1e-9);
-  // The last polish only climbs, and the two interpolations differ (a surrogate, not a copy).
+  // The last polish starts from the better, on the nearest-cell likelihood, of the surrogate's
+  // best and the start, and only climbs: the result is never below either.
+  const double nearest_at_start = log_likelihoods_at("check", model, {sampling.starts[0]}, likelihood, dataset)[0];
+  EXPECT_NEAR(surrogate["log_likelihood_at_starts"][0].get<double>(), nearest_at_start, 1e-9);
+  EXPECT_EQ(surrogate["polish_from"], nearest_at_start > nearest_at_surrogate ? "start 0" : "surrogate");
   EXPECT_GE(result["max_log_likelihood"].get<double>(), nearest_at_surrogate);
+  EXPECT_GE(result["max_log_likelihood"].get<double>(), nearest_at_start);
+  // The two interpolations differ (a surrogate, not a copy).
   EXPECT_GT(std::abs(delaunay_at_best - nearest_at_surrogate), 1e-6);
   EXPECT_LE(surrogate["polish_calls"].get<int>(), 60);
   EXPECT_EQ(result["calls"].get<std::int64_t>(),
-            surrogate["calls"].get<std::int64_t>() + 1 + surrogate["polish_calls"].get<std::int64_t>());
+            surrogate["calls"].get<std::int64_t>() + 2 + surrogate["polish_calls"].get<std::int64_t>());
   // The truth near the optimum on this coarse 40 x 40 mock.
   EXPECT_NEAR(result["max_likelihood"]["lens.einstein_radius"].get<double>(), kEinsteinRadius, 0.02);
 
