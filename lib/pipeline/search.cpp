@@ -510,8 +510,9 @@ io::Json optimise_search(const std::string& name, const SearchEvaluator& evaluat
     // The last polish starts from the better, on the search's own likelihood, of the
     // surrogate's best and the search's starts: where the surrogate's optimum lies far from
     // the own likelihood's (wide macro priors let it travel: p1/m5e9 eBPL + pixelised, the
-    // surrogate's best 37125.3 on the nearest-cell likelihood against the smooth fit's own
-    // maximum 37194.7), the result is then never below its start.
+    // surrogate's best 37125.3 on the nearest-cell likelihood against its start's 37136.7,
+    // polished 37162.3 from the first and 37200.8 from the second), the result is then never
+    // below its start.
     std::vector<double> polish_start = best;
     double polish_start_log_likelihood = at_surrogate_best;
     std::string polish_from = "surrogate";
