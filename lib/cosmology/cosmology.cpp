@@ -184,12 +184,19 @@ double Cosmology::sigma_crit_msun_per_arcsec2(double z_lens, double z_source) co
   return sigma_crit_msun_per_kpc2(z_lens, z_source) * kpc * kpc;
 }
 
-bool is_known_cosmology_name(const std::string& name) { return name == "planck15" || name == "flat-67.7-0.307"; }
+namespace {
+constexpr const char* kKnownNames = "'planck15' or 'flat-67.7-0.307'";
+bool is_known(const std::string& name) { return name == "planck15" || name == "flat-67.7-0.307"; }
+}  // namespace
 
 Cosmology cosmology_by_name(const std::string& name) {
   if (name == "planck15") return Cosmology::planck15();
   if (name == "flat-67.7-0.307") return Cosmology::flat(67.7, 0.307);
-  throw core::InputError(core::Location{"cosmology", ""}, "unknown name", "'" + name + "'", kKnownCosmologyNames);
+  throw core::InputError(core::Location{"cosmology", ""}, "unknown name", "'" + name + "'", kKnownNames);
+}
+
+void require_known_cosmology_name(const std::string& name, const core::Location& where) {
+  if (!is_known(name)) throw core::DataError(where, "unknown cosmology", "'" + name + "'", kKnownNames);
 }
 
 }  // namespace sublens::cosmology

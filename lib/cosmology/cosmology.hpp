@@ -8,6 +8,8 @@
 #include <memory>
 #include <string>
 
+#include "core/error.hpp"
+
 namespace sublens::cosmology {
 
 class Cosmology {
@@ -34,9 +36,9 @@ class Cosmology {
 
 // "planck15" or "flat-67.7-0.307"; InputError naming the value otherwise.
 Cosmology cosmology_by_name(const std::string& name);
-// The names cosmology_by_name knows, for checking a model file's "cosmology" where it is read.
-bool is_known_cosmology_name(const std::string& name);
-inline constexpr const char* kKnownCosmologyNames = "'planck15' or 'flat-67.7-0.307'";
+// A model file's "cosmology" checked where it is read: DataError at `where` (its file and key)
+// unless cosmology_by_name knows the name.
+void require_known_cosmology_name(const std::string& name, const core::Location& where);
 
 // Ludlow et al. 2016 concentration c200c as colossus 'ludlow16' with its 'planck15'
 // cosmology, for a mass in Msun/h (colossus units).

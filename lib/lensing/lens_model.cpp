@@ -180,10 +180,7 @@ LensModel LensModel::from_json(const io::JsonNode& root, SourcePolicy policy) {
                     "z_source > z_lens = " + core::to_string_exact(model.context_.z_lens));
   }
   model.context_.cosmology = root.string_or("cosmology", "planck15");
-  if (root.has("cosmology") && !cosmology::is_known_cosmology_name(model.context_.cosmology)) {
-    throw DataError(root.at("cosmology").where(), "unknown cosmology", "'" + model.context_.cosmology + "'",
-                    cosmology::kKnownCosmologyNames);
-  }
+  if (root.has("cosmology")) cosmology::require_known_cosmology_name(model.context_.cosmology, root.at("cosmology").where());
 
   const io::JsonNode mass = root.at("mass");
   if (!mass.is_array()) {

@@ -217,10 +217,7 @@ ModelParameterisation ModelParameterisation::from_json(const io::JsonNode& model
     }
   }
   out.cosmology_ = model.string_or("cosmology", "planck15");
-  if (model.has("cosmology") && !cosmology::is_known_cosmology_name(out.cosmology_)) {
-    throw DataError(model.at("cosmology").where(), "unknown cosmology", "'" + out.cosmology_ + "'",
-                    cosmology::kKnownCosmologyNames);
-  }
+  if (model.has("cosmology")) cosmology::require_known_cosmology_name(out.cosmology_, model.at("cosmology").where());
   model.reject_unknown_keys({"schema", "version", "redshifts", "cosmology", "mass", "source",
                              "provenance", "description"});
   if (model.has("mass")) out.mass_ = ProfileGroupParameterisation(model.at("mass"), "mass", out.free_);
