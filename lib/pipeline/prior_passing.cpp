@@ -53,11 +53,11 @@ PriorPassingSettings PriorPassingSettings::from_json(const io::JsonNode& node) {
   return settings;
 }
 
-PriorPassingSettings read_prior_passing_file(const std::string& path, io::Json* as_written) {
+io::Json read_prior_passing_file(const std::string& path) {
   const auto document = io::read_json(path);
   io::require_schema(document, "sublens/prior-passing", 1);
-  if (as_written) *as_written = document.root;
-  return PriorPassingSettings::from_json(io::JsonNode(document));
+  PriorPassingSettings::from_json(io::JsonNode(document));
+  return document.root;
 }
 
 std::pair<double, double> prior_limits(const io::Json& prior) {

@@ -43,8 +43,9 @@ struct PriorPassingSettings {
 };
 
 // A "sublens/prior-passing" version 1 file: {"sigma_multiple", "floors", "default_floor"}
-// (grid-search --prior-passing); InputError or DataError naming the file and key.
-PriorPassingSettings read_prior_passing_file(const std::string& path, io::Json* as_written = nullptr);
+// (grid-search --prior-passing), checked (InputError or DataError naming the file and key) and
+// returned as written, for the grid to pass and record.
+io::Json read_prior_passing_file(const std::string& path);
 
 // The [lower, upper] limits an original prior implies (uniform, log_uniform, gaussian's
 // "limits"); infinite where it has none.

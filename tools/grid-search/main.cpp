@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       refine.emplace(*refine_document);
     }
     if (!prior_passing_path.empty()) {
-      pipeline::read_prior_passing_file(prior_passing_path, &settings.prior_passing);
+      settings.prior_passing = pipeline::read_prior_passing_file(prior_passing_path);
       tool.record_input(prior_passing_path, prior_passing_path);
     }
     if (!source_interpolation.empty()) settings.source_overrides["interpolation"] = source_interpolation;
