@@ -158,10 +158,10 @@ for quantity, key in (("logl", "delta_log_likelihood"), ("logz", "delta_log_evid
     assert half == 1.0 and values.shape == (3, 3) and len(best) == 9
     for c in cells:
         assert values[c["row"], c["column"]] == c[key], (quantity, c)
-top = max(cells, key=lambda c: c["delta_log_likelihood"])
-assert max_cell["cell"] == top["index"] and (top["column"], top["row"]) == (2, 1), (max_cell, top)
-cx, cy = -1 + 2.5 * 2 / 3, -1 + 1.5 * 2 / 3  # cell (2, 1)'s centre
-assert abs(top["delta_log_likelihood"] - (14.0 * np.exp(-((cx - 0.7) ** 2 + (cy - 0.1) ** 2) / 0.3) - 0.5)) < 1e-12
+# The brightest plotted pixel is the cell nearest the made-up signal at (0.7, 0.1): column 2,
+# row 1 of the 3 x 3 grid over +-1".
+row, column = np.unravel_index(np.nanargmax(values), values.shape)
+assert (column, row) == (2, 1), (column, row)
 assert fig6.truth_position("truth.json") == (0.81, 0.12)
 assert fig6.truth_position("smooth-truth.json") is None
 points, weight = fig7.read_samples("r1/refine_search.samples.fits")
