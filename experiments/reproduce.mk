@@ -82,7 +82,7 @@ GRID_CELLS := $(shell seq 0 $$(( $(GRID_CELLS_PER_SIDE) * $(GRID_CELLS_PER_SIDE)
 # fit's posterior: sigma = max(3 sd, PyAutoFit's width modifier of each parameter), as the
 # paper's software initialised its subhalo stage (notes/pyautolens.md §7). Empty: the smooth
 # fit's own pipeline floors, which leave the slopes, the break radius and the source's core at
-# 3 sd (p1/m5e9 eBPL + pixelised: 0.018 for the inner slope against the paper's 0.2).
+# 3 sd (p1/m5e9 eBPL + pixelised: 0.017 for the inner slope against the paper's software's 0.2).
 GRID_PRIOR_PASSING ?= experiments/subhalo-prior-passing.json
 GRID_ALL_OPTIONS = --cells-per-side $(GRID_CELLS_PER_SIDE) $(if $(GRID_PRIOR_PASSING),--prior-passing $(GRID_PRIOR_PASSING)) $(GRID_OPTIONS)
 # Options added for the grids of pixelised fits alone (e.g. the full profile's surrogate
