@@ -21,7 +21,8 @@ constexpr double kTwoPi = 6.283185307179586476925286766559;
 
 LikelihoodSettings LikelihoodSettings::from_json(const io::JsonNode& node, bool allow_extra) {
   LikelihoodSettings settings;
-  if (!allow_extra) node.reject_unknown_keys({"mask_radius", "sub_grid", "blurring_sub_grid"});
+  if (!allow_extra) node.reject_unknown_keys({"mask_radius", "sub_grid", "blurring_sub_grid", "positions"});
+  if (node.has("positions")) settings.positions = PositionsThreshold::from_json(node.at("positions"));
   settings.mask_radius = node.number_or("mask_radius", settings.mask_radius);
   if (node.has("sub_grid")) settings.sub_grid = static_cast<int>(node.at("sub_grid").integer());
   if (node.has("blurring_sub_grid")) {
@@ -45,6 +46,7 @@ io::Json LikelihoodSettings::to_json() const {
   // Written only when not the default, so the settings of every result with a 1x1 ring (and
   // all with sub_grid 1, where the ring's sub-grid makes no difference) read the same.
   if (blurring_sub_grid != 1) json["blurring_sub_grid"] = blurring_sub_grid;
+  if (positions.enabled()) json["positions"] = positions.to_json();
   return json;
 }
 
@@ -80,6 +82,7 @@ ImagingLikelihood::ImagingLikelihood(const imaging::Dataset& dataset, const Like
     ray_radius_max_ = std::max(ray_radius_max_, std::hypot(ray_x_[k], ray_y_[k]));
   }
   linear_cache_ = std::make_unique<LinearMassCache>(ray_x_.data(), ray_y_.data(), ray_x_.size());
+  if (settings.positions.enabled()) positions_ = std::make_unique<PositionsCheck>(settings.positions);
   for (int index : convolver_->mask_pixels()) {
     const double value = dataset.data.data()[index];
     const double sigma = dataset.noise.data()[index];
@@ -181,6 +184,11 @@ double ImagingLikelihood::log_likelihood(const ModelParameterisation& model, con
   context.z_lens = model.z_lens();
   context.z_source = model.z_source();
   context.cosmology = model.cosmology();
+  if (positions_) {
+    profiles::ProfileContext windowed = context;
+    windowed.deflection_window = ray_radius_max_;
+    if (!positions_->passes(windowed, mass)) return -std::numeric_limits<double>::infinity();
+  }
   return log_likelihood(context, mass, source);
 }
 

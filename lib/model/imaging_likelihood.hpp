@@ -23,6 +23,7 @@
 #include "lensing/grid.hpp"
 #include "model/linear_mass_cache.hpp"
 #include "model/parameterisation.hpp"
+#include "model/positions.hpp"
 #include "profiles/profile.hpp"
 
 namespace sublens::model {
@@ -37,9 +38,11 @@ struct LikelihoodSettings {
   // 2x2. Its simulator evaluates the whole padded image on the sub-grid (as simulate does),
   // so a noiseless image is fitted exactly only with 0 here.
   int blurring_sub_grid = 1;
-  // Reads {"mask_radius": .., "sub_grid": .., "blurring_sub_grid": ..} (blurring_sub_grid 0 to
-  // 16); unknown keys are refused unless `allow_extra`. to_json writes blurring_sub_grid only
-  // when it is not the default 1.
+  // The positions threshold (model/positions.hpp); none by default. The subhalo refine sets it.
+  PositionsThreshold positions;
+  // Reads {"mask_radius": .., "sub_grid": .., "blurring_sub_grid": .., "positions": {..}}
+  // (blurring_sub_grid 0 to 16); unknown keys are refused unless `allow_extra`. to_json writes
+  // blurring_sub_grid only when it is not the default 1, and positions only when set.
   static LikelihoodSettings from_json(const io::JsonNode& node, bool allow_extra = true);
   io::Json to_json() const;
 };
@@ -74,6 +77,9 @@ class ImagingLikelihood {
   FitImages images(const profiles::ProfileContext& context, const std::vector<profiles::ProfileSpec>& mass,
                    const std::vector<profiles::ProfileSpec>& source) const;
 
+  // The points the positions threshold rejected (0 without one).
+  long positions_rejections() const { return positions_ ? positions_->rejections() : 0; }
+
   std::size_t pixel_count() const { return data_.size(); }
   std::size_t ray_count() const { return ray_x_.size(); }
   const imaging::Mask& mask() const { return mask_; }
@@ -105,6 +111,7 @@ class ImagingLikelihood {
   std::vector<double> data_, inverse_variance_;
   double log_normalisation_ = 0;  // -1/2 sum ln 2 pi sigma^2
   std::unique_ptr<LinearMassCache> linear_cache_;  // at ray_x_, ray_y_
+  std::unique_ptr<PositionsCheck> positions_;      // when settings.positions is set
 };
 
 }  // namespace sublens::model

@@ -176,6 +176,7 @@ PixelisedLikelihood::PixelisedLikelihood(const imaging::Dataset& dataset, const 
     sub_pixel_radius_max_ = std::max(sub_pixel_radius_max_, std::hypot(problem_->sub_pixel_x()[k], problem_->sub_pixel_y()[k]));
   sub_pixel_cache_ = std::make_unique<LinearMassCache>(problem_->sub_pixel_x().data(), problem_->sub_pixel_y().data(),
                                                        problem_->sub_pixel_x().size());
+  if (settings.positions.enabled()) positions_ = std::make_unique<PositionsCheck>(settings.positions);
 
   if (source_.mesh == PixelisedSourceSpec::Mesh::kMagnification) {
     set_centres(inversion::magnification_grid(*problem_, source_.grid_ny, source_.grid_nx));
@@ -331,6 +332,11 @@ double PixelisedLikelihood::log_likelihood(const ModelParameterisation& model, c
   for (const auto& slot : source_.slots) {
     const double value = slot.theta_offset < 0 ? slot.value : extra[slot.theta_offset];
     if (!(std::isfinite(value) && value >= 0)) return kMinusInfinity;  // coefficients are non-negative
+  }
+  if (positions_) {
+    profiles::ProfileContext windowed = context_of(model);
+    windowed.deflection_window = std::max(sub_pixel_radius_max_, centre_radius_max_);
+    if (!positions_->passes(windowed, mass)) return kMinusInfinity;
   }
   try {
     const double log_evidence = invert(context_of(model), mass, extra).log_evidence;

@@ -128,6 +128,8 @@ class PixelisedLikelihood {
     std::vector<double> first_theta;
   };
   Rejections rejections() const;
+  // The points the positions threshold (LikelihoodSettings::positions) rejected; 0 without one.
+  long positions_rejections() const { return positions_ ? positions_->rejections() : 0; }
 
   // The image-plane source-pixel centres traced on each call (the magnification grid, or the
   // brightness KMeans centres of the adapt image); InputError before a needed adapt image.
@@ -156,6 +158,7 @@ class PixelisedLikelihood {
   // The Psi = 1 deflections of the decomposed model's stars at the sub-pixels and at centres_.
   std::unique_ptr<LinearMassCache> sub_pixel_cache_, centre_cache_;
   double sub_pixel_radius_max_ = 0.0, centre_radius_max_ = 0.0;  // the deflection window [arcsec]
+  std::unique_ptr<PositionsCheck> positions_;  // when the settings have positions
   mutable std::mutex pool_mutex_;
   mutable std::mutex rejections_mutex_;
   mutable Rejections rejections_;

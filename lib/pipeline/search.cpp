@@ -16,6 +16,9 @@
 #include "inversion/pixelisation.hpp"
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
+#include "lensing/image_positions.hpp"
+#include "lensing/lens_model.hpp"
+#include "lensing/tracer.hpp"
 #include "model/pixelised_likelihood.hpp"
 #include "optimize/bobyqa.hpp"
 #include "sampler/random.hpp"
@@ -69,6 +72,7 @@ struct SearchEvaluator {
   std::unique_ptr<model::PixelisedLikelihood> pixelised;
   std::unique_ptr<model::ImagingLikelihood> parametric;
   std::vector<sampler::Prior> priors;
+  bool positions_enabled = false;
 
   double operator()(const std::vector<double>& theta) const {
     return pixelised ? pixelised->log_likelihood(model, theta.data()) : parametric->log_likelihood(model, theta.data());
@@ -83,6 +87,7 @@ std::unique_ptr<SearchEvaluator> make_evaluator(const std::string& name, const i
   auto evaluator = std::unique_ptr<SearchEvaluator>(new SearchEvaluator{
       model::ModelParameterisation::from_json(io::JsonNode(model_json, directory + "/" + name, "model")), model_json,
       nullptr, nullptr, {}});
+  evaluator->positions_enabled = likelihood_settings.positions.enabled();
   const model::ModelParameterisation& model = evaluator->model;
   // A pixelised source (model "source": {"type": "pixelised", ...}) is fitted by the evidence
   // of a source inversion, whose regularisation priors follow the model's free parameters.
@@ -320,6 +325,10 @@ void write_best_fit(const SearchEvaluator& evaluator, const std::vector<double>&
       }
     }
     result["inversion_rejections"] = rejected;
+  }
+  // The points the positions threshold rejected (the refine's; model/positions.hpp).
+  if (evaluator.positions_enabled) {
+    result["positions_rejections"] = pixelised ? pixelised->positions_rejections() : parametric->positions_rejections();
   }
   result["max_likelihood_model"] = best_model;
 
@@ -776,6 +785,80 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   std::error_code ignored;
   fs::remove(settings.checkpoint_path, ignored);
   return result;
+}
+
+PositionsOfFit positions_threshold_of(const std::string& label, const io::Json& model_json, const io::Json& point,
+                                      const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
+                                      const AdaptImage* adapt, const PositionsSettings& settings) {
+  model::LikelihoodSettings unconstrained = likelihood;
+  unconstrained.positions = {};
+  const std::unique_ptr<SearchEvaluator> evaluator = make_evaluator(label, model_json, unconstrained, dataset, "", adapt);
+  const model::ModelParameterisation& model = evaluator->model;
+  const std::vector<double> theta = theta_by_names(evaluator->names(), point, {label, ""});
+  std::vector<profiles::ProfileSpec> mass;
+  std::string reason;
+  if (!model.mass_instance(theta.data(), mass, &reason)) throw core::DataError(core::Location{label, "max_likelihood"}, reason);
+
+  double source_x = 0, source_y = 0;
+  std::string source_point;
+  if (evaluator->pixelised) {
+    const model::PixelisedFit fit = evaluator->pixelised->fit(model, theta.data());
+    const auto& values = fit.inversion.source_values;
+    if (values.empty()) throw core::DataError(core::Location{label, "source"}, "the inversion has no source pixels");
+    const std::size_t brightest =
+        static_cast<std::size_t>(std::max_element(values.begin(), values.end()) - values.begin());
+    source_x = fit.inversion.source_centres.x[brightest];
+    source_y = fit.inversion.source_centres.y[brightest];
+    source_point = "the brightest reconstructed source pixel";
+  } else {
+    std::vector<profiles::ProfileSpec> source;
+    if (!model.source_instance(theta.data(), source) || source.empty() || !source.front().values.count("centre_x")) {
+      throw core::DataError(core::Location{label, "source"}, "the model has no source profile with a centre");
+    }
+    source_x = source.front().values.at("centre_x");
+    source_y = source.front().values.at("centre_y");
+    source_point = "the first source profile's centre";
+  }
+
+  const lensing::LensModel lens(context_of(model), mass, {});
+  const lensing::DeflectionFunction deflections = [&lens](const double* x, const double* y, std::size_t n,
+                                                          double* ax, double* ay) {
+    lensing::deflections(lens, x, y, n, ax, ay);
+  };
+  lensing::ImagePositionSettings solver;
+  solver.half_extent = likelihood.mask_radius;
+  solver.spacing = settings.solver_spacing;
+  std::vector<lensing::ImagePosition> images;
+  for (const auto& image : lensing::image_positions(deflections, source_x, source_y, solver)) {
+    if (std::hypot(image.x, image.y) <= likelihood.mask_radius) images.push_back(image);
+  }
+  if (images.size() < 2) {
+    throw core::DataError(core::Location{label, "source"}, "the source's brightest point is not multiply imaged "
+                          "inside the mask, so it sets no positions threshold",
+                          std::to_string(images.size()) + " image(s) of (" + core::to_string_exact(source_x) + ", " +
+                              core::to_string_exact(source_y) + ")",
+                          "two or more");
+  }
+  PositionsOfFit out;
+  io::Json listed = io::Json::array();
+  for (const auto& image : images) {
+    out.positions.x.push_back(image.x);
+    out.positions.y.push_back(image.y);
+    listed.push_back({{"x", image.x}, {"y", image.y}, {"magnification", image.magnification}});
+  }
+  out.positions.threshold = 1.0;  // any, to measure the fit's own separation
+  const model::PositionsCheck check(out.positions);
+  profiles::ProfileContext context = context_of(model);
+  const double separation = check.max_separation(context, mass);
+  out.positions.threshold = std::max(settings.factor * separation, settings.minimum_threshold);
+  out.record = {{"from", label},
+                {"source_point", {{"x", source_x}, {"y", source_y}, {"what", source_point}}},
+                {"images", listed},
+                {"max_separation_at_fit", separation},
+                {"factor", settings.factor},
+                {"minimum_threshold", settings.minimum_threshold},
+                {"threshold", out.positions.threshold}};
+  return out;
 }
 
 io::Json max_likelihood_by_name(const io::Json& result) {

@@ -130,6 +130,27 @@ io::Json polish_from(const std::string& label, const io::Json& model_json, const
                      const AdaptImage* adapt = nullptr, const std::string& method = "nelder_mead",
                      const io::Json& unit_steps = io::Json());
 
+// The positions threshold a fit sets for later searches (model/positions.hpp; PyAutoLens
+// result.image_plane_multiple_image_positions and positions_threshold_from(factor,
+// minimum_threshold), notes/pyautolens.md §7): the images, under the model at `point` (by
+// name, as polish_from's start), of its source's brightest point (a parametric source's
+// first profile centre; a pixelised source's brightest reconstructed pixel), found by
+// lensing::image_positions inside the fit's mask radius; the threshold is
+// max(factor x their largest traced separation, minimum_threshold). DataError naming `label`
+// when fewer than two images are found (the point is singly imaged: no constraint).
+struct PositionsSettings {
+  double factor = 3.0;
+  double minimum_threshold = 0.2;  // arcsec
+  double solver_spacing = 0.02;    // arcsec: the triangle grid of lensing::image_positions
+};
+struct PositionsOfFit {
+  model::PositionsThreshold positions;
+  io::Json record;  // the source point, the images (x, y, magnification), the threshold and how it was set
+};
+PositionsOfFit positions_threshold_of(const std::string& label, const io::Json& model_json, const io::Json& point,
+                                      const model::LikelihoodSettings& likelihood, const DatasetRef& dataset,
+                                      const AdaptImage* adapt = nullptr, const PositionsSettings& settings = {});
+
 // A result's maximum-likelihood point as name -> value (earlier versions wrote a polished
 // result's as an array in the order of "parameters").
 io::Json max_likelihood_by_name(const io::Json& result);

@@ -713,6 +713,11 @@ std::optional<std::string> refine_cell_input(const io::JsonNode& grid_result, co
   return (fs::path(grid_result.file()).parent_path() / "cells" / (std::to_string(index) + ".json")).string();
 }
 
+std::optional<std::string> refine_baseline_input(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings) {
+  if (settings.refine_positions != "baseline") return std::nullopt;
+  return (fs::path(grid_result.file()).parent_path() / "baseline.json").string();
+}
+
 namespace {
 
 // The refine's start cell's maximum-likelihood point by name (macro model and subhalo): its
@@ -748,10 +753,24 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
                                                       start_cell_point(grid_result, best, settings, dataset))
                                    : grid_result.at("macro_model").raw();
   const io::Json model = with_extra_mass(macro, subhalo_profile_refine(grid, x, y, settings.refine_position_sigma, limit, name));
-  const model::LikelihoodSettings likelihood =
-      model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
+  model::LikelihoodSettings likelihood = model::LikelihoodSettings::from_json(grid_result.at("likelihood"));
   const SearchSampling sampling = search_sampling(settings, settings.refine_live_points);
   const std::optional<AdaptImage> adapt = adapt_image_of_result(grid_result);
+  io::Json positions_record;
+  if (const auto baseline_path = refine_baseline_input(grid_result, settings)) {
+    const io::JsonDocument baseline = io::read_json(*baseline_path);
+    io::require_schema(baseline, kResultSchema, kResultVersion);
+    require_same_dataset(io::JsonNode(baseline), dataset);
+    PositionsSettings positions_settings;
+    positions_settings.minimum_threshold = settings.refine_positions_minimum_threshold;
+    const PositionsOfFit positions =
+        positions_threshold_of(*baseline_path, grid_result.at("macro_model").raw(),
+                               max_likelihood_by_name(baseline.root), likelihood, dataset,
+                               adapt ? &*adapt : nullptr, positions_settings);
+    likelihood.positions = positions.positions;
+    positions_record = positions.record;
+    if (!options.quiet) std::cerr << "refine: positions threshold " << positions.record.dump() << std::endl;
+  }
   RunOptions refine_options = options;
   refine_options.reuse_requires_samples = true;  // Fig. 7 is drawn from the refine's samples
   const io::Json result = run_search("refine_search", model, sampling, likelihood, dataset, refine_options, directory,
@@ -764,6 +783,8 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   out["start"] = {{"x", x}, {"y", y}, {"sigma", settings.refine_position_sigma},
                   {"macro_priors", from_cell ? "centred on the start cell's maximum" : "the smooth fit's"}};
   if (settings.refine_from_cell >= 0) out["start"]["from_cell"] = settings.refine_from_cell;
+  out["positions"] = positions_record.is_null() ? io::Json("none") : positions_record;
+  if (result.contains("positions_rejections")) out["positions"]["rejections"] = result["positions_rejections"];
   out["posterior"] = subhalo_summary(result, name);
   out["log_evidence"] = result["log_evidence"];
   out["max_log_likelihood"] = result["max_log_likelihood"];

@@ -55,6 +55,14 @@ struct SubhaloSearchSettings {
   // >= 0: the refine starts from this cell's best subhalo instead of the grid's maximum (a
   // diagnostic: does the likelihood support a subhalo where the grid's cell found none?).
   int refine_from_cell = -1;
+  // The refine's positions threshold (model/positions.hpp, the paper's software's
+  // SettingsLens positions_threshold): "baseline" sets it from the grid's baseline fit
+  // (baseline.json beside grid.json: the multiple images of its source's brightest point,
+  // threshold max(3 x their traced separation, refine_positions_minimum_threshold)); "none".
+  // Without it 50 live points from the subhalo stage's wide priors fall into a demagnified
+  // solution (Maresca et al. 2021; results/comparison/wide-priors).
+  std::string refine_positions = "baseline";
+  double refine_positions_minimum_threshold = 0.2;  // arcsec (PyAutoLens minimum_threshold)
   // "nested" (the paper's: each cell and the baseline sampled with nested sampling, then
   // polished) or "optimise": no sampler, the polish (polish_method, polish_calls per start)
   // from the smooth fit's maximum-likelihood macro model with the subhalo at the cell's centre
@@ -156,6 +164,10 @@ io::JsonNode refine_start_cell(const io::JsonNode& grid, const SubhaloSearchSett
 // lens when its priors come from the cell (refine_macro_priors "cell") and the collect did
 // not keep the cell's second start; none otherwise. The tool records it as an input.
 std::optional<std::string> refine_cell_input(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
+
+// The baseline result (baseline.json beside the grid) whose fit sets the refine's positions
+// threshold (refine_positions "baseline"); none otherwise. The tool records it as an input.
+std::optional<std::string> refine_baseline_input(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
 
 // The refine stage: the macro model + a subhalo with a Gaussian position prior at the best
 // cell's maximum-likelihood position; with `truth`, whether the true subhalo nearest the

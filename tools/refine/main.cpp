@@ -42,6 +42,14 @@ int main(int argc, char** argv) {
                  "the lens (and parametric source) priors: cell = the smooth fit's passed priors centred on the start "
                  "cell's maximum (the paper's software: priors from the grid result), smooth = as passed from the smooth fit")
       ->check(CLI::IsMember({"cell", "smooth"}))->capture_default_str();
+  app.add_option("--positions", settings.refine_positions,
+                 "the positions threshold (the paper's software's): baseline = every lens model tried must trace the "
+                 "multiple images of the grid baseline's brightest source point (baseline.json beside GRID) to within "
+                 "the threshold, else it is rejected; none = no threshold")
+      ->check(CLI::IsMember({"baseline", "none"}))->capture_default_str();
+  app.add_option("--positions-threshold-floor", settings.refine_positions_minimum_threshold,
+                 "the threshold's floor [arcsec]: max(3 x the baseline's own traced separation, this)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--position-sigma", settings.refine_position_sigma, "Gaussian position prior sigma [arcsec]")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--only-if-above", only_if_above,
@@ -92,6 +100,13 @@ int main(int argc, char** argv) {
                                "the grid's cells/ beside its grid.json (or --macro-priors smooth)");
       }
       tool.record_input(*cell_input, *cell_input);
+    }
+    if (const auto baseline_input = pipeline::refine_baseline_input(grid, settings)) {
+      if (!std::filesystem::exists(*baseline_input)) {
+        throw core::InputError(core::Location{*baseline_input, {}}, "the grid's baseline result (for the positions threshold) is missing",
+                               {}, "grid-search --baseline's baseline.json beside GRID (or --positions none)");
+      }
+      tool.record_input(*baseline_input, *baseline_input);
     }
     pipeline::require_fit_mask(ref, model::LikelihoodSettings::from_json(grid.at("likelihood")),
                                core::Location{grid_path, "likelihood.mask_radius"});

@@ -7,7 +7,9 @@
 
 #include "core/error.hpp"
 #include "imaging/simulation.hpp"
+#include "lensing/image_positions.hpp"
 #include "lensing/lens_model.hpp"
+#include "lensing/tracer.hpp"
 #include "model/mock_dataset.hpp"
 
 namespace sublens::model {
@@ -209,6 +211,43 @@ TEST(PixelisedLikelihood, MalformedSourceEntriesAreRefusedWithTheKey) {
   const PixelisedLikelihood likelihood(mock.dataset, model, small_mask());
   const double theta[] = {0.85};
   EXPECT_THROW(likelihood.fit(model, theta), core::InputError);
+}
+
+}  // namespace
+}  // namespace sublens::model
+
+namespace sublens::model {
+namespace {
+
+// The positions threshold (model/positions.hpp) on the pixelised likelihood: the images of
+// the mock's source centre under its true lens pass at the truth, a far lens is rejected
+// before the inversion (not counted as the inversion's rejection), and passing points give
+// the unconstrained evidence bit for bit.
+TEST(PixelisedLikelihood, PositionsThresholdRejectsAFarLensBeforeTheInversion) {
+  const imaging::Simulation mock = small_mock(14);
+  const ModelParameterisation model = fit_model(R"({"type": "constant", "coefficient": {"log_uniform": [0.01, 100]}})");
+  LikelihoodSettings constrained = small_mask();
+  const lensing::LensModel& truth = mock.model;
+  // The exact images of the source centre (lensing::image_positions).
+  const auto images = lensing::image_positions(
+      [&truth](const double* x, const double* y, std::size_t n, double* dx, double* dy) {
+        lensing::deflections(truth, x, y, n, dx, dy);
+      },
+      0.08, -0.03);
+  ASSERT_GE(images.size(), 2u);
+  for (const auto& image : images) {
+    constrained.positions.x.push_back(image.x);
+    constrained.positions.y.push_back(image.y);
+  }
+  constrained.positions.threshold = 0.05;
+  const PixelisedLikelihood without(mock.dataset, model, small_mask());
+  const PixelisedLikelihood with(mock.dataset, model, constrained);
+  const double truth_theta[] = {kTrueEinsteinRadius, 1.0}, far[] = {0.6, 1.0};
+  EXPECT_EQ(with.log_likelihood(model, truth_theta), without.log_likelihood(model, truth_theta));
+  EXPECT_TRUE(std::isfinite(without.log_likelihood(model, far)));
+  EXPECT_EQ(with.log_likelihood(model, far), -INFINITY);
+  EXPECT_EQ(with.positions_rejections(), 1);
+  EXPECT_EQ(with.rejections().count, 0);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "io/atomic_output.hpp"
 #include "imaging/simulation.hpp"
 #include "lensing/lens_model.hpp"
+#include "lensing/tracer.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/search.hpp"
 #include "support/test_support.hpp"
@@ -361,6 +362,68 @@ TEST(PixelisedChain, ShippedPipelinesChainTheSearchesOfPaperSection32) {
       EXPECT_TRUE(live == 30 || live == 50) << s[i].name;
     }
   }
+}
+
+}  // namespace
+}  // namespace sublens::pipeline
+
+namespace sublens::pipeline {
+namespace {
+
+// The positions a fit sets (positions_threshold_of): the images of its source's brightest
+// point under its lens, which trace back onto that point; the threshold is the 0.2" floor
+// (their own separation is ~0); and a lens too weak to multiply image the point is refused.
+TEST(PixelisedChain, PositionsOfAFitAreImagesOfItsSourcesBrightestPoint) {
+  const imaging::Simulation mock = small_mock();
+  model::LikelihoodSettings likelihood;
+  likelihood.mask_radius = 1.8;
+  const DatasetRef dataset{&mock.dataset, "mock", "0123456789abcdef0123456789abcdef"};
+  const io::Json point = {{"lens.einstein_radius", kEinsteinRadius}, {"shear.gamma1", kGamma1}, {"shear.gamma2", kGamma2}};
+  const lensing::LensModel& truth = mock.model;
+  auto traced = [&truth](double x, double y) {
+    double ax, ay;
+    lensing::deflections(truth, &x, &y, 1, &ax, &ay);
+    return std::pair<double, double>{x - ax, y - ay};
+  };
+  // Parametric: the source's centre.
+  const std::string sersic = R"({"type": "cored_sersic", "name": "source", "centre": [0.08, -0.03], "q": 0.55, "phi": 30,
+      "intensity": {"log_uniform": [0.1, 10]}, "effective_radius": 0.15, "sersic_index": 1.5, "radius_break": 0.01})";
+  const io::Json parametric = io::parse_json(R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+      "mass": )" + mass(true) + R"(, "source": )" + sersic + "}", "model.json").root;
+  io::Json at = point;
+  at["source.intensity"] = 2.0;
+  const PositionsOfFit from_sersic = positions_threshold_of("fit", parametric, at, likelihood, dataset);
+  ASSERT_GE(from_sersic.positions.x.size(), 2u);
+  for (std::size_t k = 0; k < from_sersic.positions.x.size(); ++k) {
+    const auto [bx, by] = traced(from_sersic.positions.x[k], from_sersic.positions.y[k]);
+    EXPECT_NEAR(bx, 0.08, 1e-6);
+    EXPECT_NEAR(by, -0.03, 1e-6);
+  }
+  EXPECT_EQ(from_sersic.positions.threshold, 0.2);
+  EXPECT_LT(from_sersic.record["max_separation_at_fit"].get<double>(), 1e-6);
+  EXPECT_EQ(from_sersic.record["images"].size(), from_sersic.positions.x.size());
+
+  // Pixelised: the brightest reconstructed pixel, near the compact source's centre.
+  const std::string mesh = R"({"type": "pixelised", "name": "source", "mesh": "magnification", "mesh_shape": [12, 12],
+      "regularisation": {"type": "constant", "coefficient": 2.0}})";
+  const io::Json pixelised = io::parse_json(R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+      "mass": )" + mass(true) + R"(, "source": )" + mesh + "}", "model.json").root;
+  const PositionsOfFit from_mesh = positions_threshold_of("fit", pixelised, point, likelihood, dataset);
+  const double sx = from_mesh.record["source_point"]["x"].get<double>(), sy = from_mesh.record["source_point"]["y"].get<double>();
+  EXPECT_LT(std::hypot(sx - 0.08, sy + 0.03), 0.15);
+  ASSERT_GE(from_mesh.positions.x.size(), 2u);
+  for (std::size_t k = 0; k < from_mesh.positions.x.size(); ++k) {
+    const auto [bx, by] = traced(from_mesh.positions.x[k], from_mesh.positions.y[k]);
+    EXPECT_NEAR(bx, sx, 1e-6);
+    EXPECT_NEAR(by, sy, 1e-6);
+  }
+
+  // A lens of Einstein radius 0.05" images the source centre once.
+  io::Json weak = parametric;
+  weak["mass"][0]["einstein_radius"] = {{"uniform", {0.01, 0.1}}};
+  io::Json weak_point = at;
+  weak_point["lens.einstein_radius"] = 0.05;
+  EXPECT_THROW(positions_threshold_of("weak", weak, weak_point, likelihood, dataset), core::DataError);
 }
 
 }  // namespace
