@@ -250,8 +250,9 @@ $(5)/grid.json: $$(foreach c,$$(GRID_CELLS),$(5)/cells/$$(c).json) $(call collec
 	  $$(call collect_options,$(4)) $(COMMON) -o $(5)
 
 # refine runs only when the grid's maximum Delta lnL is above 5 (paper §3.2.4); otherwise
-# refine.json records that it was skipped and why.
-$(5)/refine.json: $(5)/grid.json $(R)/$(1)/$(2)/truth.json $(STAMP_REFINE) $(call T,refine)
+# refine.json records that it was skipped and why. The grid's baseline fit sets its positions
+# threshold (refine --positions baseline).
+$(5)/refine.json: $(5)/grid.json $(5)/baseline.json $(R)/$(1)/$(2)/truth.json $(STAMP_REFINE) $(call T,refine)
 	$$(RUN) bin/refine $(R)/$(1)/$(2)/dataset.fits $$< --truth $(R)/$(1)/$(2)/truth.json \
 	  --only-if-above $(REFINE_THRESHOLD) $(REFINE_OPTIONS) $(COMMON) -o $$(@D)
 

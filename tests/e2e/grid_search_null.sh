@@ -37,6 +37,14 @@ mkdir -p elsewhere && cp grid/grid.json elsewhere/grid.json
   && fail "a refine without its grid's cells/ ran"
 grep -q "elsewhere/cells/[0-9]*.json: the refine's start cell result is missing" err.txt || fail "unclear error: $(cat err.txt)"
 [[ ! -e refine_elsewhere ]] || fail "a refused refine left its output folder"
+# Its positions threshold comes from the grid's baseline.json: a grid beside its cells/ but
+# without it is refused the same way (and --positions none needs no baseline).
+mkdir -p nobaseline && cp grid/grid.json nobaseline/grid.json && cp -r grid/cells nobaseline/cells
+"$bin/refine" smooth.fits nobaseline/grid.json --live-points 20 -q -o refine_nobaseline 2>err.txt \
+  && fail "a refine without its grid's baseline.json ran"
+grep -q "nobaseline/baseline.json: the grid's baseline result (for the positions threshold) is missing" err.txt ||
+  fail "unclear error: $(cat err.txt)"
+[[ ! -e refine_nobaseline ]] || fail "a refused refine left its output folder"
 # A refine's Delta L is against the better of the grid's baseline and the baseline polished
 # from the refine's own lens with its subhalo dropped: given a grid whose baseline fell 30 nats
 # short, the refine on data without a subhalo still finds no subhalo worth 5, while against
