@@ -21,6 +21,7 @@
 #include "lensing/lens_model.hpp"
 #include "model/parameterisation.hpp"
 #include "model/pixelised_likelihood.hpp"
+#include "model/positions.hpp"
 #include "inversion/problem.hpp"
 #include "inversion/solve.hpp"
 
@@ -324,13 +325,61 @@ void run_likelihood_decomposed() {
   std::fflush(stdout);
 }
 
-// "bench-inversion likelihood" runs only the full-likelihood lines.
+// The positions threshold's cost per call (model/positions.hpp, the refine's): four image
+// positions traced through the eBPL + shear lens, and through the decomposed lens (stars from
+// their Psi = 1 cache at the positions, the elliptical NFW built per call as the likelihood
+// builds it), against which the pixelised call's ~13-20 ms is the scale.
+void run_positions_check() {
+  using namespace sublens;
+  const std::pair<const char*, const char*> lenses[] = {
+      {"ebpl_shear", R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+        "mass": [{"type": "broken_power_law", "centre": [0.01, -0.02], "q": 0.8, "phi": 40,
+                  "einstein_radius": {"uniform": [0.5, 1.5]}, "inner_slope": 0.3, "outer_slope": 1.0, "break_radius": 0.1},
+                 {"type": "shear", "gamma1": 0.02, "gamma2": -0.01}]})"},
+      {"decomposed_shear", R"({"schema": "sublens/model", "version": 1, "redshifts": {"lens": 0.2, "source": 2.5},
+        "mass": [{"type": "cored_sersic", "name": "stars", "centre": [0.0, 0.0], "q": 0.45, "phi": -57, "intensity": 0.49,
+                  "effective_radius": 0.005, "sersic_index": 7.56, "radius_break": 0.294, "mass_to_light": {"uniform": [0.8, 1.2]}},
+                 {"type": "nfw", "name": "dark", "centre": [0.03, 0.01], "q": 0.7, "phi": -45, "kappa_s": 0.1, "scale_radius": 13.8},
+                 {"type": "shear", "gamma1": -0.008, "gamma2": -0.057}]})"}};
+  for (const auto& [name, text] : lenses) {
+    const auto document = io::parse_json(text, "bench:positions");
+    const model::ModelParameterisation model = model::ModelParameterisation::from_json(io::JsonNode(document));
+    const model::PositionsCheck check({{0.96, 0.94, -0.06, -0.53}, {0.07, -0.27, -1.0, 0.51}, 0.2});
+    profiles::ProfileContext context;
+    context.deflection_window = 3.0;
+    std::vector<double> call_us;
+    double separation = 0;
+    constexpr int kCalls = 200;
+    for (int r = 0; r < kRepeats + 2; ++r) {
+      const double t0 = cpu_ms();
+      for (int k = 0; k < kCalls; ++k) {
+        const double theta = 0.9 + 1e-4 * (r * kCalls + k);
+        std::vector<profiles::ProfileSpec> mass;
+        model.mass_instance(&theta, mass);
+        separation = check.max_separation(context, mass);
+      }
+      if (r >= 2) call_us.push_back(1e3 * (cpu_ms() - t0) / kCalls);
+    }
+    std::printf("{\"name\":\"inversion/positions_check/%s\",\"positions\":4,\"repeats\":%d,"
+                "\"median_us_per_call\":%.3f,\"last_separation\":%.6f}\n",
+                name, kRepeats, median(call_us), separation);
+    std::fflush(stdout);
+  }
+}
+
+// "bench-inversion likelihood" runs only the full-likelihood lines (and the positions check's);
+// "bench-inversion positions" only the positions check's.
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "positions") {
+    run_positions_check();
+    return 0;
+  }
   if (argc > 1 && std::string(argv[1]) == "likelihood") {
     run_likelihood("nearest_cell");
     run_likelihood("delaunay");
     run_likelihood("nearest_cell", true);
     run_likelihood_decomposed();
+    run_positions_check();
     return 0;
   }
   inv::InversionSettings settings;
