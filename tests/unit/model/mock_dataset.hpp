@@ -5,7 +5,10 @@
 #include <cstdint>
 
 #include "imaging/simulation.hpp"
+#include "lensing/image_positions.hpp"
 #include "lensing/lens_model.hpp"
+#include "lensing/tracer.hpp"
+#include "model/positions.hpp"
 
 namespace sublens::model::testing {
 
@@ -20,6 +23,23 @@ inline imaging::Simulation small_mock(std::uint64_t seed, int size) {
   imaging::SimulationSettings settings;
   settings.size = size;
   return imaging::simulate(lens, settings, seed);
+}
+
+// The images of the mock's source centre (0.08, -0.03) under its true lens
+// (lensing::image_positions) as a positions threshold of `threshold` arcsec.
+inline PositionsThreshold source_centre_images(const imaging::Simulation& mock, double threshold) {
+  const lensing::LensModel& truth = mock.model;
+  PositionsThreshold positions;
+  for (const auto& image : lensing::image_positions(
+           [&truth](const double* x, const double* y, std::size_t n, double* ax, double* ay) {
+             lensing::deflections(truth, x, y, n, ax, ay);
+           },
+           0.08, -0.03)) {
+    positions.x.push_back(image.x);
+    positions.y.push_back(image.y);
+  }
+  positions.threshold = threshold;
+  return positions;
 }
 
 }  // namespace sublens::model::testing

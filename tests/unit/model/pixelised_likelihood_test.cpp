@@ -7,9 +7,7 @@
 
 #include "core/error.hpp"
 #include "imaging/simulation.hpp"
-#include "lensing/image_positions.hpp"
 #include "lensing/lens_model.hpp"
-#include "lensing/tracer.hpp"
 #include "model/mock_dataset.hpp"
 
 namespace sublens::model {
@@ -227,19 +225,8 @@ TEST(PixelisedLikelihood, PositionsThresholdRejectsAFarLensBeforeTheInversion) {
   const imaging::Simulation mock = small_mock(14);
   const ModelParameterisation model = fit_model(R"({"type": "constant", "coefficient": {"log_uniform": [0.01, 100]}})");
   LikelihoodSettings constrained = small_mask();
-  const lensing::LensModel& truth = mock.model;
-  // The exact images of the source centre (lensing::image_positions).
-  const auto images = lensing::image_positions(
-      [&truth](const double* x, const double* y, std::size_t n, double* dx, double* dy) {
-        lensing::deflections(truth, x, y, n, dx, dy);
-      },
-      0.08, -0.03);
-  ASSERT_GE(images.size(), 2u);
-  for (const auto& image : images) {
-    constrained.positions.x.push_back(image.x);
-    constrained.positions.y.push_back(image.y);
-  }
-  constrained.positions.threshold = 0.05;
+  constrained.positions = testing::source_centre_images(mock, 0.05);
+  ASSERT_GE(constrained.positions.x.size(), 2u);
   const PixelisedLikelihood without(mock.dataset, model, small_mask());
   const PixelisedLikelihood with(mock.dataset, model, constrained);
   const double truth_theta[] = {kTrueEinsteinRadius, 1.0}, far[] = {0.6, 1.0};

@@ -9,8 +9,6 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-#include "lensing/image_positions.hpp"
-#include "lensing/tracer.hpp"
 #include "model/imaging_likelihood.hpp"
 #include "model/mock_dataset.hpp"
 #include "model/parameterisation.hpp"
@@ -79,21 +77,11 @@ TEST(Positions, ImagingLikelihoodRejectsExactlyTheModelsThatFailTheThreshold) {
     "source": {"type": "cored_sersic", "centre": [0.08, -0.03], "q": 0.55, "phi": 30, "intensity": 2.0,
                "effective_radius": 0.11, "sersic_index": 2.0, "radius_break": 0.01}})", "free.json");
   const ModelParameterisation model = ModelParameterisation::from_json(io::JsonNode(document));
-  const lensing::LensModel& truth = mock.model;
-  const auto images = lensing::image_positions(
-      [&truth](const double* x, const double* y, std::size_t n, double* ax, double* ay) {
-        lensing::deflections(truth, x, y, n, ax, ay);
-      },
-      0.08, -0.03);
-  ASSERT_GE(images.size(), 2u);
   LikelihoodSettings plain;
   plain.mask_radius = 1.5;
   LikelihoodSettings constrained = plain;
-  for (const auto& image : images) {
-    constrained.positions.x.push_back(image.x);
-    constrained.positions.y.push_back(image.y);
-  }
-  constrained.positions.threshold = 0.05;
+  constrained.positions = testing::source_centre_images(mock, 0.05);
+  ASSERT_GE(constrained.positions.x.size(), 2u);
   const ImagingLikelihood without(mock.dataset, plain), with(mock.dataset, constrained);
   const double at_truth[] = {0.85}, far[] = {0.7};
   EXPECT_DOUBLE_EQ(with.log_likelihood(model, at_truth), without.log_likelihood(model, at_truth));
