@@ -9,13 +9,14 @@
 namespace sublens::model {
 
 PositionsThreshold PositionsThreshold::from_json(const io::JsonNode& node) {
-  node.reject_unknown_keys({"x", "y", "threshold", "from"});
+  node.reject_unknown_keys({"x", "y", "threshold"});
   PositionsThreshold positions;
   positions.x = node.at("x").numbers();
   positions.y = node.at("y").numbers();
   positions.threshold = node.at("threshold").number();
   if (positions.x.size() != positions.y.size() || positions.x.size() < 2) {
-    throw core::DataError(node.at("x").where(), "the positions need two or more (x, y) pairs",
+    const char* shorter = positions.y.size() < positions.x.size() ? "y" : "x";
+    throw core::DataError(node.at(shorter).where(), "the positions need two or more (x, y) pairs",
                           std::to_string(positions.x.size()) + " x and " + std::to_string(positions.y.size()) + " y",
                           "equal counts of at least 2");
   }

@@ -699,7 +699,14 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   settings.seed = search_seed(options.seed, name);
   settings.quiet = options.quiet;
   settings.label = name;
-  settings.checkpoint_path = (fs::path(directory) / (name + ".checkpoint")).string();
+  // A constrained search keeps its checkpoint apart: the sampler's fingerprint holds the priors
+  // and sampling, not the likelihood, and a run with a positions threshold must not resume live
+  // points drawn without it (or with other positions).
+  const std::string constraint =
+      likelihood_settings.positions.enabled()
+          ? ".positions-" + io::sha256_of_bytes(likelihood_settings.positions.to_json().dump()).substr(0, 12)
+          : std::string();
+  settings.checkpoint_path = (fs::path(directory) / (name + constraint + ".checkpoint")).string();
   settings.checkpoint_seconds = options.checkpoint_seconds;
   settings.replace_stale_checkpoint = true;  // this search reruns because its inputs changed
 
@@ -837,20 +844,23 @@ PositionsOfFit positions_threshold_of(const std::string& label, const io::Json& 
                           "inside the mask, so it sets no positions threshold",
                           std::to_string(images.size()) + " image(s) of (" + core::to_string_exact(source_x) + ", " +
                               core::to_string_exact(source_y) + ")",
-                          "two or more");
+                          "two or more (refine --positions none fits without the threshold)");
   }
   PositionsOfFit out;
   io::Json listed = io::Json::array();
+  // Rounded to 1e-6": far below any image's precision, and a search's reuse key (its likelihood
+  // settings) then does not hang on the last bits of a Newton solution.
+  const auto rounded = [](double v) { return std::round(v * 1e6) / 1e6; };
   for (const auto& image : images) {
-    out.positions.x.push_back(image.x);
-    out.positions.y.push_back(image.y);
-    listed.push_back({{"x", image.x}, {"y", image.y}, {"magnification", image.magnification}});
+    out.positions.x.push_back(rounded(image.x));
+    out.positions.y.push_back(rounded(image.y));
+    listed.push_back({{"x", out.positions.x.back()}, {"y", out.positions.y.back()}, {"magnification", image.magnification}});
   }
   out.positions.threshold = 1.0;  // any, to measure the fit's own separation
   const model::PositionsCheck check(out.positions);
   profiles::ProfileContext context = context_of(model);
   const double separation = check.max_separation(context, mass);
-  out.positions.threshold = std::max(settings.factor * separation, settings.minimum_threshold);
+  out.positions.threshold = rounded(std::max(settings.factor * separation, settings.minimum_threshold));
   out.record = {{"from", label},
                 {"source_point", {{"x", source_x}, {"y", source_y}, {"what", source_point}}},
                 {"images", listed},

@@ -11,6 +11,8 @@
 #include "imaging/simulation.hpp"
 #include "io/atomic_output.hpp"
 #include "io/fits.hpp"
+#include "lensing/lens_model.hpp"
+#include "model/positions.hpp"
 
 namespace sublens::pipeline {
 
@@ -433,7 +435,8 @@ io::Json collect_grid(const GridBase& base, const SubhaloSearchSettings& setting
                      {"search_max_log_likelihood", search_base_logl},
                      {"repolished", repolished},
                      {"log_evidence", baseline["log_evidence"]},
-                     {"log_evidence_error", baseline["log_evidence_error"]}};
+                     {"log_evidence_error", baseline["log_evidence_error"]},
+                     {"max_likelihood", base_point}};
   if (start_candidate.contains("used")) out["baseline"]["from_smooth_maximum"] = start_candidate["max_log_likelihood"];
   const int n = grid.cells_per_side;
   io::Image delta_logl(n, n), delta_logz(n, n), best_mass(n, n);
@@ -734,6 +737,36 @@ io::Json start_cell_point(const io::JsonNode& grid_result, const io::JsonNode& s
 
 }  // namespace
 
+namespace {
+
+// The grid's best no-subhalo point: "baseline.max_likelihood" of a grid collected since
+// 2026-12-24; for an older grid the best of baseline.json's maximum and the repolished
+// baselines' points it records (its maximum may have come from the smooth fit's maximum,
+// which it does not record).
+struct BaselinePoint {
+  io::Json point;
+  std::string label;
+  bool is_grid_maximum = false;
+};
+BaselinePoint grid_baseline_point(const io::JsonNode& grid_result, const io::Json& baseline) {
+  const io::Json& recorded = grid_result.at("baseline").raw();
+  if (recorded.contains("max_likelihood")) return {recorded["max_likelihood"], "the grid's baseline maximum", true};
+  const double grid_max = recorded["max_log_likelihood"].get<double>();
+  BaselinePoint best{max_likelihood_by_name(baseline), "baseline.json's maximum", false};
+  double best_logl = baseline["max_log_likelihood"].get<double>();
+  for (const io::Json& repolish : recorded.value("repolished", io::Json::array())) {
+    if (repolish.contains("max_likelihood") && repolish["max_log_likelihood"].get<double>() > best_logl) {
+      best_logl = repolish["max_log_likelihood"].get<double>();
+      best = {repolish["max_likelihood"], "the baseline repolished from cell " + repolish.value("from_cell", io::Json(-1)).dump(),
+              false};
+    }
+  }
+  best.is_grid_maximum = best_logl == grid_max;
+  return best;
+}
+
+}  // namespace
+
 io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings, const DatasetRef& dataset,
                     const io::JsonNode* truth, const RunOptions& options, const std::string& directory,
                     const io::Provenance& provenance) {
@@ -758,17 +791,34 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   const std::optional<AdaptImage> adapt = adapt_image_of_result(grid_result);
   io::Json positions_record;
   if (const auto baseline_path = refine_baseline_input(grid_result, settings)) {
-    const io::JsonDocument baseline = io::read_json(*baseline_path);
-    io::require_schema(baseline, kResultSchema, kResultVersion);
-    require_same_dataset(io::JsonNode(baseline), dataset);
+    const io::Json baseline = read_grid_part(*baseline_path, kResultSchema, kResultVersion, dataset,
+                                             "grid-search --baseline's baseline.json beside the grid (or --positions none)");
+    // The very baseline the grid was collected from (its provenance names it), of its macro model.
+    if (baseline["model"] != grid_result.at("macro_model").raw()) {
+      throw DataError(core::Location{*baseline_path, "model"}, "the baseline's model is not the grid's macro model", {},
+                      "the baseline.json this grid was collected from");
+    }
+    const std::string baseline_sha256 = io::sha256_of_file(*baseline_path);
+    for (const io::Json& input : grid_result.raw().value("provenance", io::Json::object()).value("inputs", io::Json::array())) {
+      const std::string path = input.value("path", "");
+      if (fs::path(path).filename() == "baseline.json" && input.value("sha256", baseline_sha256) != baseline_sha256) {
+        throw DataError(core::Location{*baseline_path, {}}, "the baseline was made again after the grid was collected",
+                        "sha256 " + baseline_sha256, "the grid's recorded " + input.value("sha256", ""));
+      }
+    }
+    const BaselinePoint base = grid_baseline_point(grid_result, baseline);
     PositionsSettings positions_settings;
     positions_settings.minimum_threshold = settings.refine_positions_minimum_threshold;
-    const PositionsOfFit positions =
-        positions_threshold_of(*baseline_path, grid_result.at("macro_model").raw(),
-                               max_likelihood_by_name(baseline.root), likelihood, dataset,
-                               adapt ? &*adapt : nullptr, positions_settings);
+    const PositionsOfFit positions = positions_threshold_of(*baseline_path, grid_result.at("macro_model").raw(),
+                                                            base.point, likelihood, dataset,
+                                                            adapt ? &*adapt : nullptr, positions_settings);
     likelihood.positions = positions.positions;
     positions_record = positions.record;
+    positions_record["baseline_point"] = base.label;
+    // The grid's baseline (its maximum and evidence) was made without the threshold; its
+    // maximum passes it when it is the point the positions come from.
+    positions_record["grid_baseline_maximum_passes"] =
+        base.is_grid_maximum ? io::Json(true) : io::Json("not known: the grid's maximum point is not recorded");
     if (!options.quiet) std::cerr << "refine: positions threshold " << positions.record.dump() << std::endl;
   }
   RunOptions refine_options = options;
@@ -784,7 +834,17 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
                   {"macro_priors", from_cell ? "centred on the start cell's maximum" : "the smooth fit's"}};
   if (settings.refine_from_cell >= 0) out["start"]["from_cell"] = settings.refine_from_cell;
   out["positions"] = positions_record.is_null() ? io::Json("none") : positions_record;
-  if (result.contains("positions_rejections")) out["positions"]["rejections"] = result["positions_rejections"];
+  if (likelihood.positions.enabled()) {
+    // Counted since the search last started (a resumed search counts from its resume).
+    out["positions"]["rejections"] = result.value("positions_rejections", io::Json(0));
+    // The refine's own best lens traced: inside the threshold, as every accepted point.
+    const lensing::LensModel best = lensing::LensModel::from_json(
+        io::JsonNode(result["max_likelihood_model"], (fs::path(directory) / "refine_search.json").string(),
+                     "max_likelihood_model"),
+        lensing::SourcePolicy::kIgnore);
+    out["positions"]["max_separation_at_refine"] =
+        model::PositionsCheck(likelihood.positions).max_separation(best.context(), best.mass_specs());
+  }
   out["posterior"] = subhalo_summary(result, name);
   out["log_evidence"] = result["log_evidence"];
   out["max_log_likelihood"] = result["max_log_likelihood"];

@@ -269,14 +269,17 @@ assert t["log10_m200_inside_99"], r["posterior"]["subhalo.log10_m200"]
 assert all(t["inside_99"].values()), t
 assert 0.8 < t["mass_bias_factor"] < 1.25, t
 # The positions threshold from the grid's baseline: two or more images of its source's
-# brightest point, the 0.2" floor, the baseline read as an input, the search's rejections
-# counted, and the refine's own best lens inside the threshold.
+# brightest point at the grid's baseline maximum, the 0.2" floor, the baseline read as an
+# input, the search fitted with those positions, and the refine's own best lens inside the
+# threshold.
 p = r["positions"]
 assert len(p["images"]) >= 2 and p["threshold"] == 0.2 and p["max_separation_at_fit"] < 1e-5, p
-assert p["from"].endswith("grid/baseline.json") and p["rejections"] >= 0, p
+assert p["from"].endswith("grid/baseline.json") and p["baseline_point"] == "the grid's baseline maximum", p
+assert p["grid_baseline_maximum_passes"] is True, p
+assert 0 <= p["max_separation_at_refine"] <= p["threshold"], p
 assert any(i["path"].endswith("grid/baseline.json") for i in r["provenance"]["inputs"]), r["provenance"]["inputs"]
 s = json.load(open("refine/refine_search.json"))
-assert s["likelihood"]["positions"]["threshold"] == 0.2 and s["positions_rejections"] == p["rejections"], s["likelihood"]
+assert [s["likelihood"]["positions"][k] for k in ("x", "y")] == [[i[k] for i in p["images"]] for k in ("x", "y")], s["likelihood"]
 # refine.json carries the whole search for a second-subhalo grid.
 assert r["search"]["model"]["mass"][-1]["name"] == "subhalo"
 assert "lens.einstein_radius" in r["search"]["posterior"] and "subhalo.m200" in r["search"]["posterior"]

@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
       skipped["reason"] = "the grid's max Delta L " + core::to_string_exact(max_dl) + " is not above " +
                           core::to_string_exact(only_if_above);
       skipped["grid"] = grid_path;
+      skipped["positions"] = settings.refine_positions == "none" ? "none" : "not set: the refine was skipped";
       skipped["dataset"] = {{"path", ref.label}, {"sha256", ref.sha256}};
       skipped["provenance"] = tool.provenance().to_json();
       io::write_json((std::filesystem::path(directory) / "refine.json").string(), skipped);

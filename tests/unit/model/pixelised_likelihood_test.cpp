@@ -218,9 +218,10 @@ namespace sublens::model {
 namespace {
 
 // The positions threshold (model/positions.hpp) on the pixelised likelihood: the images of
-// the mock's source centre under its true lens pass at the truth, a far lens is rejected
-// before the inversion (not counted as the inversion's rejection), and passing points give
-// the unconstrained evidence bit for bit.
+// the mock's source centre under its true lens pass at the truth, where the evidence is the
+// unconstrained one bit for bit, and a far lens is rejected. On blank data every inversion
+// fails (a uniform solution): the far lens is then turned away before its inversion (no
+// inversion rejection counted), the passing lens reaches it (one counted).
 TEST(PixelisedLikelihood, PositionsThresholdRejectsAFarLensBeforeTheInversion) {
   const imaging::Simulation mock = small_mock(14);
   const ModelParameterisation model = fit_model(R"({"type": "constant", "coefficient": {"log_uniform": [0.01, 100]}})");
@@ -234,7 +235,16 @@ TEST(PixelisedLikelihood, PositionsThresholdRejectsAFarLensBeforeTheInversion) {
   EXPECT_TRUE(std::isfinite(without.log_likelihood(model, far)));
   EXPECT_EQ(with.log_likelihood(model, far), -INFINITY);
   EXPECT_EQ(with.positions_rejections(), 1);
-  EXPECT_EQ(with.rejections().count, 0);
+
+  imaging::Dataset blank = mock.dataset;
+  blank.data.setZero();
+  const PixelisedLikelihood blank_with(blank, model, constrained);
+  EXPECT_EQ(blank_with.log_likelihood(model, far), -INFINITY);
+  EXPECT_EQ(blank_with.positions_rejections(), 1);
+  EXPECT_EQ(blank_with.rejections().count, 0);  // never inverted
+  EXPECT_EQ(blank_with.log_likelihood(model, truth_theta), -INFINITY);
+  EXPECT_EQ(blank_with.positions_rejections(), 1);
+  EXPECT_EQ(blank_with.rejections().count, 1);  // passed the threshold, failed the inversion
 }
 
 }  // namespace

@@ -46,14 +46,23 @@ TEST(Positions, JsonRoundTripsAndBadInputIsNamed) {
   EXPECT_EQ(back.x, positions.x);
   EXPECT_EQ(back.y, positions.y);
   EXPECT_EQ(back.threshold, 0.2);
-  auto refused = [](const char* text) {
+  // Each refusal names the file and the field at fault.
+  auto refused = [](const char* text, const std::string& field) {
     const io::Json bad = io::Json::parse(text);
-    EXPECT_THROW(PositionsThreshold::from_json(io::JsonNode(bad, "p.json", "positions")), core::DataError) << text;
+    try {
+      PositionsThreshold::from_json(io::JsonNode(bad, "p.json", "positions"));
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const core::DataError& error) {
+      const std::string what = error.what();
+      EXPECT_NE(what.find("p.json"), std::string::npos) << what;
+      EXPECT_NE(what.find("positions." + field), std::string::npos) << what;
+    }
   };
-  refused(R"({"x": [1.0], "y": [0.0], "threshold": 0.2})");             // one position
-  refused(R"({"x": [1.0, -1.0], "y": [0.0], "threshold": 0.2})");       // unequal counts
-  refused(R"({"x": [1.0, -1.0], "y": [0.0, 0.0], "threshold": 0})");    // no threshold
-  refused(R"({"x": [1.0, -1.0], "y": [0.0, 0.0], "threshold": 0.2, "radius": 1})");  // unknown key
+  refused(R"({"x": [1.0], "y": [0.0], "threshold": 0.2})", "x");                          // one position
+  refused(R"({"x": [1.0, -1.0], "y": [0.0], "threshold": 0.2})", "y");                    // y the shorter
+  refused(R"({"x": [1.0, -1.0], "y": [0.0, 0.0], "threshold": 0})", "threshold");         // no threshold
+  refused(R"({"x": [1.0, -1.0], "y": [0.0, 0.0], "threshold": 0.2, "radius": 1})", "radius");  // unknown key
+  refused(R"({"x": [1.0, -1.0], "threshold": 0.2})", "y");                                // missing
 }
 
 TEST(Positions, LikelihoodSettingsCarryThemOnlyWhenSet) {

@@ -394,13 +394,14 @@ TEST(PixelisedChain, PositionsOfAFitAreImagesOfItsSourcesBrightestPoint) {
   at["source.intensity"] = 2.0;
   const PositionsOfFit from_sersic = positions_threshold_of("fit", parametric, at, likelihood, dataset);
   ASSERT_GE(from_sersic.positions.x.size(), 2u);
+  // The positions are rounded to 1e-6" (a reuse key), which |A| <~ 2 carries to the source plane.
   for (std::size_t k = 0; k < from_sersic.positions.x.size(); ++k) {
     const auto [bx, by] = traced(from_sersic.positions.x[k], from_sersic.positions.y[k]);
-    EXPECT_NEAR(bx, 0.08, 1e-6);
-    EXPECT_NEAR(by, -0.03, 1e-6);
+    EXPECT_NEAR(bx, 0.08, 5e-6);
+    EXPECT_NEAR(by, -0.03, 5e-6);
   }
   EXPECT_EQ(from_sersic.positions.threshold, 0.2);
-  EXPECT_LT(from_sersic.record["max_separation_at_fit"].get<double>(), 1e-6);
+  EXPECT_LT(from_sersic.record["max_separation_at_fit"].get<double>(), 1e-5);
   EXPECT_EQ(from_sersic.record["images"].size(), from_sersic.positions.x.size());
 
   // Pixelised: the brightest reconstructed pixel, near the compact source's centre.
@@ -414,8 +415,8 @@ TEST(PixelisedChain, PositionsOfAFitAreImagesOfItsSourcesBrightestPoint) {
   ASSERT_GE(from_mesh.positions.x.size(), 2u);
   for (std::size_t k = 0; k < from_mesh.positions.x.size(); ++k) {
     const auto [bx, by] = traced(from_mesh.positions.x[k], from_mesh.positions.y[k]);
-    EXPECT_NEAR(bx, sx, 1e-6);
-    EXPECT_NEAR(by, sy, 1e-6);
+    EXPECT_NEAR(bx, sx, 5e-6);
+    EXPECT_NEAR(by, sy, 5e-6);
   }
 
   // A lens of Einstein radius 0.05" images the source centre once.
