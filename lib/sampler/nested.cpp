@@ -91,6 +91,9 @@ struct RunState {
   bool use_uniform = false;              // the hybrid's choice for this bound period
   std::int64_t uniform_points = 0;
   double walk_scale = 1.0;  // the walk method's adapted step scale
+  // Var ln X0 when the initial live points needed more prior draws (Settings::
+  // initial_draws_per_live_point): ~1 / n for n finite points among them; added to ln Z's.
+  double initial_log_volume_variance = 0.0;
   // Insertion indices of the new points (sampler/insertion.hpp); partial when the run was
   // resumed from a checkpoint written before they were recorded.
   InsertionIndexTest insertion;
@@ -106,7 +109,7 @@ struct RunState {
 // ---- checkpoint file: a small binary format (exact doubles), magic + version + a
 // fingerprint of the configuration, then the state. Written with io::write_text_atomic.
 constexpr char kMagic[] = "sublens-nested-checkpoint";
-constexpr std::int64_t kCheckpointVersion = 4;
+constexpr std::int64_t kCheckpointVersion = 5;
 
 class Writer {
  public:
@@ -227,6 +230,7 @@ void write_checkpoint(const std::string& path, const Fingerprint& f, const RunSt
   w.put(s.walk_scale);
   w.put(static_cast<std::int64_t>(s.insertion_partial));
   for (auto c : s.insertion.counts()) w.put(c);
+  w.put(s.initial_log_volume_variance);
   io::write_text_atomic(path, w.bytes());
 }
 
@@ -245,7 +249,7 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
   const auto version = r.get<std::int64_t>();
   // Versions 2 (before clustering) and 3 (before the insertion indices) differ only by the
   // missing blocks: still readable, so runs interrupted before the changes resume.
-  if (version != kCheckpointVersion && version != 2 && version != 3) {
+  if (version != kCheckpointVersion && version != 2 && version != 3 && version != 4) {
     throw core::DataError(core::Location{path, "version"}, "wrong checkpoint version",
                           std::to_string(version), std::to_string(kCheckpointVersion));
   }
@@ -330,6 +334,7 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
   } else {
     s.insertion_partial = true;
   }
+  if (version >= 5) s.initial_log_volume_variance = r.get<double>();
   if (!r.at_end()) throw core::DataError(core::Location{path, {}}, "checkpoint has trailing bytes");
   return s;
 }
@@ -457,10 +462,39 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
           unit_log_likelihood(state.live_unit[static_cast<std::size_t>(k)], state.calls);
       any_finite = any_finite || std::isfinite(state.live_log_likelihood[static_cast<std::size_t>(k)]);
     }
+    // None inside the likelihood's support (a constraint such as the refine's positions
+    // threshold leaving a small part of the prior): more prior draws, up to
+    // initial_draws_per_live_point per live point, until the K slots hold K finite points. Of D
+    // draws n were finite, so the support's prior fraction is ~n / D; the plateau rule then
+    // leaves X0 (n + 1) / (K + 1) after the K - n slots still at -inf, hence
+    // X0 = (n / D) (K + 1) / (n + 1) (= n / D when n = K, with a relative error ~1 / sqrt(n)).
     if (!any_finite) {
-      throw core::NumericalError(settings.label + ": every initial live point has ln L = -inf; got " +
-                                 std::to_string(K) + " rejected points; expected some inside the "
-                                 "likelihood's support");
+      std::int64_t draws = K, found = 0;
+      const std::int64_t max_draws = static_cast<std::int64_t>(K) * settings.initial_draws_per_live_point;
+      while (found < K && draws < max_draws) {
+        Vector unit(d);
+        for (int i = 0; i < d; ++i) unit[i] = random.uniform();
+        ++draws;
+        const double value = unit_log_likelihood(unit, state.calls);
+        if (std::isfinite(value)) {
+          state.live_unit[static_cast<std::size_t>(found)] = unit;
+          state.live_log_likelihood[static_cast<std::size_t>(found)] = value;
+          ++found;
+        }
+      }
+      if (found == 0) {
+        throw core::NumericalError(settings.label + ": every initial live point has ln L = -inf; got " +
+                                   std::to_string(draws) + " rejected prior draws; expected some inside the "
+                                   "likelihood's support");
+      }
+      const double n = static_cast<double>(found);
+      state.integral.log_volume = std::log(n / static_cast<double>(draws)) + std::log((K + 1.0) / (n + 1.0));
+      state.initial_log_volume_variance = 1.0 / n;
+      if (settings.clustering) state.cluster_log_volume = {state.integral.log_volume};
+      if (!settings.quiet) {
+        std::cerr << settings.label << ": no initial live point had a finite ln L; " << draws << " prior draws found "
+                  << found << std::endl;
+      }
     }
   }
   Integrator integrator;
@@ -894,7 +928,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   result.free_dim = d;
   result.log_z = integrator.log_z();
   result.information = integrator.information();
-  result.log_z_err_information = std::sqrt(integrator.log_z_variance());
+  result.log_z_err_information = std::sqrt(integrator.log_z_variance() + state.initial_log_volume_variance);
   result.calls = state.calls;
   result.iterations = state.iterations;
   result.failed_chains = state.failed_chains;
@@ -944,7 +978,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
     double variance = 0.0;
     for (double v : realisations) variance += (v - mean) * (v - mean);
     variance /= std::max<double>(1.0, static_cast<double>(realisations.size()) - 1.0);
-    result.log_z_err = std::sqrt(variance);
+    result.log_z_err = std::sqrt(variance + state.initial_log_volume_variance);
   }
   {
     // Systematic resampling to equal weights (as many draws as samples).

@@ -97,6 +97,10 @@ struct Settings {
   // an affine-invariant ensemble started from the equal-weight samples, whose kept positions
   // then give the posterior summary and the EQUAL_WEIGHT table; ln Z stays the nested run's.
   EnsembleSettings ensemble;
+  // When no initial live point has a finite ln L, up to this many prior draws per live point
+  // in all look for K that have, before the run gives up (the prior volume is corrected for
+  // the draws).
+  int initial_draws_per_live_point = 1000;
   // Give up a single proposal after this many draws (uniform/cube rejection).
   std::int64_t max_draws_per_proposal = 1000000;
   // Optional limits (0 = none); the result's termination says which one stopped the run.

@@ -190,6 +190,31 @@ TEST(SamplerNested, RejectedPointsAndThrownNumericalErrorsCountAsZeroLikelihood)
   EXPECT_TRUE(EvidenceAgrees(r, truth, 0.05));
 }
 
+// A likelihood finite only on a disc of 0.28% of the prior (a Gaussian of sigma 0.15 cut at
+// 2 sigma): the K = 30 first draws miss it (for this seed), so the sampler draws on until it
+// holds 30 points inside, and its ln Z carries the fraction they give, ln(30 / D):
+// Z = (1 - e^-2) / 100 (the Gaussian's mass inside the disc over the prior's area).
+TEST(SamplerNested, NoFiniteInitialPointDrawsOnAndCorrectsTheVolume) {
+  const std::vector<double> mu = {3.0, 3.0}, sigma = {0.15, 0.15};
+  const std::vector<Prior> priors(2, Prior::uniform(-5, 5));
+  auto log_l = [&](const std::vector<double>& t) -> double {
+    if (std::hypot(t[0] - mu[0], t[1] - mu[1]) > 2 * sigma[0]) return -std::numeric_limits<double>::infinity();
+    return gaussian_log_l(t, mu, sigma);
+  };
+  Settings s = quick_settings(30, Method::kSlice);
+  s.quiet = false;
+  ::testing::internal::CaptureStderr();
+  const Result r = run_nested(priors, log_l, s);
+  const std::string said = ::testing::internal::GetCapturedStderr();
+  ASSERT_NE(said.find("no initial live point had a finite ln L"), std::string::npos) << said;
+  EXPECT_NE(said.find("found 30"), std::string::npos) << said;
+  EXPECT_TRUE(EvidenceAgrees(r, std::log((1 - std::exp(-2.0)) / 100), 0.3));
+  // Without the draws the run cannot start.
+  s.initial_draws_per_live_point = 1;
+  s.quiet = true;
+  EXPECT_THROW(run_nested(priors, log_l, s), core::NumericalError);
+}
+
 TEST(SamplerNested, FixedParametersAreNotSampledButPassedThrough) {
   const std::vector<Prior> priors = {Prior::fixed(7.0), Prior::uniform(-5, 5), Prior::fixed(-1.0)};
   std::atomic<int> wrong{0};
@@ -281,7 +306,7 @@ TEST(SamplerNested, KilledRunResumesFromItsCheckpointToTheSameResult) {
 
 TEST(SamplerNested, AVersion3CheckpointResumesWithPartialInsertionIndices) {
   // A checkpoint written before the insertion indices (version 3: the same bytes without the
-  // trailing partial flag and K counts) still resumes; the indices then cover only the
+  // trailing partial flag and K counts, nor version 5's initial-volume variance) still resumes; the indices then cover only the
   // iterations after the resume, and the result says so.
   testing::ScratchDir dir;
   const std::vector<double> mu = {0.5, -0.5}, sigma = {0.3, 0.6};
@@ -304,10 +329,10 @@ TEST(SamplerNested, AVersion3CheckpointResumesWithPartialInsertionIndices) {
   const std::size_t version_offset = std::string("sublens-nested-checkpoint").size();
   std::int64_t version = 0;
   std::memcpy(&version, bytes.data() + version_offset, sizeof version);
-  ASSERT_EQ(version, 4);
+  ASSERT_EQ(version, 5);
   version = 3;
   std::memcpy(bytes.data() + version_offset, &version, sizeof version);
-  bytes.resize(bytes.size() - sizeof(std::int64_t) * (1 + 40));
+  bytes.resize(bytes.size() - sizeof(double) - sizeof(std::int64_t) * (1 + 40));
   io::write_text_atomic(s.checkpoint_path, bytes);
   const Result resumed = run_nested(priors, log_l, s);
   EXPECT_EQ(resumed.log_z, reference.log_z);  // the run itself is unchanged
