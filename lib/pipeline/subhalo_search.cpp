@@ -721,6 +721,28 @@ std::optional<std::string> refine_baseline_input(const io::JsonNode& grid_result
   return (fs::path(grid_result.file()).parent_path() / "baseline.json").string();
 }
 
+io::Json read_refine_baseline(const io::JsonNode& grid_result, const SubhaloSearchSettings& settings,
+                              const DatasetRef& dataset) {
+  const auto baseline_path = refine_baseline_input(grid_result, settings);
+  if (!baseline_path) return io::Json();
+  const io::Json baseline = read_grid_part(*baseline_path, kResultSchema, kResultVersion, dataset,
+                                           "grid-search --baseline's baseline.json beside the grid (or --positions none)");
+  // The very baseline the grid was collected from (its provenance names it), of its macro model.
+  if (baseline["model"] != grid_result.at("macro_model").raw()) {
+    throw DataError(core::Location{*baseline_path, "model"}, "the baseline's model is not the grid's macro model", {},
+                    "the baseline.json this grid was collected from");
+  }
+  const std::string baseline_sha256 = io::sha256_of_file(*baseline_path);
+  for (const io::Json& input : grid_result.raw().value("provenance", io::Json::object()).value("inputs", io::Json::array())) {
+    const std::string path = input.value("path", "");
+    if (fs::path(path).filename() == "baseline.json" && input.value("sha256", baseline_sha256) != baseline_sha256) {
+      throw DataError(core::Location{*baseline_path, {}}, "the baseline was made again after the grid was collected",
+                      "sha256 " + baseline_sha256, "the grid's recorded " + input.value("sha256", ""));
+    }
+  }
+  return baseline;
+}
+
 namespace {
 
 // The refine's start cell's maximum-likelihood point by name (macro model and subhalo): its
@@ -791,21 +813,7 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   const std::optional<AdaptImage> adapt = adapt_image_of_result(grid_result);
   io::Json positions_record;
   if (const auto baseline_path = refine_baseline_input(grid_result, settings)) {
-    const io::Json baseline = read_grid_part(*baseline_path, kResultSchema, kResultVersion, dataset,
-                                             "grid-search --baseline's baseline.json beside the grid (or --positions none)");
-    // The very baseline the grid was collected from (its provenance names it), of its macro model.
-    if (baseline["model"] != grid_result.at("macro_model").raw()) {
-      throw DataError(core::Location{*baseline_path, "model"}, "the baseline's model is not the grid's macro model", {},
-                      "the baseline.json this grid was collected from");
-    }
-    const std::string baseline_sha256 = io::sha256_of_file(*baseline_path);
-    for (const io::Json& input : grid_result.raw().value("provenance", io::Json::object()).value("inputs", io::Json::array())) {
-      const std::string path = input.value("path", "");
-      if (fs::path(path).filename() == "baseline.json" && input.value("sha256", baseline_sha256) != baseline_sha256) {
-        throw DataError(core::Location{*baseline_path, {}}, "the baseline was made again after the grid was collected",
-                        "sha256 " + baseline_sha256, "the grid's recorded " + input.value("sha256", ""));
-      }
-    }
+    const io::Json baseline = read_refine_baseline(grid_result, settings, dataset);
     const BaselinePoint base = grid_baseline_point(grid_result, baseline);
     PositionsSettings positions_settings;
     positions_settings.minimum_threshold = settings.refine_positions_minimum_threshold;

@@ -168,6 +168,11 @@ std::optional<std::string> refine_cell_input(const io::JsonNode& grid, const Sub
 // The baseline result (baseline.json beside the grid) whose fit sets the refine's positions
 // threshold (refine_positions "baseline"); none otherwise. The tool records it as an input.
 std::optional<std::string> refine_baseline_input(const io::JsonNode& grid, const SubhaloSearchSettings& settings);
+// That baseline, read and checked: for this dataset, of the grid's macro model, and the very file
+// the grid was collected from (the sha256 its provenance records); DataError / InputError naming
+// it otherwise. Null when the refine sets no positions threshold. The tool calls it before its
+// output folder is made; run_refine reads it again.
+io::Json read_refine_baseline(const io::JsonNode& grid, const SubhaloSearchSettings& settings, const DatasetRef& dataset);
 
 // The refine stage: the macro model + a subhalo with a Gaussian position prior at the best
 // cell's maximum-likelihood position; with `truth`, whether the true subhalo nearest the

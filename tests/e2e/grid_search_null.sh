@@ -45,6 +45,21 @@ mkdir -p nobaseline && cp grid/grid.json nobaseline/grid.json && cp -r grid/cell
 grep -q "nobaseline/baseline.json: the grid's baseline result (for the positions threshold) is missing" err.txt ||
   fail "unclear error: $(cat err.txt)"
 [[ ! -e refine_nobaseline ]] || fail "a refused refine left its output folder"
+# ... and a baseline.json of another model, or one made again after the collect, is refused too.
+"$py" -c '
+import json; b = json.load(open("grid/baseline.json"))
+b["model"]["mass"][0]["einstein_radius"] = {"uniform": [0.5, 1.5]}
+json.dump(b, open("nobaseline/baseline.json", "w"))' || fail "altered baseline.json"
+"$bin/refine" smooth.fits nobaseline/grid.json --live-points 20 -q -o refine_nobaseline 2>err.txt \
+  && fail "a refine with another model's baseline.json ran"
+grep -q "nobaseline/baseline.json\[model\]: the baseline's model is not the grid's macro model" err.txt ||
+  fail "unclear error: $(cat err.txt)"
+cp grid/baseline.json nobaseline/baseline.json && echo " " >> nobaseline/baseline.json
+"$bin/refine" smooth.fits nobaseline/grid.json --live-points 20 -q -o refine_nobaseline 2>err.txt \
+  && fail "a refine with a baseline.json made after the collect ran"
+grep -q "nobaseline/baseline.json: the baseline was made again after the grid was collected" err.txt ||
+  fail "unclear error: $(cat err.txt)"
+[[ ! -e refine_nobaseline ]] || fail "a refused refine left its output folder"
 # A refine's Delta L is against the better of the grid's baseline and the baseline polished
 # from the refine's own lens with its subhalo dropped: given a grid whose baseline fell 30 nats
 # short, the refine on data without a subhalo still finds no subhalo worth 5, while against

@@ -102,15 +102,16 @@ int main(int argc, char** argv) {
       }
       tool.record_input(*cell_input, *cell_input);
     }
+    pipeline::require_fit_mask(ref, model::LikelihoodSettings::from_json(grid.at("likelihood")),
+                               core::Location{grid_path, "likelihood.mask_radius"});
     if (const auto baseline_input = pipeline::refine_baseline_input(grid, settings)) {
       if (!std::filesystem::exists(*baseline_input)) {
         throw core::InputError(core::Location{*baseline_input, {}}, "the grid's baseline result (for the positions threshold) is missing",
                                {}, "grid-search --baseline's baseline.json beside GRID (or --positions none)");
       }
+      pipeline::read_refine_baseline(grid, settings, ref);
       tool.record_input(*baseline_input, *baseline_input);
     }
-    pipeline::require_fit_mask(ref, model::LikelihoodSettings::from_json(grid.at("likelihood")),
-                               core::Location{grid_path, "likelihood.mask_radius"});
     tool.make_output_folder();
     const io::Json result = pipeline::run_refine(grid, settings, ref, truth_node ? &*truth_node : nullptr, options,
                                                  directory, tool.provenance());
