@@ -33,33 +33,32 @@ assert r["skipped"] and "not above 5" in r["reason"], r' || fail "refine did not
 # The refine's lens priors are centred on its start cell's maximum, read from the grid's cells/:
 # a grid.json away from its cells is refused in one line naming the missing file, no output made.
 mkdir -p elsewhere && cp grid/grid.json elsewhere/grid.json
-"$bin/refine" smooth.fits elsewhere/grid.json --live-points 20 -q -o refine_elsewhere 2>err.txt \
-  && fail "a refine without its grid's cells/ ran"
-grep -q "elsewhere/cells/[0-9]*.json: the refine's start cell result is missing" err.txt || fail "unclear error: $(cat err.txt)"
-[[ ! -e refine_elsewhere ]] || fail "a refused refine left its output folder"
+# refused_refine GRID OUT PATTERN WHAT: refine on GRID must fail with a one-line error matching
+# PATTERN and leave no OUT folder.
+refused_refine() {
+  "$bin/refine" smooth.fits "$1" --live-points 20 -q -o "$2" 2>err.txt && fail "a refine $4 ran"
+  grep -q "$3" err.txt || fail "unclear error: $(cat err.txt)"
+  [[ ! -e "$2" ]] || fail "a refused refine left its output folder"
+}
+refused_refine elsewhere/grid.json refine_elsewhere \
+  "elsewhere/cells/[0-9]*.json: the refine's start cell result is missing" "without its grid's cells/"
 # Its positions threshold comes from the grid's baseline.json: a grid beside its cells/ but
 # without it is refused the same way (and --positions none needs no baseline).
 mkdir -p nobaseline && cp grid/grid.json nobaseline/grid.json && cp -r grid/cells nobaseline/cells
-"$bin/refine" smooth.fits nobaseline/grid.json --live-points 20 -q -o refine_nobaseline 2>err.txt \
-  && fail "a refine without its grid's baseline.json ran"
-grep -q "nobaseline/baseline.json: the grid's baseline result (for the positions threshold) is missing" err.txt ||
-  fail "unclear error: $(cat err.txt)"
-[[ ! -e refine_nobaseline ]] || fail "a refused refine left its output folder"
+refused_refine nobaseline/grid.json refine_nobaseline \
+  "nobaseline/baseline.json: the grid's baseline result (for the positions threshold) is missing" \
+  "without its grid's baseline.json"
 # ... and a baseline.json of another model, or one made again after the collect, is refused too.
 "$py" -c '
 import json; b = json.load(open("grid/baseline.json"))
 b["model"]["mass"][0]["einstein_radius"] = {"uniform": [0.5, 1.5]}
 json.dump(b, open("nobaseline/baseline.json", "w"))' || fail "altered baseline.json"
-"$bin/refine" smooth.fits nobaseline/grid.json --live-points 20 -q -o refine_nobaseline 2>err.txt \
-  && fail "a refine with another model's baseline.json ran"
-grep -q "nobaseline/baseline.json\[model\]: the baseline's model is not the grid's macro model" err.txt ||
-  fail "unclear error: $(cat err.txt)"
+refused_refine nobaseline/grid.json refine_nobaseline \
+  "nobaseline/baseline.json\[model\]: the baseline's model is not the grid's macro model" "with another model's baseline.json"
 cp grid/baseline.json nobaseline/baseline.json && echo " " >> nobaseline/baseline.json
-"$bin/refine" smooth.fits nobaseline/grid.json --live-points 20 -q -o refine_nobaseline 2>err.txt \
-  && fail "a refine with a baseline.json made after the collect ran"
-grep -q "nobaseline/baseline.json: the baseline was made again after the grid was collected" err.txt ||
-  fail "unclear error: $(cat err.txt)"
-[[ ! -e refine_nobaseline ]] || fail "a refused refine left its output folder"
+refused_refine nobaseline/grid.json refine_nobaseline \
+  "nobaseline/baseline.json: the baseline was made again after the grid was collected" \
+  "with a baseline.json made after the collect"
 # A refine's Delta L is against the better of the grid's baseline and the baseline polished
 # from the refine's own lens with its subhalo dropped: given a grid whose baseline fell 30 nats
 # short, the refine on data without a subhalo still finds no subhalo worth 5, while against
