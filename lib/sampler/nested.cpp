@@ -443,11 +443,14 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
     // Initial live points: uniform in the cube, all kept (-inf ones are a plateau of L = 0
     // that the plateau rule kills first, so the prior volume stays right).
     Random random(settings.seed, StreamPurpose::kInitialLivePoints, 0);
-    bool any_finite = false;
-    for (int k = 0; k < K; ++k) {
+    const auto prior_draw = [&]() {
       Vector unit(d);
       for (int i = 0; i < d; ++i) unit[i] = random.uniform();
-      state.live_unit.push_back(unit);
+      return unit;
+    };
+    bool any_finite = false;
+    for (int k = 0; k < K; ++k) {
+      state.live_unit.push_back(prior_draw());
       state.live_log_likelihood.push_back(-kInfinity);
     }
     if (settings.clustering) {
@@ -472,8 +475,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
       std::int64_t draws = K, found = 0;
       const std::int64_t max_draws = static_cast<std::int64_t>(K) * settings.initial_draws_per_live_point;
       while (found < K && draws < max_draws) {
-        Vector unit(d);
-        for (int i = 0; i < d; ++i) unit[i] = random.uniform();
+        const Vector unit = prior_draw();
         ++draws;
         const double value = unit_log_likelihood(unit, state.calls);
         if (std::isfinite(value)) {
