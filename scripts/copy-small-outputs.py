@@ -9,7 +9,9 @@ from-scratch `make reproduce` in another clone: --newer that clone's make.start 
 of its checkout out), and adopting a finished run's outputs into results/. A result JSON with its
 step time is all a later run needs to reuse a finished search by content (README), so these
 files restore a run on another machine. Prints one line per folder and a summary; -n lists
-without copying. Files are written to a temporary name and renamed.
+without copying. Files are written to a temporary name and renamed. A file already the same
+takes the source's modification time, so a folder restored from the copy keeps make's order (a
+step that reran and wrote the same bytes is newer than its prerequisites there too).
 """
 import argparse
 import os
@@ -53,14 +55,20 @@ def main():
             sys.exit(f"copy-small-outputs: {args.newer}: no such file; expected the reference file of --newer")
         newer_than = os.path.getmtime(args.newer)
     excluded = {os.path.normpath(e) for e in args.exclude}
-    copied = unchanged = 0
+    copied = unchanged = retimed = 0
     for relative in small_outputs(args.source, newer_than, excluded):
         source, target = os.path.join(args.source, relative), os.path.join(args.dest, relative)
         if os.path.exists(target):
             with open(source, "rb") as a, open(target, "rb") as b:
-                if a.read() == b.read():
-                    unchanged += 1
-                    continue
+                same = a.read() == b.read()
+            if same:
+                unchanged += 1
+                source_times = os.stat(source)
+                if os.stat(target).st_mtime_ns != source_times.st_mtime_ns:
+                    retimed += 1
+                    if not args.dry_run:
+                        os.utime(target, ns=(source_times.st_atime_ns, source_times.st_mtime_ns))
+                continue
         copied += 1
         if args.dry_run:
             print(relative)
@@ -70,6 +78,7 @@ def main():
         shutil.copy2(source, temporary)
         os.replace(temporary, target)
     print(f"copy-small-outputs: {copied} {'to copy' if args.dry_run else 'copied'}, {unchanged} already the same"
+          f" ({retimed} of them {'to retime' if args.dry_run else 'retimed'} to the source's time)"
           f" ({args.source} -> {args.dest})", file=sys.stderr)
 
 

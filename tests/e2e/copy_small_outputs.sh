@@ -27,7 +27,13 @@ want="./claims.tex ./figures/fig1.png ./p1/smooth/fit/grid.json ./p1/smooth/fit/
 cmp -s src/p1/smooth/fit/grid.json dst/p1/smooth/fit/grid.json || fail "content differs"
 grep -q "4 copied, 0 already the same" log || fail "summary: $(cat log)"
 "$py" "$script" src dst --newer start --exclude quick 2> log2 || fail "second copy"
-grep -q "0 copied, 4 already the same" log2 || fail "second summary: $(cat log2)"
+grep -q "0 copied, 4 already the same (0 of them retimed" log2 || fail "second summary: $(cat log2)"
+# A step that reran and wrote the same bytes: the copy takes its new time, content untouched.
+touch -d '1 hour ago' src/p1/smooth/fit/grid.json
+"$py" "$script" src dst --newer start --exclude quick 2> log3 || fail "third copy"
+grep -q "0 copied, 4 already the same (1 of them retimed" log3 || fail "third summary: $(cat log3)"
+[[ $(stat -c %Y src/p1/smooth/fit/grid.json) == $(stat -c %Y dst/p1/smooth/fit/grid.json) ]] \
+  || fail "the same file kept its old time"
 if "$py" "$script" missing dst 2> err; then fail "a missing source was accepted"; fi
 grep -q "missing: not a folder" err || fail "message: $(cat err)"
 if "$py" "$script" src src/inside 2> err; then fail "a destination inside the source was accepted"; fi
