@@ -368,8 +368,13 @@ void run_positions_check() {
 }
 
 // "bench-inversion likelihood" runs only the full-likelihood lines (and the positions check's);
-// "bench-inversion positions" only the positions check's.
+// "bench-inversion positions" only the positions check's; "bench-inversion ebpl" only the eBPL +
+// shear nearest-cell call, the mass search's, ten times over (for a profiler).
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "ebpl") {
+    for (int k = 0; k < 10; ++k) run_likelihood("nearest_cell");
+    return 0;
+  }
   if (argc > 1 && std::string(argv[1]) == "positions") {
     run_positions_check();
     return 0;
