@@ -63,6 +63,11 @@ GRID_PIXELISED_COLLECT_OPTIONS := --repolish-cells-from-baseline 3000
 # polishes its maximum with BOBYQA. Its lens (and parametric source) priors are the smooth
 # fit's passed ones centred on the start cell's maximum (refine --macro-priors cell, the
 # default since 2026-12-23: the paper's software took them "from the grid result").
+# 50 live points, where the paper's software refined at 100: on the p1/m5e9 eBPL + pixelised
+# scratch grid of the wide priors, 100 live points took 2.2x the calls (427 143 against 194 502)
+# for the same answer (ΔlnL 204.4 against 205.8, log10 m200 9.95 against 9.97, the truth outside
+# 99% in both), and on p1/m5e9 eBPL + parametric 3.6x for 0.06 dex
+# (results/comparison/wide-priors/README.md, results/comparison/refine-live-points/).
 REFINE_OPTIONS := --live-points 50 --slices-per-dimension 1 --polish-calls 5000 --polish-method bobyqa
 RUN_PROJECTIONS := p1 p2
 MAP_PROJECTIONS := p1 p2
