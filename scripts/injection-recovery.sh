@@ -81,11 +81,20 @@
 # 2026-12-13: INJECTION_SIZE=120 INJECTION_PIXEL_SCALE=0.05 INJECTION_MASK_RADIUS=3.0, 100 live
 # points, noise seed 4: 488k calls, 630 s CPU, chi^2/N 0.989, 12 of 17 inside 99%: dark
 # centre_y, e2 and kappa_s, gamma1 and the source's e2 out, the same directions; ln L at the
-# truth 5.4 below the maximum, ~8.5 expected). So the eBPL case is tested on its marginal
-# intervals (tests/e2e/injection_ebpl.sh) and the decomposed case on the likelihood
-# (INJECTION_CRITERION=likelihood, tests/e2e/injection_decomposed.sh: chi^2/N in the band and
-# ln L at the truth within half the chi^2_k 99% quantile of the maximum, the marginal misses
-# reported); `make bench` reports both. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
+# truth 5.4 below the maximum, ~8.5 expected).
+# That reading was wrong: it is the sampler (measured 2026-12-24, eec658c, noise seed 4). At
+# 400 live points every truth is inside its 99% interval, on this small configuration (17 of
+# 17, 1.62M calls, 221 s CPU, ln L at the truth 9.5 below the maximum) and on Table 1's
+# geometry (17 of 17, 2.09M calls, ~1730 s, chi^2/N 0.987, Psi 1.015 [0.917, 1.125], r_s 31
+# [18, 50]); the same Table 1 data at 50 live points leave 6 out (Psi 1.06 [1.02, 1.14], r_s 29
+# [25, 35], kappa_s, dark e2 and centre_y, gamma1), with ln Z 7.3 nats above the 400-live
+# value (47234.6 +- 1.0 against 47227.3 +- 0.4) and insertion ranks that look fine (KS p 0.90):
+# the live set drifts into part of the ridge and the sampler does not see it. The earlier
+# restricted-prior runs, merged, carried the same drift. So both cases are tested on their
+# marginal intervals (tests/e2e/injection_ebpl.sh at 50 live points,
+# tests/e2e/injection_decomposed.sh at 400); INJECTION_CRITERION=likelihood (chi^2/N in the
+# band and ln L at the truth within half the chi^2_k 99% quantile of the maximum, the marginal
+# misses reported) is the check that passes at 50; `make bench` reports both cases. INJECTION_SLICES_PER_DIMENSION (1) sets the slices per free
 # parameter when INJECTION_SLICES is 0; INJECTION_PSI_PRIOR "low,high" the stars'
 # mass_to_light box (0.8,1.2); INJECTION_CLUSTERING=1 the sampler's per-cluster volumes;
 # INJECTION_ENSEMBLE_STEPS (0) the ensemble refinement of the posterior (sampler/ensemble.hpp).
