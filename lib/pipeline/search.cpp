@@ -659,6 +659,12 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   if (options.reuse_finished) {
     if (auto found = reusable(result_path)) {
       restore_missing_fit(name, *found, model_json, likelihood_settings, dataset, options, directory, adapt, adapt_json);
+      // The reused result is current for these inputs, so it is dated now: a make rule whose
+      // prerequisite was touched without a change that matters (a settings file checked out
+      // again) then sees its target up to date, instead of rerunning it, and everything after
+      // it, on every invocation.
+      std::error_code ignored;
+      fs::last_write_time(result_path, fs::file_time_type::clock::now(), ignored);
       return *found;
     }
     for (const auto& other : options.reuse_from) {

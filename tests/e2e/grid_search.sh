@@ -52,6 +52,15 @@ for a in "${grid_args[@]}"; do [[ $a == -q ]] || loud_args+=("$a"); done
 grep -q "resuming from resumed/cells/5.checkpoint" resumed.err || { cat resumed.err; fail "the cell did not resume"; }
 "$bin/compare" resumed/cells/5.json grid/cells/5.json > resumed.txt 2>&1 ||
   { cat resumed.txt; fail "the resumed cell differs from the uninterrupted one"; }
+# A cell run again on the same inputs reuses its finished search, content untouched, and dates
+# it anew: a make rule whose prerequisite was merely touched (a settings file checked out again)
+# then sees the cell up to date instead of rerunning it and its collect on every invocation.
+touch -d '1 hour ago' grid/cells/5.json
+cp grid/cells/5.json cell5-before.json
+touch fit/smooth.json
+"$bin/grid-search" sub.fits fit/smooth.json "${grid_args[@]}" --cell 5 -o grid || fail "the cell run again"
+cmp -s cell5-before.json grid/cells/5.json || fail "the reused cell was rewritten"
+[[ grid/cells/5.json -nt fit/smooth.json ]] || fail "the reused cell kept its old time"
 # --prior-passing sets the floors of the macro priors passed from the smooth fit (here a
 # relative 0.25 on the Einstein radius, 0.25 x 1.01 against the smooth pipeline's 0.03);
 # cells made under other priors are refused at the collect, naming the cell.
