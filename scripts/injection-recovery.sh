@@ -44,7 +44,7 @@
 # parameter every eBPL truth is inside its 99% interval (chi^2/N 0.928 on the 4 x 4 sub-grid,
 # 176k calls; 0.925 on 2 x 2, 178k calls); with 5 slices the search stalled in a local mode
 # (chi^2/N 1.97); on a 17-D correlated Gaussian 5 slices bias ln Z by +8.5 nats, 17 by -0.5.
-# The decomposed case is not recovered yet (2 x 2 sub-grid): chi^2/N 0.989 and ln L at the
+# The decomposed case at 50-300 live points is not recovered (2 x 2 sub-grid; at 400 it is, below): chi^2/N 0.989 and ln L at the
 # truth 9.0 below the maximum (typical for 17 parameters), but 7 truths fall outside their 99%
 # intervals at 50 live points (Mahalanobis^2 of the truth 1556), 6 with 2 slices per
 # parameter, 3 at 100 live points, still 3 at 300 (1.24M calls, 18 min: Psi [1.017, 1.198],
