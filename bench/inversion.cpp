@@ -16,6 +16,9 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+
 #include "imaging/simulation.hpp"
 #include "inversion/pixelisation.hpp"
 #include "lensing/lens_model.hpp"
@@ -223,6 +226,7 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
   const int sub = problem.sub_pixel_count();
   std::vector<double> call_ms, trace_ms;
   std::vector<inv::StageTimes> stages;
+  inv::TiledCholeskyStats factor_tiles;
   double log_z = 0;
   for (int r = 0; r < kRepeats + 2; ++r) {
     // A new mass each call, as in sampling the mass; or the same mass every call, as in a
@@ -248,6 +252,7 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
       call_ms.push_back(call);
       trace_ms.push_back(trace);
       stages.push_back(fit.inversion.times);
+      factor_tiles = fit.inversion.factor_tiles;
     }
   }
   auto stage = [&](double inv::StageTimes::*field) {
@@ -260,6 +265,7 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
               "\"relocation\":%.3f,\"mesh\":%.3f,\"mapping\":%.3f,\"blurring\":%.3f,\"curvature\":%.3f,"
               "\"regularisation\":%.3f,\"factorisation\":%.3f,\"determinants\":%.3f,\"evidence\":%.3f,"
               "\"inversion_total\":%.3f,\"log_likelihood_call\":%.3f},\"ratio_to_goal_10ms\":%.3f,"
+              "\"factor_tiles\":[%d,%d],\"factorisation_gflop\":%.4f,\"factorisation_gflop_per_s\":%.2f,"
               "\"log_evidence\":%.9f}\n",
               interpolation, fixed_mass ? "/fixed_mass" : "", problem.pixel_count(), sub,
               likelihood.mesh_centres().size(), kRepeats,
@@ -268,7 +274,40 @@ void run_likelihood(const char* interpolation, bool fixed_mass = false) {
               stage(&inv::StageTimes::curvature), stage(&inv::StageTimes::regularisation),
               stage(&inv::StageTimes::factorisation), stage(&inv::StageTimes::determinants),
               stage(&inv::StageTimes::evidence), stage(&inv::StageTimes::total), median(call_ms),
-              median(call_ms) / 10.0, log_z);
+              median(call_ms) / 10.0, factor_tiles.nonzero_tiles, factor_tiles.tiles,
+              1e-9 * factor_tiles.flops,
+              1e-6 * factor_tiles.flops / stage(&inv::StageTimes::factorisation), log_z);
+  std::fflush(stdout);
+}
+
+// What this core's dense kernels reach, to set the tiled factorisation's rate against: Eigen's
+// product C -= A B^T with the tile shapes the factorisation uses (a 1018 x 64 panel times a
+// 64 x 64 tile) and its dense LLT of a 1018 x 1018 SPD matrix (CPU minima of 15 repeats).
+void run_dense_kernel_rates() {
+  const int n = 1018, b = 64;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd panel(n, b), tile(b, b), target = Eigen::MatrixXd::Zero(n, b);
+  for (int i = 0; i < panel.size(); ++i) panel.data()[i] = normal(rng);
+  for (int i = 0; i < tile.size(); ++i) tile.data()[i] = normal(rng);
+  Eigen::MatrixXd g(n, n);
+  for (int i = 0; i < g.size(); ++i) g.data()[i] = normal(rng);
+  const Eigen::MatrixXd spd = g * g.transpose() + n * Eigen::MatrixXd::Identity(n, n);
+  double product_ms = 1e300, llt_ms = 1e300;
+  for (int r = 0; r < kRepeats; ++r) {
+    double t0 = cpu_ms();
+    for (int k = 0; k < 20; ++k) target.noalias() -= panel * tile.transpose();
+    product_ms = std::min(product_ms, (cpu_ms() - t0) / 20);
+    Eigen::MatrixXd a = spd;
+    t0 = cpu_ms();
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(a);
+    llt_ms = std::min(llt_ms, cpu_ms() - t0);
+  }
+  const double product_flops = 2.0 * n * b * b, llt_flops = static_cast<double>(n) * n * n / 3.0;
+  std::printf("{\"name\":\"inversion/dense_kernel_rates\",\"repeats\":%d,\"min_ms\":{\"product_%dx%d_by_%dx%d\":%.4f,"
+              "\"dense_llt_%d\":%.3f},\"gflop_per_s\":{\"product\":%.2f,\"dense_llt\":%.2f},\"check\":%.6g}\n",
+              kRepeats, n, b, b, b, product_ms, n, llt_ms, 1e-6 * product_flops / product_ms,
+              1e-6 * llt_flops / llt_ms, target(0, 0));
   std::fflush(stdout);
 }
 
@@ -375,11 +414,16 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 10; ++k) run_likelihood("nearest_cell");
     return 0;
   }
+  if (argc > 1 && std::string(argv[1]) == "kernels") {
+    run_dense_kernel_rates();
+    return 0;
+  }
   if (argc > 1 && std::string(argv[1]) == "positions") {
     run_positions_check();
     return 0;
   }
   if (argc > 1 && std::string(argv[1]) == "likelihood") {
+    run_dense_kernel_rates();
     run_likelihood("nearest_cell");
     run_likelihood("delaunay");
     run_likelihood("nearest_cell", true);
@@ -418,6 +462,7 @@ int main(int argc, char** argv) {
   run_likelihood("nearest_cell");
   run_likelihood("delaunay");
   run_likelihood("nearest_cell", true);
+  run_dense_kernel_rates();
   run_likelihood_decomposed();
   return 0;
 }

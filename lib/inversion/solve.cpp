@@ -660,7 +660,7 @@ InversionResult solve(const InversionProblem& problem, const double* traced_x,
   double log_det_system = 0;
   const Solver solver = problem.settings().solver;
   if (solver == Solver::kTiled) {
-    if (!tiled_cholesky_in_place(w.curvature, problem.settings().cholesky_tile))
+    if (!tiled_cholesky_in_place(w.curvature, problem.settings().cholesky_tile, &result.factor_tiles))
       not_positive_definite("F + H", s_count);
     const auto diagonal = w.curvature.diagonal();
     for (int j = 0; j < s_count; ++j) {

@@ -34,6 +34,7 @@
 #include "inversion/problem.hpp"
 #include "inversion/regularisation.hpp"
 #include "inversion/source_mesh.hpp"
+#include "inversion/tiled_cholesky.hpp"
 
 namespace sublens::inversion {
 
@@ -64,6 +65,7 @@ struct InversionResult {
   Points source_centres;               // the centres after border relocation
   int symbolic_analyses = 0;           // 0 when the cached symbolic analysis was reused
   bool reused_tracing = false;         // steps 1-5 reused (settings.reuse_unchanged_tracing)
+  TiledCholeskyStats factor_tiles;     // the tiled solver's tile counts and flops (else zero)
   StageTimes times;
 };
 

@@ -37,10 +37,16 @@ bool tiled_cholesky_in_place(Eigen::MatrixXd& a, int tile_size, TiledCholeskySta
     }
   }
   Eigen::MatrixXd inverse, product;
+  // Kernel flop counts (LLT and the triangular inverse b^3/3 each, a product 2 m n k, a
+  // symmetric rank update n^2 k), so that the bench can set the factorisation's rate
+  // against the core's dense-product rate.
+  double flops = 0;
   for (int k = 0; k < tiles; ++k) {
+    const double bk = size(k);
     auto diagonal = a.block(begin(k), begin(k), size(k), size(k));
     Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(diagonal);
     if (llt.info() != Eigen::Success) return false;
+    flops += bk * bk * bk / 3.0;
     const Eigen::Ref<const Eigen::MatrixXd> lkk = diagonal;
     // panel <- panel L_kk^-T for the rows from the first to the last non-zero tile, as one
     // matrix product with the explicit inverse (zero tiles stay exactly zero): Eigen's
@@ -61,6 +67,7 @@ bool tiled_cholesky_in_place(Eigen::MatrixXd& a, int tile_size, TiledCholeskySta
       auto panel = a.block(begin(first), begin(k), begin(last) + size(last) - begin(first), size(k));
       product.noalias() = panel * inverse.transpose();
       panel = product;
+      flops += bk * bk * bk / 3.0 + 2.0 * static_cast<double>(panel.rows()) * bk * bk;
     }
     for (int j = k + 1; j < tiles; ++j) {
       if (!flag(j, k)) continue;
@@ -69,16 +76,20 @@ bool tiled_cholesky_in_place(Eigen::MatrixXd& a, int tile_size, TiledCholeskySta
         if (!flag(i, k)) continue;
         const auto lik = a.block(begin(i), begin(k), size(i), size(k));
         auto target = a.block(begin(i), begin(j), size(i), size(j));
-        if (i == j)
+        if (i == j) {
           target.selfadjointView<Eigen::Lower>().rankUpdate(lik, -1.0);
-        else
+          flops += static_cast<double>(size(i)) * size(i) * bk;
+        } else {
           target.noalias() -= lik * ljk.transpose();
+          flops += 2.0 * size(i) * size(j) * bk;
+        }
         flag(i, j) = 1;
       }
     }
   }
   if (stats) {
     stats->tiles = tiles * (tiles + 1) / 2;
+    stats->flops = flops;
     stats->nonzero_tiles = 0;
     for (int j = 0; j < tiles; ++j)
       for (int i = j; i < tiles; ++i) stats->nonzero_tiles += flag(i, j);

@@ -16,6 +16,7 @@ namespace sublens::inversion {
 struct TiledCholeskyStats {
   int tiles = 0;          // lower-triangle tiles, diagonal included
   int nonzero_tiles = 0;  // tiles of L that were computed
+  double flops = 0;       // floating-point operations of the dense tile kernels as run
 };
 
 // Returns false when A is not (numerically) positive definite.

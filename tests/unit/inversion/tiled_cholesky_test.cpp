@@ -47,6 +47,26 @@ TEST(InversionTiledCholesky, MatchesDenseLltAndSkipsZeroTiles) {
   }
 }
 
+// The flop count the bench turns into a rate: a full 2 x 2 tiling of size b runs two LLTs
+// (b^3/3 each), one triangular inverse (b^3/3), one b x b panel product (2 b^3) and one
+// symmetric rank update (b^3): 4 b^3. A block-diagonal matrix skips the panel and the update.
+TEST(InversionTiledCholesky, CountsTheFlopsOfTheKernelsItRuns) {
+  const int b = 24;
+  const Eigen::MatrixXd full = random_spd(2 * b, 2 * b, 0, 11);
+  Eigen::MatrixXd a = full;
+  TiledCholeskyStats stats;
+  ASSERT_TRUE(tiled_cholesky_in_place(a, b, &stats));
+  EXPECT_EQ(stats.nonzero_tiles, 3);
+  EXPECT_DOUBLE_EQ(stats.flops, 4.0 * b * b * b);
+  Eigen::MatrixXd diagonal = full;
+  diagonal.block(b, 0, b, b).setZero();
+  diagonal.block(0, b, b, b).setZero();
+  a = diagonal;
+  ASSERT_TRUE(tiled_cholesky_in_place(a, b, &stats));
+  EXPECT_EQ(stats.nonzero_tiles, 2);
+  EXPECT_DOUBLE_EQ(stats.flops, 2.0 * b * b * b / 3.0);
+}
+
 // An ill-conditioned system like F + H with a weak data term: a 1-D graph Laplacian plus
 // eps = 1e-8 on the diagonal plus a small random PSD term (condition number > 1e8). The
 // panels use the diagonal tiles' explicit inverses, so the log determinant and the
