@@ -730,6 +730,14 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
                            adapt_json, result_path, surrogate.get());
   }
   auto log_likelihood_of = [&](const std::vector<double>& theta) { return (*evaluator)(theta); };
+  // The rejection counts go into the checkpoint, so a resumed search reports the whole run's.
+  settings.counters = [&]() -> std::vector<std::int64_t> {
+    const std::int64_t inversion = pixelised ? pixelised->rejections().count : 0;
+    const std::int64_t positions = !evaluator->positions_enabled ? 0
+                                   : pixelised                   ? pixelised->positions_rejections()
+                                                                 : evaluator->parametric->positions_rejections();
+    return {inversion, positions};
+  };
   const sampler::Result run = sampler::run_nested(priors, log_likelihood_of, settings);
 
   // Optional polish of the best point (ΔL is a difference of maxima): Nelder-Mead in the unit
@@ -793,6 +801,19 @@ io::Json run_search(const std::string& name, const io::Json& model_json, const S
   result["log_evidence_error"] = run.log_z_err;
   result["max_log_likelihood"] = best_log_likelihood;
   write_best_fit(*evaluator, best, name, dataset, options, directory, provenance, adapt_json, result);
+  // A resumed search's counts so far are this session's; add those before the resume.
+  const std::vector<std::int64_t>& before = run.counters_before_resume;
+  if (before.size() >= 2) {
+    if (result.contains("inversion_rejections")) {
+      result["inversion_rejections"]["count"] = result["inversion_rejections"]["count"].get<std::int64_t>() + before[0];
+      if (before[0] > 0 && result["inversion_rejections"].contains("first"))
+        result["inversion_rejections"]["first"]["after_resume"] = true;
+    }
+    if (result.contains("positions_rejections"))
+      result["positions_rejections"] = result["positions_rejections"].get<std::int64_t>() + before[1];
+  }
+  if (run.counters_partial && (result.contains("inversion_rejections") || result.contains("positions_rejections")))
+    result["rejection_counts_partial"] = true;  // resumed from a checkpoint that predates them
   run.write_samples_fits((fs::path(directory) / (name + ".samples.fits")).string(), provenance, names);
   io::write_json(result_path.string(), result);
   std::error_code ignored;

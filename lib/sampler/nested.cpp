@@ -104,12 +104,16 @@ struct RunState {
   std::vector<double> cluster_log_volume;
   std::vector<std::vector<Ellipsoid>> cluster_bound, cluster_uniform_bound;
   std::int64_t max_clusters = 1;
+  // Settings::counters as of the checkpoint this session resumed from (their values before
+  // it); partial when that checkpoint, or one before it, predates them (version < 6).
+  std::vector<std::int64_t> counters_before;
+  bool counters_partial = false;
 };
 
 // ---- checkpoint file: a small binary format (exact doubles), magic + version + a
 // fingerprint of the configuration, then the state. Written with io::write_text_atomic.
 constexpr char kMagic[] = "sublens-nested-checkpoint";
-constexpr std::int64_t kCheckpointVersion = 5;
+constexpr std::int64_t kCheckpointVersion = 6;
 
 class Writer {
  public:
@@ -176,7 +180,7 @@ Fingerprint fingerprint_of(const std::vector<Prior>& priors, const Settings& set
 }
 
 void write_checkpoint(const std::string& path, const Fingerprint& f, const RunState& s,
-                      double wall_now) {
+                      double wall_now, const std::vector<std::int64_t>& counters) {
   Writer w;
   for (char c : std::string(kMagic)) w.put(c);
   w.put(kCheckpointVersion);
@@ -231,6 +235,9 @@ void write_checkpoint(const std::string& path, const Fingerprint& f, const RunSt
   w.put(static_cast<std::int64_t>(s.insertion_partial));
   for (auto c : s.insertion.counts()) w.put(c);
   w.put(s.initial_log_volume_variance);
+  w.put(static_cast<std::int64_t>(s.counters_partial));
+  w.put(static_cast<std::int64_t>(counters.size()));
+  for (auto c : counters) w.put(c);
   io::write_text_atomic(path, w.bytes());
 }
 
@@ -247,9 +254,10 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
     throw core::DataError(core::Location{path, {}}, "not a nested-sampler checkpoint");
   }
   const auto version = r.get<std::int64_t>();
-  // Versions 2 (before clustering) and 3 (before the insertion indices) differ only by the
-  // missing blocks: still readable, so runs interrupted before the changes resume.
-  if (version != kCheckpointVersion && version != 2 && version != 3 && version != 4) {
+  // Versions 2 (before clustering), 3 (before the insertion indices), 4 (before the initial
+  // volume's variance) and 5 (before the caller's counters) differ only by the missing blocks:
+  // still readable, so runs interrupted before the changes resume.
+  if (version < 2 || version > kCheckpointVersion) {
     throw core::DataError(core::Location{path, "version"}, "wrong checkpoint version",
                           std::to_string(version), std::to_string(kCheckpointVersion));
   }
@@ -335,6 +343,13 @@ RunState read_checkpoint(const std::string& path, const Fingerprint& expected) {
     s.insertion_partial = true;
   }
   if (version >= 5) s.initial_log_volume_variance = r.get<double>();
+  if (version >= 6) {
+    s.counters_partial = r.get<std::int64_t>() != 0;
+    const auto count = r.get<std::int64_t>();
+    for (std::int64_t k = 0; k < count; ++k) s.counters_before.push_back(r.get<std::int64_t>());
+  } else {
+    s.counters_partial = true;
+  }
   if (!r.at_end()) throw core::DataError(core::Location{path, {}}, "checkpoint has trailing bytes");
   return s;
 }
@@ -694,6 +709,16 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   auto wall_now = [&]() {
     return state.wall_before + std::chrono::duration<double>(Clock::now() - session_start).count();
   };
+  // The caller's totals to store: those this session resumed with plus its own since.
+  auto counters_now = [&]() {
+    std::vector<std::int64_t> totals = state.counters_before;
+    if (settings.counters) {
+      const std::vector<std::int64_t> session = settings.counters();
+      if (totals.size() < session.size()) totals.resize(session.size(), 0);
+      for (std::size_t k = 0; k < session.size(); ++k) totals[k] += session[k];
+    }
+    return totals;
+  };
   std::string termination;
   std::int64_t failed_in_a_row = 0;  // chains since the last new live point that found none
   std::int64_t calls_at_new_point = state.calls;
@@ -871,7 +896,7 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
                                  state.iterations - iteration_of_checkpoint >= settings.checkpoint_iterations;
       if (by_time || by_iterations) {
         state.integral = integrator.state();
-        write_checkpoint(settings.checkpoint_path, fingerprint, state, wall_now());
+        write_checkpoint(settings.checkpoint_path, fingerprint, state, wall_now(), counters_now());
         last_checkpoint = now;
         iteration_of_checkpoint = state.iterations;
       }
@@ -948,6 +973,10 @@ Result run_nested(const std::vector<Prior>& priors, const LogLikelihood& log_lik
   result.slices = slices;
   result.insertion = state.insertion;
   result.insertion_partial = state.insertion_partial;
+  if (resumed) {
+    result.counters_before_resume = state.counters_before;
+    result.counters_partial = state.counters_partial;
+  }
   result.seed = settings.seed;
   result.dlogz = settings.dlogz;
   double sum_w = 0.0, sum_w2 = 0.0;

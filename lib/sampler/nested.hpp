@@ -132,6 +132,11 @@ struct Settings {
   double progress_seconds = 5.0;
   // Realisations of strand bootstrap + volume jitter for the reported ln Z error.
   int error_realisations = 64;
+  // The caller's own running totals (e.g. the likelihood's rejected points), kept across a
+  // resume: called when a checkpoint is written (between batches, no call in flight) for its
+  // counts since this session began; the checkpoint stores them added to those it resumed
+  // with, and a resumed run reports those in Result::counters_before_resume.
+  std::function<std::vector<std::int64_t>()> counters;
 };
 
 // Slice moves per new point when Settings::slices is 0.
@@ -180,6 +185,11 @@ struct Result {
   // Partial: the run resumed from a checkpoint that predates them (counts after the resume).
   InsertionIndexTest insertion;
   bool insertion_partial = false;
+  // Settings::counters' totals before the resume (empty for a run that started afresh): add
+  // this session's counts for the whole run's. Partial: a checkpoint on the way predates
+  // them (version < 6), so the totals miss the sessions before it.
+  std::vector<std::int64_t> counters_before_resume;
+  bool counters_partial = false;
   std::uint64_t seed = 0;
   double dlogz = 0.0;
   // The ensemble refinement (Settings::ensemble), when it ran: its kept positions (physical

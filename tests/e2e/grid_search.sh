@@ -314,6 +314,30 @@ for r in (a, b):
     r.pop("provenance"), r.pop("wall_s")
 assert a == b
 PY
+# A refine killed mid-search resumes and reports the whole run's positions rejections (the
+# checkpoint carries the count; before, a resumed search counted only its last session's):
+# the same result, rejection count included, as the uninterrupted refine's.
+refine_args=(--truth truth.json --live-points 40 --slices 5 --sampler-method slice --threads 1 -q)
+mkdir -p refine_resumed
+"$bin/refine" sub.fits grid/grid.json "${refine_args[@]}" --checkpoint-seconds 0.05 -o refine_resumed &
+refine_pid=$!
+checkpoint() { compgen -G "refine_resumed/refine_search*.checkpoint" > /dev/null; }
+for _ in $(seq 1 400); do checkpoint && break; kill -0 $refine_pid 2>/dev/null || break; sleep 0.02; done
+sleep 0.3
+kill -KILL $refine_pid 2>/dev/null; wait $refine_pid 2>/dev/null
+checkpoint || fail "the refine wrote no checkpoint before it ended"
+[[ -e refine_resumed/refine.json ]] && fail "the refine finished before it was killed: nothing resumed"
+"$bin/refine" sub.fits grid/grid.json "${refine_args[@]}" -o refine_resumed || fail "the resumed refine"
+"$py" - <<'PY' || fail "the resumed refine's result and rejection count"
+import json
+a, b = (json.load(open(f"{d}/refine.json")) for d in ("refine", "refine_resumed"))
+print("positions rejections: uninterrupted", a["positions"]["rejections"], "resumed", b["positions"]["rejections"])
+assert a["positions"]["rejections"] > 0, a["positions"]
+assert b["positions"]["rejections"] == a["positions"]["rejections"], (a["positions"], b["positions"])
+sa, sb = (json.load(open(f"{d}/refine_search.json")) for d in ("refine", "refine_resumed"))
+assert sb["log_evidence"] == sa["log_evidence"] and sb["calls"] == sa["calls"], (sa["log_evidence"], sb["log_evidence"])
+assert "rejection_counts_partial" not in sb
+PY
 # --from-cell K: the refine starts from cell K's best subhalo, not the grid's maximum; from a
 # cell next to the detection its position prior (sd 0.5") still reaches the true subhalo.
 from_cell=$("$py" -c '

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -329,10 +330,11 @@ TEST(SamplerNested, AVersion3CheckpointResumesWithPartialInsertionIndices) {
   const std::size_t version_offset = std::string("sublens-nested-checkpoint").size();
   std::int64_t version = 0;
   std::memcpy(&version, bytes.data() + version_offset, sizeof version);
-  ASSERT_EQ(version, 5);
+  ASSERT_EQ(version, 6);
   version = 3;
   std::memcpy(bytes.data() + version_offset, &version, sizeof version);
-  bytes.resize(bytes.size() - sizeof(double) - sizeof(std::int64_t) * (1 + 40));
+  // Version 6's caller counters (partial flag, count 0), 5's variance, 4's flag and counts.
+  bytes.resize(bytes.size() - sizeof(std::int64_t) * 2 - sizeof(double) - sizeof(std::int64_t) * (1 + 40));
   io::write_text_atomic(s.checkpoint_path, bytes);
   const Result resumed = run_nested(priors, log_l, s);
   EXPECT_EQ(resumed.log_z, reference.log_z);  // the run itself is unchanged
@@ -341,6 +343,47 @@ TEST(SamplerNested, AVersion3CheckpointResumesWithPartialInsertionIndices) {
   EXPECT_LT(resumed.insertion.total(), reference.insertion.total());
   EXPECT_EQ(resumed.summary_json({"a", "b"})["insertion_index"]["partial"], true);
   EXPECT_FALSE(reference.summary_json({"a", "b"})["insertion_index"].contains("partial"));
+  EXPECT_TRUE(resumed.counters_partial);  // nor had it the caller's counters
+  EXPECT_TRUE(resumed.counters_before_resume.empty());
+}
+
+// The caller's counters (a likelihood's rejected points, say) survive a kill: the resumed
+// session's own count plus Result::counters_before_resume equals the uninterrupted run's.
+TEST(SamplerNested, CallerCountersAreCarriedAcrossAResume) {
+  testing::ScratchDir dir;
+  const std::vector<double> mu = {0.5, -0.5}, sigma = {0.3, 0.6};
+  const std::vector<Prior> priors(2, Prior::uniform(-5, 5));
+  std::atomic<std::int64_t> rejected{0}, calls{0};
+  std::int64_t kill_at = -1;
+  auto log_l = [&](const std::vector<double>& t) {
+    if (++calls == kill_at) throw SimulatedKill{};
+    if (t[0] > 1.0) {  // a deterministic "rejection" rule of the caller's
+      ++rejected;
+      return -std::numeric_limits<double>::infinity();
+    }
+    return gaussian_log_l(t, mu, sigma);
+  };
+  Settings s = quick_settings(40, Method::kSlice);
+  s.threads = 2;
+  s.counters = [&] { return std::vector<std::int64_t>{rejected.load(), 7}; };
+  const Result reference = run_nested(priors, log_l, s);
+  const std::int64_t whole_run = rejected.load();
+  ASSERT_GT(whole_run, 10);
+  EXPECT_TRUE(reference.counters_before_resume.empty());
+  EXPECT_FALSE(reference.counters_partial);
+  s.checkpoint_path = dir.file("run.ckpt");
+  s.checkpoint_iterations = 30;
+  s.checkpoint_seconds = 1e9;
+  rejected = 0, calls = 0, kill_at = reference.calls / 2;
+  EXPECT_THROW(run_nested(priors, log_l, s), SimulatedKill);
+  rejected = 0, calls = 0, kill_at = -1;  // a new process: its counters start at zero
+  const Result resumed = run_nested(priors, log_l, s);
+  EXPECT_EQ(resumed.log_z, reference.log_z);
+  ASSERT_EQ(resumed.counters_before_resume.size(), 2u);
+  EXPECT_GT(resumed.counters_before_resume[0], 0);
+  EXPECT_EQ(resumed.counters_before_resume[0] + rejected.load(), whole_run);
+  EXPECT_EQ(resumed.counters_before_resume[1], 7);  // the killed session's own 7
+  EXPECT_FALSE(resumed.counters_partial);
 }
 
 TEST(SamplerNested, CheckpointOfAnotherConfigurationIsRefused) {
