@@ -843,8 +843,10 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   if (settings.refine_from_cell >= 0) out["start"]["from_cell"] = settings.refine_from_cell;
   out["positions"] = positions_record.is_null() ? io::Json("none") : positions_record;
   if (likelihood.positions.enabled()) {
-    // Counted since the search last started (a resumed search counts from its resume).
+    // The whole search's (the checkpoint carries the count across a resume; "partial" when
+    // it resumed from a checkpoint written before that).
     out["positions"]["rejections"] = result.value("positions_rejections", io::Json(0));
+    if (result.value("rejection_counts_partial", false)) out["positions"]["rejections_partial"] = true;
     // The refine's own best lens traced: inside the threshold, as every accepted point.
     const lensing::LensModel best = lensing::LensModel::from_json(
         io::JsonNode(result["max_likelihood_model"], (fs::path(directory) / "refine_search.json").string(),
@@ -892,6 +894,10 @@ io::Json run_refine(const io::JsonNode& grid_result, const SubhaloSearchSettings
   out["delta_log_evidence"] = base_logz.raw().is_number()
                                   ? io::Json(result["log_evidence"].get<double>() - base_logz.number())
                                   : io::Json();
+  // The threshold sets L = 0 only where the lens misses the positions, where L is negligible
+  // anyway, so the two evidences differ by little; the record says which was constrained.
+  if (likelihood.positions.enabled() && base_logz.raw().is_number())
+    out["delta_log_evidence_terms"] = "the refine's evidence with the positions threshold, the grid baseline's without";
   out["calls"] = result["calls"];
   out["wall_s"] = result["wall_s"];
   // What a second-subhalo grid needs (grid-search --with-subhalo): the model with its priors

@@ -286,6 +286,9 @@ assert len(p["images"]) >= 2 and p["threshold"] == 0.2 and p["max_separation_at_
 assert p["from"].endswith("grid/baseline.json") and p["baseline_point"] == "the grid's baseline maximum", p
 assert p["grid_baseline_maximum_passes"] is True, p
 assert 0 <= p["max_separation_at_refine"] <= p["threshold"], p
+assert "rejections_partial" not in p, p
+# Delta ln Z sets the refine's constrained evidence against the unconstrained baseline's: said.
+assert r["delta_log_evidence"] is not None and "positions threshold" in r["delta_log_evidence_terms"], r
 assert any(i["path"].endswith("grid/baseline.json") for i in r["provenance"]["inputs"]), r["provenance"]["inputs"]
 s = json.load(open("refine/refine_search.json"))
 assert [s["likelihood"]["positions"][k] for k in ("x", "y")] == [[i[k] for i in p["images"]] for k in ("x", "y")], s["likelihood"]
