@@ -7,8 +7,8 @@
 // continuous ln Z would be smooth (curvature alone gives ~1 nat of second difference) and
 // a wide one (step 2e-3"). Each ln Z is also split into its terms (chi^2, s^T H s, the two
 // log determinants) with their roughness, to show where the jumps come from. Prints JSON (one document) to stdout or to the path given as argv[1]:
-// per scan the parameter values, ln Z per mapping and the roughness of
-// inversion::scan_roughness (RMS second difference, nats).
+// per scan the parameter values, ln Z per mapping and its roughness (inversion/scan.hpp: the
+// RMS second difference, and its median, which the few Delaunay edge flips do not move).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -93,16 +93,19 @@ int main(int argc, char** argv) {
         log_det_reg.push_back(fit.inversion.log_det_reg);
       }
       const double roughness = inversion::scan_roughness(log_z);
+      const double median_roughness = inversion::scan_median_roughness(log_z);
       entry[interpolation] = {
           {"log_evidence", log_z},
           {"roughness", roughness},
+          {"median_roughness", median_roughness},
           {"terms", {{"chi_squared", chi2}, {"regularisation", reg}, {"log_det_curvature_reg", log_det_system},
                      {"log_det_reg", log_det_reg}}},
           {"terms_roughness",
            {{"chi_squared", inversion::scan_roughness(chi2)}, {"regularisation", inversion::scan_roughness(reg)},
             {"log_det_curvature_reg", inversion::scan_roughness(log_det_system)},
             {"log_det_reg", inversion::scan_roughness(log_det_reg)}}}};
-      std::fprintf(stderr, "%s %s: roughness %.4f nats (%s)\n", scan.name, interpolation, roughness,
+      std::fprintf(stderr, "%s %s: roughness %.4f nats, median %.4f (%s)\n", scan.name, interpolation, roughness,
+                   median_roughness,
                    entry[interpolation]["terms_roughness"].dump().c_str());
     }
     out["scans"][scan.name] = entry;

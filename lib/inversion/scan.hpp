@@ -22,4 +22,10 @@ namespace sublens::inversion {
 // Needs at least 3 values (InputError otherwise).
 double scan_roughness(std::span<const double> values);
 
+// The median of |second difference| over the interior points (nats): the roughness between
+// the jumps, which a few large ones (the Delaunay flips) do not move as they move the RMS.
+// Measured at the 2e-4" step: 55 nats for the nearest cell against 7.8 for Delaunay (whose
+// RMS, 105, is its 19 flips of the 99 steps), against ~1.2 from ln Z's curvature alone.
+double scan_median_roughness(std::span<const double> values);
+
 }  // namespace sublens::inversion

@@ -202,7 +202,28 @@ expect_error "--truth: given 2 times; expected once or once per grid (3)" x6.png
 expect_error "grid.json[search]: expected the name of the chain's last search" x8.png \
   "$PY" "$plot/fig5_fit_residuals.py" --data data.fits --smooth a=grid.json -o x8.png
 expect_error "grid.json[schema]: not a refine result" x7.png "$PY" "$plot/fig7_subhalo_corner.py" --refine a=grid.json -o x7.png
-echo "plots: fig5 (2 variants), fig6 (3 variants), fig7 (3 variants) and 8 error cases OK"
+# The Voronoi/Delaunay scan figure (bench/pixelised_scan.cpp's JSON): with the median roughness in the
+# legend, and from an older JSON without it; a scan whose ln Z and radii differ in length is refused.
+"$PY" - <<'PYEOF'
+import json
+x = [0.84 + 2e-4 * k for k in range(11)]
+scan = lambda shift: {"log_evidence": [-(v - 0.85) ** 2 * 1e6 + shift for v in x], "roughness": 2.0, "median_roughness": 1.5}
+doc = {"dataset": {"true_einstein_radius": 0.85},
+       "scans": {"fine": {"einstein_radius": x, "step": 2e-4, "nearest_cell": scan(-10), "delaunay": scan(0)}}}
+json.dump(doc, open("scan.json", "w"))
+for m in ("nearest_cell", "delaunay"):
+    del doc["scans"]["fine"][m]["median_roughness"]
+json.dump(doc, open("scan-old.json", "w"))
+doc["scans"]["fine"]["delaunay"]["log_evidence"].pop()
+json.dump(doc, open("scan-bad.json", "w"))
+PYEOF
+"$PY" "$plot/voronoi_vs_delaunay.py" --scan scan.json -o scan.png || fail "voronoi_vs_delaunay"
+check_png scan.png
+"$PY" "$plot/voronoi_vs_delaunay.py" --scan scan-old.json -o scan-old.png || fail "voronoi_vs_delaunay without medians"
+check_png scan-old.png
+expect_error "scan-bad.json[scans.fine.delaunay.log_evidence]: 10 values for 11 radii" xs.png \
+  "$PY" "$plot/voronoi_vs_delaunay.py" --scan scan-bad.json -o xs.png
+echo "plots: fig5 (2 variants), fig6 (3 variants), fig7 (3 variants), the scan figure (2) and 9 error cases OK"
 
 # The credible levels against the analytic 2-d Gaussian: the super-level set at level(p) holds mass p, and
 # its radius is sqrt(-2 ln(1 - p)) sigma.

@@ -6,7 +6,7 @@ a small change of the mass moves sub-pixels across cell boundaries, so ln Z jump
 change continuously. The input is the JSON of bench/pixelised_scan.cpp (`bin/bench-pixelised_scan OUT.json`):
 for each scan ("fine", "wide") the Einstein radii, ln Z per mapping and the roughness (RMS second difference,
 lib/inversion/scan.hpp). One panel per scan; ln Z is drawn relative to the Delaunay maximum of that scan, and the
-legend gives each mapping's roughness.
+legend gives each mapping's roughness (and its median, when the JSON has it).
 
 Usage: voronoi_vs_delaunay.py --scan results/bench/pixelised_scan.json -o voronoi_vs_delaunay.png
 """
@@ -72,13 +72,14 @@ def main():
             if y.size != x.size:
                 fail(f"{args.scan}[scans.{name}.{key}.log_evidence]: {y.size} values for {x.size} radii")
             roughness = need(document, args.scan, f"scans.{name}.{key}.roughness")
-            curves.append((y, label, colour, roughness))
+            median = document["scans"][name][key].get("median_roughness")  # older scans lack it
+            curves.append((y, label, colour, (roughness, median)))
             if key == "delaunay":
                 finite = y[np.isfinite(y)]
                 reference = finite.max() if finite.size else 0.0
-        for y, label, colour, roughness in curves:
-            ax.plot(x, y - reference, ".-", ms=3, lw=0.8, color=colour,
-                    label=f"{label}: roughness {roughness:.3g} nats")
+        for y, label, colour, (roughness, median) in curves:
+            text = f"{label}: roughness {roughness:.3g} nats" + (f" (median {median:.3g})" if median is not None else "")
+            ax.plot(x, y - reference, ".-", ms=3, lw=0.8, color=colour, label=text)
         ax.axvline(truth, color="0.5", ls=":", lw=1, label="true $\\theta_E$")
         step = need(document, args.scan, f"scans.{name}.step")
         ax.set_title(f"{name} scan, step {step:.1e}\"")
