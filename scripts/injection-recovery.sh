@@ -518,11 +518,22 @@ if pixelised:
     # mass search's ln L at the truth: max ln L - that, against ~ k/2 (k = 10 free parameters)
     # for an unbiased likelihood, tells a likelihood bias (large and positive) from a sampler
     # that missed the truth's region (negative).
-    truth_log_likelihood = json.load(open("fit/brightness.json"))["max_log_likelihood"]
+    at_truth = json.load(open("fit/brightness.json"))
+    truth_log_likelihood = at_truth["max_log_likelihood"]
     line["max_log_likelihood"] = result["max_log_likelihood"]
     line["log_likelihood_at_truth"] = truth_log_likelihood
     print(f"  max ln L {result['max_log_likelihood']:.2f}, ln L at the truth {truth_log_likelihood:.2f} "
           f"(difference {result['max_log_likelihood'] - truth_log_likelihood:+.2f}; ~{len(rows) / 2:.0f} expected)",
+          file=sys.stderr)
+    # Which part of ln Z = -(chi^2 + s^T H s + ln det(F+H) - ln det H + const)/2 the difference is
+    # in: the data's (chi^2) or the source prior's (regularisation and the log determinants).
+    # Measured at Table 1's size (noise seed 5): chi^2 10296.5 at the truth, 10295.9 at the
+    # maximum, so the 29 nats are all in the prior's terms.
+    line["chi_squared_at_truth"] = at_truth["fit"]["chi_squared"]
+    line["chi_squared_at_maximum"] = result["fit"]["chi_squared"]
+    gap = result["max_log_likelihood"] - truth_log_likelihood
+    data_part = 0.5 * (at_truth["fit"]["chi_squared"] - result["fit"]["chi_squared"])
+    print(f"  of the difference: {data_part:+.2f} from chi^2/2, {gap - data_part:+.2f} from the source prior's terms",
           file=sys.stderr)
 print(f"  fit: {user + system:.1f} s CPU, {wall:.1f} s wall; " +
       ", ".join(f"{s['search']} {s['calls']} calls {s['wall_s']:.1f} s" for s in searches), file=sys.stderr)
