@@ -46,7 +46,18 @@ def parse(path):
             cpu = float(fields["cpu_user_s"]) + float(fields["cpu_sys_s"])
         except ValueError:
             fail(f"{path}[cpu_user_s]: expected numbers, got {fields['cpu_user_s']!r}, {fields['cpu_sys_s']!r}")
-    return wall, rss, command, cpu
+    # Attempts killed before this one (scripts/timed.sh samples them): the step's whole cost.
+    resumed = 0
+    if "resumed_attempts" in fields:
+        try:
+            resumed = int(fields["resumed_attempts"])
+            wall += float(fields.get("resumed_wall_s", 0))
+            if cpu is not None:
+                cpu += float(fields.get("resumed_cpu_s", 0))
+        except ValueError:
+            fail(f"{path}[resumed_attempts]: expected numbers, got {fields['resumed_attempts']!r}, "
+                 f"{fields.get('resumed_cpu_s')!r}, {fields.get('resumed_wall_s')!r}")
+    return wall, rss, command, cpu, resumed
 
 
 def kind_of(command):
@@ -97,7 +108,7 @@ def collect(results, exclude=()):
         for name in sorted(files):
             if name.endswith(".time") and not name.startswith("."):
                 path = os.path.join(folder, name)
-                wall, rss, command, cpu = parse(path)
+                wall, rss, command, cpu, resumed = parse(path)
                 target = os.path.relpath(path[: -len(".time")], results)
                 kind = kind_of(command)
                 skipped = False
@@ -111,6 +122,8 @@ def collect(results, exclude=()):
                         "wall_s": wall, "max_rss_kb": rss, "cpu_s": cpu}
                 if skipped:
                     step["skipped"] = True
+                if resumed:
+                    step["resumed_attempts"] = resumed
                 steps.append(step)
     return steps
 
@@ -139,6 +152,11 @@ def markdown(steps, profile):
         cpu = f"{sum(timed):.1f} ({len(timed)})" if timed else "-"
         out.append(f"| {kind} | {len(group)} | {sum(s['wall_s'] for s in group):.1f} | {slowest['wall_s']:.1f} | "
                    f"`{slowest['target']}` | {cpu} | {mem / 1024:.0f} |")
+    resumed = [s for s in steps if s.get("resumed_attempts")]
+    if resumed:
+        out += ["", f"{len(resumed)} steps were killed and resumed from their checkpoints "
+                f"({sum(s['resumed_attempts'] for s in resumed)} killed attempts): their times include the "
+                "killed attempts' as sampled by `scripts/timed.sh`, up to one sampling interval short each."]
     out.append("")
     return "\n".join(out)
 
