@@ -535,6 +535,21 @@ if pixelised:
     data_part = 0.5 * (at_truth["fit"]["chi_squared"] - result["fit"]["chi_squared"])
     print(f"  of the difference: {data_part:+.2f} from chi^2/2, {gap - data_part:+.2f} from the source prior's terms",
           file=sys.stderr)
+    # Term by term (fit.evidence_terms, written since 2026-12-24): the gap's share of each, and
+    # the terms' sum against the ln Z they make up.
+    terms = [r["fit"].get("evidence_terms") for r in (at_truth, result)]
+    if all(terms):
+        for t in terms:
+            total = -0.5 * (t["chi_squared"] + t["regularisation"] + t["log_det_curvature_regularisation"]
+                            - t["log_det_regularisation"] + t["noise_normalisation"])
+            if abs(total - t["log_evidence"]) > 1e-9 * abs(t["log_evidence"]):
+                failures.append(f"evidence terms sum to {total:.6f}, not the ln Z {t['log_evidence']:.6f}")
+        sign = {"chi_squared": -0.5, "regularisation": -0.5, "log_det_curvature_regularisation": -0.5,
+                "log_det_regularisation": 0.5}
+        share = {k: s * (terms[1][k] - terms[0][k]) for k, s in sign.items()}
+        line["evidence_terms_at_truth"], line["evidence_terms_at_maximum"] = terms
+        line["gap_by_term"] = share
+        print("  the gap by term: " + ", ".join(f"{k} {v:+.2f}" for k, v in share.items()), file=sys.stderr)
 print(f"  fit: {user + system:.1f} s CPU, {wall:.1f} s wall; " +
       ", ".join(f"{s['search']} {s['calls']} calls {s['wall_s']:.1f} s" for s in searches), file=sys.stderr)
 print(json.dumps(line))

@@ -334,8 +334,19 @@ void write_best_fit(const SearchEvaluator& evaluator, const std::vector<double>&
 
   // The best fit's images and chi^2.
   model::FitImages images;
+  io::Json evidence_terms;
   if (pixelised) {
-    images = pixelised->images(model, best.data());
+    const model::PixelisedFit fit = pixelised->fit(model, best.data());
+    images = fit.images;
+    // ln Z = -(chi^2 + s^T H s + ln det(F+H) - ln det H + sum ln 2 pi sigma^2) / 2 term by term,
+    // to tell a mass preferred by the data (chi^2) from one preferred by the source prior.
+    const inversion::InversionResult& terms = fit.inversion;
+    evidence_terms = {{"chi_squared", terms.chi2},
+                      {"regularisation", terms.regularisation_term},
+                      {"log_det_curvature_regularisation", terms.log_det_curvature_reg},
+                      {"log_det_regularisation", terms.log_det_reg},
+                      {"noise_normalisation", terms.noise_normalisation},
+                      {"log_evidence", terms.log_evidence}};
   } else {
     std::vector<profiles::ProfileSpec> mass, source;
     model.mass_instance(best.data(), mass);
@@ -346,6 +357,7 @@ void write_best_fit(const SearchEvaluator& evaluator, const std::vector<double>&
                    {"pixels", images.pixels},
                    {"chi_squared_per_pixel", images.chi_squared / static_cast<double>(images.pixels)},
                    {"log_likelihood", images.log_likelihood}};
+  if (!evidence_terms.is_null()) result["fit"]["evidence_terms"] = evidence_terms;
   result["provenance"] = provenance.to_json();
 
   fs::create_directories(directory);
