@@ -55,26 +55,20 @@ sample_until_done() {  # $1: the pid of GNU time (or of the command); its child 
   done
 }
 
-if [[ -x /usr/bin/time ]]; then
-  # The command runs as a background job so that the sampler knows its pid; "0<&0" keeps its
-  # standard input (a background job's default is /dev/null).
-  /usr/bin/time -o "$tmp" -f "wall_s=%e max_rss_kb=%M exit=%x cpu_user_s=%U cpu_sys_s=%S" "$@" 0<&0 &
-  command_pid=$!
-  sample_until_done "$command_pid" </dev/null >/dev/null 2>&1 &
-  sampler_pid=$!
-  wait "$command_pid"
-  status=$?
-else
-  # Without GNU time: bash's clock for the wall time; the peak memory is unknown.
-  start=$(date +%s.%N)
-  "$@" 0<&0 &
-  command_pid=$!
-  sample_until_done "$command_pid" </dev/null >/dev/null 2>&1 &
-  sampler_pid=$!
-  wait "$command_pid"
-  status=$?
-  end=$(date +%s.%N)
-  printf 'wall_s=%.2f max_rss_kb=NA exit=%d\n' "$(echo "$end - $start" | bc)" "$status" >"$tmp"
+# The command runs as a background job so that the sampler knows its pid; "0<&0" keeps its
+# standard input (a background job's default is /dev/null). Without GNU time: bash's clock for
+# the wall time, and the peak memory is unknown.
+timer=()
+[[ -x /usr/bin/time ]] && timer=(/usr/bin/time -o "$tmp" -f "wall_s=%e max_rss_kb=%M exit=%x cpu_user_s=%U cpu_sys_s=%S")
+start=$(date +%s.%N)
+"${timer[@]}" "$@" 0<&0 &
+command_pid=$!
+sample_until_done "$command_pid" </dev/null >/dev/null 2>&1 &
+sampler_pid=$!
+wait "$command_pid"
+status=$?
+if ((${#timer[@]} == 0)); then
+  printf 'wall_s=%.2f max_rss_kb=NA exit=%d\n' "$(echo "$(date +%s.%N) - $start" | bc)" "$status" >"$tmp"
 fi
 kill "$sampler_pid" 2>/dev/null; wait "$sampler_pid" 2>/dev/null
 if ((status == 0)); then
