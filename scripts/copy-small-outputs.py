@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Copies a reproduction's small outputs (JSON, step times, PNG, Markdown, LaTeX) from one
-results folder into another, keeping the layout; never FITS, checkpoints or temporary files.
+results folder into another, keeping the layout; never other FITS, checkpoints or temporary
+files unless --also names them.
 
-    scripts/copy-small-outputs.py SOURCE_RESULTS DEST [--newer FILE] [--exclude DIR ...] [-n]
+    scripts/copy-small-outputs.py SOURCE_RESULTS DEST [--newer FILE] [--exclude DIR ...]
+                                  [--also PATTERN ...] [-n]
 
 What it is for: committing a long run's outputs as it goes (results/fresh-run/ from a
 from-scratch `make reproduce` in another clone: --newer that clone's make.start keeps the files
@@ -12,8 +14,14 @@ files restore a run on another machine. Prints one line per folder and a summary
 without copying. Files are written to a temporary name and renamed. A file already the same
 takes the source's modification time, so a folder restored from the copy keeps make's order (a
 step that reran and wrote the same bytes is newer than its prerequisites there too).
+
+--also PATTERN (a file-name glob, repeatable) copies those files too: a run restored on another
+machine needs its refines' samples to draw Figs 7, 8, 12, 13, A2 and A4 (--also
+'refine_search.samples.fits'), and the checkpoints of the steps in flight to resume them rather
+than start again (--also '*.checkpoint').
 """
 import argparse
+import fnmatch
 import os
 import shutil
 import sys
@@ -21,13 +29,14 @@ import sys
 KEPT_SUFFIXES = (".json", ".time", ".png", ".md", ".tex")
 
 
-def small_outputs(source, newer_than, excluded):
+def small_outputs(source, newer_than, excluded, also=()):
     for folder, subfolders, files in os.walk(source):
         relative = os.path.relpath(folder, source)
         subfolders[:] = sorted(d for d in subfolders
                                if os.path.normpath(os.path.join(relative, d)) not in excluded)
         for name in sorted(files):
-            if not name.endswith(KEPT_SUFFIXES) or name.startswith(".") or ".tmp" in name:
+            kept = name.endswith(KEPT_SUFFIXES) or any(fnmatch.fnmatchcase(name, p) for p in also)
+            if not kept or name.startswith(".") or ".tmp" in name:
                 continue
             path = os.path.join(folder, name)
             if newer_than is not None and os.path.getmtime(path) <= newer_than:
@@ -42,6 +51,9 @@ def main():
     parser.add_argument("--newer", help="only files modified after this file")
     parser.add_argument("--exclude", action="append", default=[],
                         help="a folder under SOURCE to skip (repeatable)")
+    parser.add_argument("--also", action="append", default=[], metavar="PATTERN",
+                        help="also copy files whose name matches this glob (repeatable), "
+                             "e.g. 'refine_search.samples.fits' or '*.checkpoint'")
     parser.add_argument("-n", "--dry-run", action="store_true")
     args = parser.parse_args()
     if not os.path.isdir(args.source):
@@ -56,7 +68,7 @@ def main():
         newer_than = os.path.getmtime(args.newer)
     excluded = {os.path.normpath(e) for e in args.exclude}
     copied = unchanged = retimed = 0
-    for relative in small_outputs(args.source, newer_than, excluded):
+    for relative in small_outputs(args.source, newer_than, excluded, args.also):
         source, target = os.path.join(args.source, relative), os.path.join(args.dest, relative)
         if os.path.exists(target):
             with open(source, "rb") as a, open(target, "rb") as b:

@@ -2,7 +2,7 @@
 # scripts/copy-small-outputs.py copies a results folder's small outputs (JSON, step times, PNG,
 # Markdown, LaTeX) with their layout, never FITS, checkpoints or temporary files; --newer keeps
 # files at or before the reference file's time out, --exclude skips a folder, and a second copy
-# finds everything the same.
+# finds everything the same; --also PATTERN takes matching files too (a run's checkpoints).
 set -uo pipefail
 py="${PYTHON:-/usr/bin/python3}"
 script="$SUBLENS_ROOT/scripts/copy-small-outputs.py"
@@ -34,6 +34,11 @@ touch -d '1 hour ago' src/p1/smooth/fit/grid.json
 grep -q "0 copied, 4 already the same (1 of them retimed" log3 || fail "third summary: $(cat log3)"
 [[ $(stat -c %Y src/p1/smooth/fit/grid.json) == $(stat -c %Y dst/p1/smooth/fit/grid.json) ]] \
   || fail "the same file kept its old time"
+# --also: the checkpoint comes too (not the dataset, nor the temporary files).
+"$py" "$script" src dst-also --newer start --exclude quick --also '*.checkpoint' 2> log4 || fail "copy --also"
+got="$(cd dst-also && find . -type f | LC_ALL=C sort | tr '\n' ' ')"
+want="./claims.tex ./figures/fig1.png ./p1/smooth/fit/cells.checkpoint ./p1/smooth/fit/grid.json ./p1/smooth/fit/grid.json.time "
+[[ "$got" == "$want" ]] || fail "--also copied '$got', expected '$want'"
 if "$py" "$script" missing dst 2> err; then fail "a missing source was accepted"; fi
 grep -q "missing: not a folder" err || fail "message: $(cat err)"
 if "$py" "$script" src src/inside 2> err; then fail "a destination inside the source was accepted"; fi
