@@ -4,7 +4,7 @@ results folder into another, keeping the layout; never other FITS, checkpoints o
 files unless --also names them.
 
     scripts/copy-small-outputs.py SOURCE_RESULTS DEST [--newer FILE] [--exclude DIR ...]
-                                  [--also PATTERN ...] [-n]
+                                  [--also PATTERN ...] [--gzip PATTERN ...] [-n]
 
 What it is for: committing a long run's outputs as it goes (results/fresh-run/ from a
 from-scratch `make reproduce` in another clone: --newer that clone's make.start keeps the files
@@ -18,10 +18,12 @@ step that reran and wrote the same bytes is newer than its prerequisites there t
 --also PATTERN (a file-name glob, repeatable) copies those files too: a run restored on another
 machine needs its refines' samples to draw Figs 7, 8, 12, 13, A2 and A4 (--also
 'refine_search.samples.fits'), and the checkpoints of the steps in flight to resume them rather
-than start again (--also '*.checkpoint').
+than start again (--also '*.checkpoint'). --gzip PATTERN copies matching files gzipped, as
+NAME.gz (a refine's samples: 1.6 MB, 0.9 MB gzipped); scripts/restore-run.sh unpacks them.
 """
 import argparse
 import fnmatch
+import gzip
 import os
 import shutil
 import sys
@@ -29,19 +31,21 @@ import sys
 KEPT_SUFFIXES = (".json", ".time", ".png", ".md", ".tex")
 
 
-def small_outputs(source, newer_than, excluded, also=()):
+def small_outputs(source, newer_than, excluded, also=(), gzipped=()):
+    """Yields (relative path, whether to gzip) of the files to copy."""
     for folder, subfolders, files in os.walk(source):
         relative = os.path.relpath(folder, source)
         subfolders[:] = sorted(d for d in subfolders
                                if os.path.normpath(os.path.join(relative, d)) not in excluded)
         for name in sorted(files):
-            kept = name.endswith(KEPT_SUFFIXES) or any(fnmatch.fnmatchcase(name, p) for p in also)
+            zipped = any(fnmatch.fnmatchcase(name, p) for p in gzipped)
+            kept = zipped or name.endswith(KEPT_SUFFIXES) or any(fnmatch.fnmatchcase(name, p) for p in also)
             if not kept or name.startswith(".") or ".tmp" in name:
                 continue
             path = os.path.join(folder, name)
             if newer_than is not None and os.path.getmtime(path) <= newer_than:
                 continue
-            yield os.path.normpath(os.path.join(relative, name))
+            yield os.path.normpath(os.path.join(relative, name)), zipped
 
 
 def main():
@@ -54,6 +58,8 @@ def main():
     parser.add_argument("--also", action="append", default=[], metavar="PATTERN",
                         help="also copy files whose name matches this glob (repeatable), "
                              "e.g. 'refine_search.samples.fits' or '*.checkpoint'")
+    parser.add_argument("--gzip", action="append", default=[], metavar="PATTERN",
+                        help="also copy files whose name matches this glob, gzipped as NAME.gz (repeatable)")
     parser.add_argument("-n", "--dry-run", action="store_true")
     args = parser.parse_args()
     if not os.path.isdir(args.source):
@@ -68,10 +74,11 @@ def main():
         newer_than = os.path.getmtime(args.newer)
     excluded = {os.path.normpath(e) for e in args.exclude}
     copied = unchanged = retimed = 0
-    for relative in small_outputs(args.source, newer_than, excluded, args.also):
-        source, target = os.path.join(args.source, relative), os.path.join(args.dest, relative)
+    for relative, zipped in small_outputs(args.source, newer_than, excluded, args.also, args.gzip):
+        source = os.path.join(args.source, relative)
+        target = os.path.join(args.dest, relative + (".gz" if zipped else ""))
         if os.path.exists(target):
-            with open(source, "rb") as a, open(target, "rb") as b:
+            with open(source, "rb") as a, (gzip.open if zipped else open)(target, "rb") as b:
                 same = a.read() == b.read()
             if same:
                 unchanged += 1
@@ -83,11 +90,18 @@ def main():
                 continue
         copied += 1
         if args.dry_run:
-            print(relative)
+            print(os.path.relpath(target, args.dest))
             continue
         os.makedirs(os.path.dirname(target) or ".", exist_ok=True)
         temporary = os.path.join(os.path.dirname(target) or ".", "." + os.path.basename(target) + ".copying")
-        shutil.copy2(source, temporary)
+        if zipped:
+            # mtime 0 in the gzip header: the same file always packs to the same bytes.
+            with open(source, "rb") as a, open(temporary, "wb") as raw, \
+                    gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as b:
+                shutil.copyfileobj(a, b)
+            shutil.copystat(source, temporary)
+        else:
+            shutil.copy2(source, temporary)
         os.replace(temporary, target)
     print(f"copy-small-outputs: {copied} {'to copy' if args.dry_run else 'copied'}, {unchanged} already the same"
           f" ({retimed} of them {'to retime' if args.dry_run else 'retimed'} to the source's time)"

@@ -2,7 +2,8 @@
 # scripts/copy-small-outputs.py copies a results folder's small outputs (JSON, step times, PNG,
 # Markdown, LaTeX) with their layout, never FITS, checkpoints or temporary files; --newer keeps
 # files at or before the reference file's time out, --exclude skips a folder, and a second copy
-# finds everything the same; --also PATTERN takes matching files too (a run's checkpoints).
+# finds everything the same; --also PATTERN takes matching files too (a run's checkpoints), and
+# --gzip PATTERN takes them gzipped.
 set -uo pipefail
 py="${PYTHON:-/usr/bin/python3}"
 script="$SUBLENS_ROOT/scripts/copy-small-outputs.py"
@@ -39,6 +40,13 @@ grep -q "0 copied, 4 already the same (1 of them retimed" log3 || fail "third su
 got="$(cd dst-also && find . -type f | LC_ALL=C sort | tr '\n' ' ')"
 want="./claims.tex ./figures/fig1.png ./p1/smooth/fit/cells.checkpoint ./p1/smooth/fit/grid.json ./p1/smooth/fit/grid.json.time "
 [[ "$got" == "$want" ]] || fail "--also copied '$got', expected '$want'"
+# --gzip: the dataset comes gzipped as dataset.fits.gz, the same bytes packed; a second copy finds it the same.
+"$py" "$script" src dst-gzip --newer start --exclude quick --gzip '*.fits' 2> log5 || fail "copy --gzip"
+[[ -f dst-gzip/p1/smooth/fit/dataset.fits.gz && ! -e dst-gzip/p1/smooth/fit/dataset.fits ]] || fail "--gzip did not write dataset.fits.gz"
+cmp -s <(gzip -dc dst-gzip/p1/smooth/fit/dataset.fits.gz) src/p1/smooth/fit/dataset.fits || fail "--gzip packed other bytes"
+grep -q "5 copied" log5 || fail "--gzip summary: $(cat log5)"
+"$py" "$script" src dst-gzip --newer start --exclude quick --gzip '*.fits' 2> log6 || fail "second copy --gzip"
+grep -q "0 copied, 5 already the same" log6 || fail "second --gzip summary: $(cat log6)"
 if "$py" "$script" missing dst 2> err; then fail "a missing source was accepted"; fi
 grep -q "missing: not a folder" err || fail "message: $(cat err)"
 if "$py" "$script" src src/inside 2> err; then fail "a destination inside the source was accepted"; fi

@@ -352,4 +352,30 @@ for r in rows:
     k = len(json.load(open(f"{sys.argv[2]}/{r['run']}/smooth.json"))["parameters"])
     assert r["gap"] >= -(k / 2 + 5 * math.sqrt(k / 2)), r
 PY
+# A run restored on another machine from its small outputs (scripts/copy-small-outputs.py with
+# the refines' samples, then scripts/restore-run.sh) runs only what it had not finished: here the
+# copy lacks one refine, which (with its figure and the claims) is all the restore plans; made, it is the refine of the first run.
+# The datasets are made again and the smooth fits reuse their searches by content; their step
+# times are the first run's.
+copy="$work/copy"
+"$PYTHON" "$root/scripts/copy-small-outputs.py" "$results" "$copy" --gzip 'refine_search.samples.fits' 2>/dev/null ||
+  fail "copy-small-outputs of the DAG's results"
+unfinished=p1/m5e9/ebpl-parametric
+rm -f "$copy/$unfinished"/refine* "$copy/$unfinished"/fig7_corner.png*
+restored="$work/restored"
+(cd "$root" && env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS scripts/restore-run.sh "$copy" PROFILE=tiny RESULTS="$restored" \
+  TOOL_DEPENDENCY=order-only experiments) >"$work/restore.log" 2>&1 || { tail -10 "$work/restore.log"; fail "restore-run.sh failed"; }
+planned_steps=$(sed -n '/steps make would run/,$p' "$work/restore.log" | grep -o "$restored/[^ ]*" | sed "s#^$restored/##" | sort | tr '\n' ' ')
+[[ "$planned_steps" == "claims.json $unfinished/fig7_corner.png $unfinished/refine.json " ]] ||
+  fail "the restore plans '$planned_steps', expected the unfinished refine, its figure and the claims"
+for file in p1/m5e9/dataset.fits.time p1/m5e9/ebpl-parametric/smooth.json.time p1/m5e9/ebpl-parametric/cells/4.json.time \
+    p1/m5e9/decomposed-parametric/refine_search.samples.fits; do
+  cmp -s "$restored/$file" "$results/$file" || fail "the restore did not keep the first run's $file"
+done
+[[ -n "$(find "$restored/p1/m5e9/ebpl-parametric" -maxdepth 1 -name '*.fit.fits' | head -1)" ]] ||
+  fail "the restored smooth fit's images were not remade"
+dag RESULTS="$restored" "$restored/$unfinished/refine.json" >"$work/restored-refine.log" 2>&1 ||
+  { tail -5 "$work/restored-refine.log"; fail "the restored run's refine"; }
+"$bin/compare" "$restored/$unfinished/refine.json" "$results/$unfinished/refine.json" --tolerances "$ref/tolerances.json" -q ||
+  fail "the restored run's refine differs from the first run's"
 echo "dag_tiny: ok in $((SECONDS - start)) s"
