@@ -18,7 +18,8 @@ step that reran and wrote the same bytes is newer than its prerequisites there t
 --also PATTERN (a file-name glob, repeatable) copies those files too: a run restored on another
 machine needs its refines' samples to draw Figs 7, 8, 12, 13, A2 and A4 (--also
 'refine_search.samples.fits'), and the checkpoints of the steps in flight to resume them rather
-than start again (--also '*.checkpoint'). --gzip PATTERN copies matching files gzipped, as
+than start again (--also '*.checkpoint'), with the time their killed attempts took (--also
+'.*.time.partial' --also '.*.time.killed', scripts/timed.sh). --gzip PATTERN copies matching files gzipped, as
 NAME.gz (a refine's samples: 1.6 MB, 0.9 MB gzipped); scripts/restore-run.sh unpacks them.
 """
 import argparse
@@ -39,8 +40,11 @@ def small_outputs(source, newer_than, excluded, also=(), gzipped=()):
                                if os.path.normpath(os.path.join(relative, d)) not in excluded)
         for name in sorted(files):
             zipped = any(fnmatch.fnmatchcase(name, p) for p in gzipped)
-            kept = zipped or name.endswith(KEPT_SUFFIXES) or any(fnmatch.fnmatchcase(name, p) for p in also)
-            if not kept or name.startswith(".") or ".tmp" in name:
+            named = zipped or any(fnmatch.fnmatchcase(name, p) for p in also)
+            # Hidden and temporary files stay out unless a pattern names them (timed.sh's
+            # .TARGET.time.partial and .killed: the CPU of attempts killed at a sitting's end).
+            hidden = name.startswith(".") or ".tmp" in name
+            if not (named or (name.endswith(KEPT_SUFFIXES) and not hidden)):
                 continue
             path = os.path.join(folder, name)
             if newer_than is not None and os.path.getmtime(path) <= newer_than:

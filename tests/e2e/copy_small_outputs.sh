@@ -36,9 +36,11 @@ grep -q "0 copied, 4 already the same (1 of them retimed" log3 || fail "third su
 [[ $(stat -c %Y src/p1/smooth/fit/grid.json) == $(stat -c %Y dst/p1/smooth/fit/grid.json) ]] \
   || fail "the same file kept its old time"
 # --also: the checkpoint comes too (not the dataset, nor the temporary files).
-"$py" "$script" src dst-also --newer start --exclude quick --also '*.checkpoint' 2> log4 || fail "copy --also"
+# A hidden file comes only when a pattern names it (timed.sh's .TARGET.time.partial).
+echo "12.5 20.1" > src/p1/smooth/fit/.refine.json.time.partial
+"$py" "$script" src dst-also --newer start --exclude quick --also '*.checkpoint' --also '.*.time.partial' 2> log4 || fail "copy --also"
 got="$(cd dst-also && find . -type f | LC_ALL=C sort | tr '\n' ' ')"
-want="./claims.tex ./figures/fig1.png ./p1/smooth/fit/cells.checkpoint ./p1/smooth/fit/grid.json ./p1/smooth/fit/grid.json.time "
+want="./claims.tex ./figures/fig1.png ./p1/smooth/fit/.refine.json.time.partial ./p1/smooth/fit/cells.checkpoint ./p1/smooth/fit/grid.json ./p1/smooth/fit/grid.json.time "
 [[ "$got" == "$want" ]] || fail "--also copied '$got', expected '$want'"
 # --gzip: the dataset comes gzipped as dataset.fits.gz, the same bytes packed; a second copy finds it the same.
 "$py" "$script" src dst-gzip --newer start --exclude quick --gzip '*.fits' 2> log5 || fail "copy --gzip"
