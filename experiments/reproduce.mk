@@ -414,13 +414,17 @@ TIMINGS_OPTIONS = $(addprefix --exclude ,$(TIMINGS_EXCLUDE))
 
 # How far a run of PROFILE is (any time, also beside the running make): the tool steps done
 # (their TARGET.time files, outside TIMINGS_EXCLUDE) and the CPU they took, the steps make would
-# still run, and the steps running now (their temporary outputs). make PROFILE=full status
+# still run, and the steps running now: those whose temporary time record (.TARGET.time.tmp) or
+# timed.sh's 30-second CPU sample (.TARGET.time.partial) is under 2 minutes old, so that a step
+# killed at a sitting's end, whose .tmp stays behind until it runs again, is not counted as
+# running. make PROFILE=full status
 # The steps left are planned with the tools order-only: a dry run cannot see that the always-run
 # git-commit header stays the same, so it would plan every tool relinked and every step again.
 status:
 	@done=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '*.time' -print | wc -l); \
 	  left=$$($(MAKE) -n --no-print-directory PROFILE=$(PROFILE) TOOL_DEPENDENCY=order-only experiments 2>/dev/null | grep -c 'scripts/timed.sh' || true); \
-	  running=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '.*.time.tmp' -print | wc -l); \
+	  running=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '.*.time.tmp' -print | \
+	    while read -r tmp; do { find "$$tmp" "$${tmp%.tmp}.partial" -mmin -2 2>/dev/null || true; } | head -1; done | wc -l); \
 	  cpu=$$(find $(R) $(foreach d,$(TIMINGS_EXCLUDE),-path $(R)/$(d) -prune -o) -name '*.time' -exec cat {} + 2>/dev/null | \
 	    awk '{ for (i = 1; i <= NF; ++i) if ($$i ~ /^cpu_(user|sys)_s=/) { split($$i, kv, "="); s += kv[2] } } END { printf "%.1f", s / 3600 }'); \
 	  echo "$(PROFILE) ($(R)): $$done tool steps done ($$cpu CPU h), $$left to run ($$running running now)"

@@ -258,6 +258,15 @@ steps_done=$(find "$results" -name '*.time' | wc -l)
 status_line="$(dag -s status 2>&1)"
 [[ "$status_line" =~ ": $steps_done tool steps done ("[0-9]+\.[0-9]" CPU h), 0 to run (0 running now)"$ ]] \
   || fail "make status of the finished run: '$status_line' (expected $steps_done done, 0 to run)"
+# A step killed at a sitting's end leaves its .tmp record behind: not running. A step started
+# a minute ago (its .tmp fresh), or one whose 30-second CPU sample is fresh, is.
+fit_folder="$results/p1/m5e9/ebpl-parametric"
+touch -d '10 minutes ago' "$fit_folder/.refine.json.time.tmp" "$fit_folder/cells/.3.json.time.tmp" "$fit_folder/.grid.json.time.tmp"
+touch -d '1 minute ago' "$fit_folder/cells/.3.json.time.partial"
+touch "$fit_folder/.baseline.json.time.tmp"
+status_line="$(dag -s status 2>&1)"
+rm -f "$fit_folder"/.*.time.tmp "$fit_folder"/cells/.3.json.time.*
+[[ "$status_line" == *"(2 running now)" ]] || fail "make status counts a killed step as running: '$status_line' (expected 2 running)"
 
 # A changed settings file reruns its downstream steps and nothing upstream: touching the
 # eBPL parametric pipeline makes its smooth fit, grid and refine stale, not the galaxy or the
