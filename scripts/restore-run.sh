@@ -15,7 +15,8 @@
 #      MGE fits; then every copied smooth fit is run again, which reuses its finished searches by
 #      the datasets' content sha256 (and remakes their fit images): a dataset that came out
 #      different would make a search start afresh, so a restore that is not faithful shows here
-#      as a step that takes minutes instead of a second, and is stopped;
+#      as a smooth.json that is not the copy's byte for byte (or a fit still running after
+#      RESTORE_FIT_SECONDS), and is stopped;
 #   3. the step times those reruns overwrote are put back from the copy, and every restored file
 #      is given one modification time, so make sees the restored steps as up to date;
 #   4. prints the steps make would still run.
@@ -69,6 +70,16 @@ make -j"$(nproc)" "$@" "${datasets[@]}" "${truths[@]}" >&2
 limit=${RESTORE_FIT_SECONDS:-600}
 if ! timeout "$limit" make -j"$(nproc)" "$@" "${smooth_fits[@]}" >&2; then
   echo "restore-run: the smooth fits did not all reuse their finished searches within ${limit} s (a dataset differs from the copied run's?); stopped" >&2
+  exit 1
+fi
+# A reused fit writes its smooth.json byte for byte as the run did (same searches, same
+# provenance); one that differs was fitted afresh to a dataset that is not the run's.
+differing=()
+for fit in "${smooth_fits[@]}"; do
+  cmp -s "$fit" "$copy/${fit#"$results"/}" || differing+=("$fit")
+done
+if ((${#differing[@]})); then
+  echo "restore-run: ${differing[0]}: differs from the copy's (${#differing[@]} of ${#smooth_fits[@]} smooth fits); expected the finished searches reused byte for byte (a dataset differs from the copied run's?); stopped" >&2
   exit 1
 fi
 

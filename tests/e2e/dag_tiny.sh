@@ -387,4 +387,19 @@ dag RESULTS="$restored" "$restored/$unfinished/refine.json" >"$work/restored-ref
   { tail -5 "$work/restored-refine.log"; fail "the restored run's refine"; }
 "$bin/compare" "$restored/$unfinished/refine.json" "$results/$unfinished/refine.json" --tolerances "$ref/tolerances.json" -q ||
   fail "the restored run's refine differs from the first run's"
+# A copy whose MGE fit does not give the run's datasets (one Gaussian 1% heavier) is refused:
+# its smooth fits are fitted afresh and come out different.
+cp -a "$copy" "$work/copy-other"
+"$PYTHON" - "$work/copy-other/p1/mge-stars.json" <<'PY'
+import json, sys
+document = json.load(open(sys.argv[1]))
+document["mass"][0]["gaussians"][0]["kappa0"] *= 1.01
+json.dump(document, open(sys.argv[1], "w"))
+PY
+if (cd "$root" && env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS scripts/restore-run.sh "$work/copy-other" PROFILE=tiny \
+    RESULTS="$work/restored-other" TOOL_DEPENDENCY=order-only experiments) >"$work/restore-other.log" 2>&1; then
+  fail "a copy that does not give the run's datasets was restored"
+fi
+grep -q "smooth.json: differs from the copy's" "$work/restore-other.log" ||
+  fail "the refused restore's message: $(tail -2 "$work/restore-other.log")"
 echo "dag_tiny: ok in $((SECONDS - start)) s"
