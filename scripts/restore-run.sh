@@ -25,7 +25,7 @@
 # those). Checkpoints and refine samples in the copy (copy-small-outputs --also, --gzip) come
 # with it, the gzipped ones unpacked.
 set -euo pipefail
-[[ $# -ge 1 ]] || { echo "usage: restore-run.sh COPY [MAKE_VARIABLES...]" >&2; exit 2; }
+[[ $# -ge 1 ]] || { echo "usage: restore-run.sh COPY [MAKE_VARIABLES...] [GOAL...]" >&2; exit 2; }
 copy=$(realpath "$1"); shift
 [[ -d "$copy" ]] || { echo "restore-run: $copy: not a folder; expected the copied results" >&2; exit 1; }
 [[ -x bin/fit-smooth && -f experiments/reproduce.mk ]] \
@@ -65,7 +65,7 @@ mapfile -t smooth_fits < <(cd "$results" && find . -name smooth.json -path '*/*/
 echo "restore-run: ${#datasets[@]} datasets, ${#smooth_fits[@]} smooth fits" >&2
 make -j"$(nproc)" "$@" "${datasets[@]}" "${truths[@]}" >&2
 # A faithful restore reuses every search in about a second; a fit still running after
-# RESTORE_FIT_SECONDS (default 600; the full profile's 24 took ~75 s on 2 cores) means a
+# RESTORE_FIT_SECONDS (default 600; the full profile's 36 smooth-fit steps took under 80 s on 2 cores) means a
 # dataset differs, and the restore stops.
 limit=${RESTORE_FIT_SECONDS:-600}
 if ! timeout "$limit" make -j"$(nproc)" "$@" "${smooth_fits[@]}" >&2; then
