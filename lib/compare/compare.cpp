@@ -223,14 +223,17 @@ ComparisonReport compare_fits(const std::string& path_a, const std::string& path
 }
 
 ComparisonReport compare_files(const std::string& path_a, const std::string& path_b,
-                               const Tolerances& tolerances) {
+                               const Tolerances& tolerances, const std::string& label_a,
+                               const std::string& label_b) {
+  const std::string& name_a = label_a.empty() ? path_a : label_a;
+  const std::string& name_b = label_b.empty() ? path_b : label_b;
   const bool fits_a = looks_like_fits(path_a), fits_b = looks_like_fits(path_b);
   if (fits_a != fits_b) {
-    throw core::InputError(core::Location{path_b, {}}, "the two files are of different kinds",
-                           fits_b ? "FITS" : "not FITS", fits_a ? "FITS like " + path_a : "JSON like " + path_a);
+    throw core::InputError(core::Location{name_b, {}}, "the two files are of different kinds",
+                           fits_b ? "FITS" : "not FITS", fits_a ? "FITS like " + name_a : "JSON like " + name_a);
   }
-  if (fits_a) return compare_fits(path_a, path_b, tolerances);
-  return compare_json(io::read_json(path_a).root, io::read_json(path_b).root, tolerances);
+  if (fits_a) return compare_fits(path_a, path_b, tolerances, name_a, name_b);
+  return compare_json(io::read_json(path_a, name_a).root, io::read_json(path_b, name_b).root, tolerances);
 }
 
 }  // namespace sublens::compare

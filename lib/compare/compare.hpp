@@ -57,9 +57,11 @@ ComparisonReport compare_json(const io::Json& a, const io::Json& b, const Tolera
 ComparisonReport compare_fits(const std::string& path_a, const std::string& path_b,
                               const Tolerances& tolerances, const std::string& label_a = {},
                               const std::string& label_b = {});
-// Picks JSON or FITS from the file contents.
+// Picks JSON or FITS from the file contents; errors name the files by their labels (default:
+// their paths).
 ComparisonReport compare_files(const std::string& path_a, const std::string& path_b,
-                               const Tolerances& tolerances);
+                               const Tolerances& tolerances, const std::string& label_a = {},
+                               const std::string& label_b = {});
 
 bool within(double a, double b, const Tolerance& tolerance);
 

@@ -100,14 +100,23 @@ void write_text_atomic(const std::string& path, const std::string& content) {
 }
 
 InputFile::InputFile(std::string path) : given_(std::move(path)) {
+  std::ifstream stream;
   if (given_ != "-") {
-    if (!fs::exists(given_)) throw InputError(Location{given_, {}}, "no such file");
-    local_ = given_;
-    return;
+    std::error_code error;
+    const auto status = fs::status(given_, error);
+    if (error || !fs::exists(status)) throw InputError(Location{given_, {}}, "no such file");
+    // A pipe or terminal (bash's <(...) is /dev/fd/N) can be read only once, and the tools read
+    // an input more than once (a format sniff, the parse, its sha256): spool it like stdin.
+    if (!fs::is_fifo(status) && !fs::is_character_file(status) && !fs::is_socket(status)) {
+      local_ = given_;
+      return;
+    }
+    stream.open(given_, std::ios::binary);
+    if (!stream) throw InputError(Location{given_, {}}, "cannot be read", "a readable pipe");
   }
   local_ = temp_name_in_tmpdir("stdin");
   std::ofstream out(local_, std::ios::binary);
-  out << std::cin.rdbuf();
+  out << (given_ == "-" ? std::cin.rdbuf() : stream.rdbuf());
   spooled_ = true;
 }
 

@@ -23,7 +23,8 @@ JsonDocument parse_json(const std::string& text, const std::string& file_label) 
   }
 }
 
-JsonDocument read_json(const std::string& path) {
+JsonDocument read_json(const std::string& path, const std::string& label) {
+  const std::string& name = label.empty() ? path : label;
   std::string text;
   if (path == "-") {
     std::ostringstream buffer;
@@ -31,13 +32,13 @@ JsonDocument read_json(const std::string& path) {
     text = buffer.str();
   } else {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(Location{path, {}}, "cannot open the file for reading");
+    if (!in) throw InputError(Location{name, {}}, "cannot open the file for reading");
     std::ostringstream buffer;
     buffer << in.rdbuf();
     text = buffer.str();
   }
-  if (text.empty()) throw DataError(Location{path, {}}, "empty file", {}, "a JSON document");
-  return parse_json(text, path);
+  if (text.empty()) throw DataError(Location{name, {}}, "empty file", {}, "a JSON document");
+  return parse_json(text, name);
 }
 
 namespace {

@@ -22,7 +22,8 @@ struct JsonDocument {
 };
 
 // Reads and parses a JSON file ("-" reads stdin); DataError names the file and position.
-JsonDocument read_json(const std::string& path);
+// label: the name errors give the file (default: path), e.g. the name a spooled input was given.
+JsonDocument read_json(const std::string& path, const std::string& label = {});
 JsonDocument parse_json(const std::string& text, const std::string& file_label);
 
 // Refuses a document whose "schema" or integer "version" differs, naming both.

@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
       io::require_schema(document, "sublens/tolerances", 1);
       tolerances = compare::Tolerances::from_json(io::JsonNode(document));
     }
-    const auto report = compare::compare_files(file_a.local_path(), file_b.local_path(), tolerances);
+    const auto report = compare::compare_files(file_a.local_path(), file_b.local_path(), tolerances,
+                                              file_a.given(), file_b.given());
     for (const auto& difference : report.differences) {
       std::cout << difference.key << ": " << difference.what;
       if (!difference.a.empty() || !difference.b.empty()) std::cout << ": A " << difference.a << ", B " << difference.b;

@@ -1,6 +1,10 @@
 #include "compare/compare.hpp"
 
+#include <fstream>
+
 #include <gtest/gtest.h>
+
+#include "core/error.hpp"
 
 #include "io/fits.hpp"
 #include "support/test_support.hpp"
@@ -24,6 +28,24 @@ TEST(Compare, JsonNumbersByKeyWithRules) {
   const io::Json c = io::Json::parse(R"({"result": {"logz": -100.0, "n": 3, "name": "y", "extra": 1}})");
   report = compare_json(b, c, loose);
   EXPECT_EQ(report.differences.size(), 2u);  // name differs, extra missing in A
+}
+
+// A spooled input (stdin, or a pipe like bash's <(...)) is read from a temporary file, but an
+// error must name the file as the user gave it.
+TEST(Compare, FileErrorsNameTheLabelsGiven) {
+  testing::ScratchDir dir;
+  std::ofstream(dir.file("spooled.tmp")) << "{";
+  std::ofstream(dir.file("b.json")) << "{\"x\": 1}";
+  try {
+    compare_files(dir.file("spooled.tmp"), dir.file("b.json"), Tolerances::defaults(), "/dev/fd/63", "b.json");
+    FAIL() << "accepted a broken JSON file";
+  } catch (const core::Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("/dev/fd/63"), std::string::npos) << message;
+    EXPECT_EQ(message.find("spooled.tmp"), std::string::npos) << message;
+  }
+  std::ofstream(dir.file("spooled.tmp")) << "{\"x\": 1}";
+  EXPECT_TRUE(compare_files(dir.file("spooled.tmp"), dir.file("b.json"), Tolerances::defaults(), "-", "b.json").ok());
 }
 
 TEST(Compare, WithinIsSymmetricAndHandlesNonFinite) {
