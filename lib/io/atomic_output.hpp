@@ -28,7 +28,8 @@ class AtomicOutput {
 void write_text_atomic(const std::string& path, const std::string& content);
 
 // A readable local path for an input: "-" (stdin), or a pipe given by name (bash's <(...)), is
-// spooled to a temporary file that lives as long as this object. Also gives the sha256 of the bytes for provenance.
+// spooled to a temporary file that lives as long as this object. Also gives the sha256 of the
+// bytes for provenance.
 class InputFile {
  public:
   explicit InputFile(std::string path);

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
-
 #include "io/fits.hpp"
 #include "support/test_support.hpp"
 

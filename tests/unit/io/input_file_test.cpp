@@ -41,9 +41,13 @@ TEST(InputFile, PipeGivenByNameIsSpooledAndReadableTwice) {
   std::string local;
   {
     InputFile input(fifo);
-    writer.join();
     local = input.local_path();
-    EXPECT_NE(local, fifo);
+    if (local == fifo) {
+      read_all(fifo);  // an InputFile that never opened the pipe leaves the writer blocked: drain it
+      writer.join();
+      FAIL() << "the pipe was used in place, not spooled";
+    }
+    writer.join();
     EXPECT_TRUE(std::filesystem::is_regular_file(local));
     EXPECT_EQ(read_all(local), content);
     EXPECT_EQ(read_all(local), content);
